@@ -1,0 +1,43 @@
+# The two commands of the README. Both install what is missing (Debian packages,
+# through apt-get, only when absent), configure a Release build and build it.
+BUILD ?= build
+JOBS ?= $(shell nproc)
+PACKAGES = cmake make g++ libeigen3-dev liblbfgspp-dev doctest-dev libmuparser-dev \
+           libcli11-dev nlohmann-json3-dev
+SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
+OPD = $(BUILD)/apps/opd
+EXAMPLE = $(BUILD)/example
+
+.PHONY: run test build deps bench clean
+
+run: build
+	@mkdir -p $(EXAMPLE)
+	@awk 'BEGIN { srand(1); print "x,y,w"; h = 1 / sqrt(5000); \
+	  for (i = 0; i < 5000; i++) { r = h * (0.25 + 0.25 * rand()); \
+	    printf "%.17g,%.17g,%.17g\n", rand(), rand(), r * r } }' > $(EXAMPLE)/sites.csv
+	$(OPD) cells --sites $(EXAMPLE)/sites.csv --domain box:0,1,0,1 -o $(EXAMPLE)/cells.csv
+	@echo "cells written to $(EXAMPLE)/cells.csv"
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+build: deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+	cmake --build $(BUILD) -j $(JOBS)
+
+deps:
+	@missing=""; for p in $(PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "Installing missing packages:$$missing"; \
+	  $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+
+# Bench targets print their tables; voro++ (Debian package) is compared when present.
+bench: build
+	$(BUILD)/bench/bench_cells
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,43 @@
+// A convex polygon clipped by half-planes: the working cell of the 2D builder.
+//
+// The polygon is a cyclic list of vertices; edge k runs from vertex k to vertex
+// k+1 (mod size) and carries the tag of the line it lies on (a neighbour site
+// id, or kDomainBoundary). Coordinates are local (relative to the site), which
+// keeps bisector offsets small and the clip signs well conditioned.
+#pragma once
+
+#include <vector>
+
+#include "opd/geometry.h"
+
+namespace opd {
+
+class PowerCell2 {
+ public:
+  // Starts from the rectangle [lo, hi] (local coordinates), every edge tagged
+  // kDomainBoundary.
+  void reset(const Vec2& lo, const Vec2& hi);
+
+  // Keeps { y : normal . y <= offset }; edges created on the line get `tag`.
+  // Vertices exactly on the line are kept. Returns true if the cell changed.
+  bool clip(const Vec2& normal, double offset, int tag);
+  void make_empty() { vertex_.clear(); tag_.clear(); }
+
+  bool empty() const { return vertex_.empty(); }
+  int size() const { return int(vertex_.size()); }
+  const Vec2& vertex(int k) const { return vertex_[k]; }
+  int edge_tag(int k) const { return tag_[k]; }
+  const std::vector<Vec2>& vertices() const { return vertex_; }
+  const std::vector<int>& edge_tags() const { return tag_; }
+
+  double max_squared_radius() const;  // max |v|^2 over the vertices
+  double area() const;
+  Vec2 centroid() const;  // local coordinates; undefined if empty
+
+ private:
+  std::vector<Vec2> vertex_, next_vertex_;
+  std::vector<int> tag_, next_tag_;
+  std::vector<double> side_;  // scratch: signed distance of each vertex to the clip line
+};
+
+}  // namespace opd

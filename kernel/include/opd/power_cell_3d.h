@@ -1,0 +1,69 @@
+// A convex polyhedron clipped by half-spaces, in the dual representation of
+// geogram's ConvexCell: the cell is a set of planes, and each cell vertex is a
+// triangle (a, b, c) of plane indices. Around every vertex the three planes are
+// ordered so that det(n_a, n_b, n_c) > 0; with that orientation the dual
+// triangles form a closed, consistently oriented surface.
+//
+// Clipping by a plane marks the triangles whose vertex violates it (the
+// conflict zone, connected for a convex cell), and replaces them by a fan of
+// new triangles around the new plane, one per boundary edge of the zone. Facet
+// polygons are recovered by walking the triangles around each plane.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "opd/geometry.h"
+
+namespace opd {
+
+class PowerCell3 {
+ public:
+  // A plane of the cell: { y : normal . y <= offset }, tagged by the neighbour
+  // site that induced it or kDomainBoundary.
+  struct Plane {
+    Vec3 normal;
+    double offset;
+    int tag;
+  };
+
+  // Starts from the box [lo, hi] (local coordinates), planes tagged kDomainBoundary.
+  void reset(const Vec3& lo, const Vec3& hi);
+
+  // Keeps { y : normal . y <= offset }. Vertices exactly on the plane are kept.
+  // Returns true if the cell changed.
+  bool clip(const Vec3& normal, double offset, int tag);
+  void make_empty() { triangle_.clear(); point_.clear(); }
+
+  bool empty() const { return triangle_.empty(); }
+  int vertex_count() const { return int(triangle_.size()); }
+  const Vec3& vertex(int t) const { return point_[t]; }
+  const std::vector<Plane>& planes() const { return planes_; }
+
+  double max_squared_radius() const;  // max |v|^2 over the vertices
+
+  // Facet loops, outward oriented (counter-clockwise seen from outside).
+  // `loop_vertex` gets, facet after facet, indices into vertex(); `facet_plane`
+  // the plane index of each facet; `facet_size` its vertex count. Planes that
+  // no longer touch the cell produce no facet. Reuses the vectors' storage.
+  void facets(std::vector<int>& facet_plane, std::vector<int>& facet_size,
+              std::vector<int>& loop_vertex) const;
+
+ private:
+  struct Triangle {
+    int plane[3];
+  };
+  Vec3 intersect(int a, int b, int c) const;
+
+  std::vector<Plane> planes_;
+  std::vector<Triangle> triangle_;   // one per cell vertex
+  std::vector<Vec3> point_;          // the vertex of each triangle
+  // Scratch, kept to avoid allocation in the clipping loop.
+  std::vector<std::uint8_t> conflict_;
+  std::vector<std::uint64_t> conflict_edge_;
+  std::vector<Triangle> next_triangle_;
+  std::vector<Vec3> next_point_;
+  mutable std::vector<int> plane_first_, plane_count_, around_;
+};
+
+}  // namespace opd

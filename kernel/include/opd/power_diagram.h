@@ -1,0 +1,83 @@
+// The power diagram of weighted sites restricted to a domain.
+//
+// Power cell of site i: { x in domain : |x - x_i|^2 - w_i <= |x - x_j|^2 - w_j
+// for all j }. Each cell is built on its own (Lévy's approach): start from the
+// domain's bounding box, clip by the power bisectors of the sites found ring by
+// ring in a uniform grid, and stop once a security radius proves no further
+// site can cut; then clip by the domain's half-spaces. Cells are computed in
+// parallel, and the result does not depend on the thread count, bit for bit.
+//
+// Sites with exactly equal positions: the heavier one keeps the cell; at equal
+// weight the lower index does, the others are empty.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "opd/domain.h"
+#include "opd/geometry.h"
+
+namespace opd {
+
+struct DiagramOptions {
+  int threads = 0;                 // 0: OpenMP's default
+  double points_per_bucket = 2.0;  // resolution of the neighbour grid
+  void check() const;              // throws std::invalid_argument
+};
+
+// A facet of a cell: an edge (2D) or a polygon (3D) shared with `neighbor`, or on
+// the domain boundary (neighbor == kDomainBoundary).
+struct Facet {
+  int neighbor;
+  int first;      // 2D: the edge runs from vertex `first` to the next; 3D: its vertices are loop[first .. first+size)
+  int size;       // number of vertices (2 in 2D)
+  double measure; // length / area
+};
+
+template <int D>
+struct CellView {
+  bool empty;
+  double measure;       // area / volume
+  Vec<D> centroid;      // meaningless if empty
+  int vertex_count;
+  const Vec<D>* vertex;
+  int facet_count;
+  const Facet* facet;   // 2D: facet k is edge k (vertex k to vertex k+1 mod count), counter-clockwise
+  const int* loop;      // 3D: facet f's vertex indices are loop[facet[f].first + 0..size), counter-clockwise seen from outside
+};
+
+template <int D>
+class PowerDiagram {
+ public:
+  // Validates the input (finite, sizes, at least one site; empty `weights` means
+  // all zero) and computes every cell. Throws std::invalid_argument naming the
+  // problem. Reusing one PowerDiagram reuses its storage.
+  void compute(const Points<D>& sites, const Eigen::VectorXd& weights, const Domain<D>& domain,
+               const DiagramOptions& options = {});
+
+  int size() const { return int(info_.size()); }
+  CellView<D> cell(int i) const;
+  int empty_count() const;
+  double total_measure() const;  // summed in index order
+
+ private:
+  static constexpr int kBlock = 256;  // cells per storage block (fixed: layout independent of threads)
+  struct Info {
+    double measure;
+    Vec<D> centroid;
+    int first_vertex, vertex_count, first_facet, facet_count, first_loop;
+  };
+  struct Block {
+    std::vector<Vec<D>> vertex;
+    std::vector<Facet> facet;
+    std::vector<int> loop;
+  };
+  std::vector<Info> info_;
+  std::vector<Block> block_;
+};
+
+using PowerDiagram2 = PowerDiagram<2>;
+using PowerDiagram3 = PowerDiagram<3>;
+
+}  // namespace opd

@@ -1,0 +1,324 @@
+#include "opd/domain.h"
+
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "opd/power_diagram.h"
+
+namespace opd {
+
+template <int E>
+Domain<E> make_domain(ConvexPiece<E> piece, std::string description) {
+  Domain<E> d;
+  d.box_ = piece.box;
+  d.measure_ = piece.measure;
+  d.description_ = std::move(description);
+  d.pieces_.push_back(std::move(piece));
+  return d;
+}
+
+namespace {
+
+template <int D>
+std::string format_vec(const Vec<D>& v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "(";
+  for (int a = 0; a < D; ++a) s << (a ? ", " : "") << v[a];
+  s << ")";
+  return s.str();
+}
+
+// The cell of one site with a given box and half-spaces is the polytope itself.
+template <int D>
+CellView<D> solve_polytope(const Box<D>& box, const std::vector<HalfSpace<D>>& hs,
+                           PowerDiagram<D>& diagram) {
+  ConvexPiece<D> piece{box, hs, box.measure()};
+  const Domain<D> probe = make_domain<D>(piece, "probe");
+  Points<D> site = 0.5 * (box.lo + box.hi);
+  diagram.compute(site, Eigen::VectorXd(), probe, DiagramOptions{1, 2.0});
+  return diagram.cell(0);
+}
+
+}  // namespace
+
+template <int D>
+Domain<D> Domain<D>::box(const Vec<D>& lo, const Vec<D>& hi) {
+  if (!lo.allFinite() || !hi.allFinite())
+    throw std::invalid_argument("box domain: non-finite corner " + format_vec<D>(lo) + " " +
+                                format_vec<D>(hi));
+  for (int a = 0; a < D; ++a)
+    if (!(hi[a] > lo[a]))
+      throw std::invalid_argument("box domain: empty or inverted along axis " + std::to_string(a) +
+                                  " (" + std::to_string(lo[a]) + " >= " + std::to_string(hi[a]) +
+                                  ")");
+  ConvexPiece<D> piece{Box<D>{lo, hi}, {}, Box<D>{lo, hi}.measure()};
+  return make_domain<D>(piece, "box");
+}
+
+template <int D>
+Domain<D> Domain<D>::convex(const std::vector<HalfSpace<D>>& halfspaces) {
+  if (halfspaces.size() < D + 1)
+    throw std::invalid_argument("convex domain: need at least " + std::to_string(D + 1) +
+                                " half-spaces to be bounded, got " +
+                                std::to_string(halfspaces.size()));
+  std::vector<HalfSpace<D>> hs;
+  double scale = 1;
+  for (std::size_t k = 0; k < halfspaces.size(); ++k) {
+    const auto& h = halfspaces[k];
+    const double length = h.normal.norm();
+    if (!h.normal.allFinite() || !std::isfinite(h.offset) || !(length > 0))
+      throw std::invalid_argument("convex domain: half-space " + std::to_string(k) +
+                                  " has a zero or non-finite normal or offset");
+    hs.push_back({h.normal / length, h.offset / length});
+    scale = std::max(scale, std::abs(h.offset / length));
+  }
+  // Pass 1 in a huge box finds the polytope roughly and proves it bounded;
+  // pass 2 in a box just larger than it gets vertices at full precision.
+  PowerDiagram<D> diagram;
+  const double big = 1e6 * scale;
+  Box<D> box{Vec<D>::Constant(-big), Vec<D>::Constant(big)};
+  for (int pass = 0; pass < 2; ++pass) {
+    const CellView<D> cell = solve_polytope<D>(box, hs, diagram);
+    if (cell.empty || !(cell.measure > 0))
+      throw std::invalid_argument("convex domain: the half-spaces have an empty intersection");
+    Vec<D> lo = cell.vertex[0], hi = cell.vertex[0];
+    for (int v = 1; v < cell.vertex_count; ++v) {
+      lo = lo.cwiseMin(cell.vertex[v]);
+      hi = hi.cwiseMax(cell.vertex[v]);
+    }
+    if (pass == 0) {
+      if ((lo.array() <= -0.5 * big).any() || (hi.array() >= 0.5 * big).any())
+        throw std::invalid_argument("convex domain: the half-spaces do not bound a region");
+      const Vec<D> margin = Vec<D>::Constant(0.01 * (hi - lo).maxCoeff());
+      box = Box<D>{lo - margin, hi + margin};
+    } else {
+      if (!((hi - lo).array() > 1e-12 * (hi - lo).maxCoeff()).all())
+        throw std::invalid_argument("convex domain: the region is flat (zero measure)");
+      ConvexPiece<D> piece{Box<D>{lo, hi}, hs, cell.measure};
+      return make_domain<D>(piece, "convex");
+    }
+  }
+  throw std::logic_error("unreachable");
+}
+
+Domain2 convex_polygon_domain(const std::vector<Vec2>& vertices) {
+  const int n = int(vertices.size());
+  if (n < 3)
+    throw std::invalid_argument("convex polygon: need at least 3 vertices, got " + std::to_string(n));
+  double twice_area = 0, extent = 0;
+  for (int k = 0; k < n; ++k) {
+    if (!vertices[k].allFinite())
+      throw std::invalid_argument("convex polygon: vertex " + std::to_string(k) + " is not finite");
+    const Vec2 &a = vertices[k], &b = vertices[(k + 1) % n];
+    twice_area += a.x() * b.y() - a.y() * b.x();
+    extent = std::max(extent, (b - a).norm());
+  }
+  if (!(std::abs(twice_area) > 1e-14 * extent * extent))
+    throw std::invalid_argument("convex polygon: zero area (collinear vertices)");
+  const double orientation = twice_area > 0 ? 1 : -1;
+  std::vector<HalfSpace<2>> hs;
+  for (int k = 0; k < n; ++k) {
+    const Vec2 &a = vertices[k], &b = vertices[(k + 1) % n];
+    const Vec2 edge = orientation * (b - a);
+    if (!(edge.norm() > 1e-14 * extent))
+      throw std::invalid_argument("convex polygon: vertices " + std::to_string(k) + " and " +
+                                  std::to_string((k + 1) % n) + " coincide");
+    const Vec2 normal(edge.y(), -edge.x());  // outward for a counter-clockwise loop
+    // Convex iff every vertex lies on the inner side of every edge's line
+    // (this also rejects loops that wind twice, like a pentagram).
+    for (int m = 0; m < n; ++m)
+      if (normal.dot(vertices[m] - a) > 1e-12 * extent * edge.norm())
+        throw std::invalid_argument("convex polygon: not convex (vertex " + std::to_string(m) +
+                                    " lies outside the line of edge " + std::to_string(k) + ")");
+    hs.push_back({normal, normal.dot(a)});
+  }
+  Domain2 d = Domain2::convex(hs);
+  return d;
+}
+
+Domain2 disk_domain(const Vec2& center, double radius, int segments) {
+  if (!center.allFinite()) throw std::invalid_argument("disk domain: non-finite centre");
+  if (!(radius > 0) || !std::isfinite(radius))
+    throw std::invalid_argument("disk domain: radius must be positive, got " + std::to_string(radius));
+  if (segments < 3 || segments > 1000000)
+    throw std::invalid_argument("disk domain: segments must be in [3, 1e6], got " +
+                                std::to_string(segments));
+  std::vector<Vec2> v;
+  const double pi = std::acos(-1.0);
+  for (int k = 0; k < segments; ++k) {
+    const double a = 2 * pi * k / segments;
+    v.push_back(center + radius * Vec2(std::cos(a), std::sin(a)));
+  }
+  return convex_polygon_domain(v);
+}
+
+Domain3 ball_domain(const Vec3& center, double radius, int level) {
+  if (!center.allFinite()) throw std::invalid_argument("ball domain: non-finite centre");
+  if (!(radius > 0) || !std::isfinite(radius))
+    throw std::invalid_argument("ball domain: radius must be positive, got " + std::to_string(radius));
+  if (level < 0 || level > 6)
+    throw std::invalid_argument("ball domain: level must be in [0, 6], got " + std::to_string(level));
+  // Icosahedron: the 12 points (0, ±1, ±phi) cyclically; faces are the triples
+  // at mutual distance 2 (the edge length).
+  const double phi = 0.5 * (1 + std::sqrt(5.0));
+  std::vector<Vec3> p;
+  for (double s : {-1.0, 1.0})
+    for (double t : {-phi, phi}) {
+      p.emplace_back(0, s, t);
+      p.emplace_back(s, t, 0);
+      p.emplace_back(t, 0, s);
+    }
+  for (Vec3& q : p) q.normalize();
+  std::vector<std::array<int, 3>> faces;
+  const double e2 = 4.0 / (1 + phi * phi);  // squared edge length on the unit sphere
+  auto adjacent = [&](int a, int b) { return std::abs((p[a] - p[b]).squaredNorm() - e2) < 1e-9; };
+  for (int a = 0; a < 12; ++a)
+    for (int b = a + 1; b < 12; ++b)
+      for (int c = b + 1; c < 12; ++c)
+        if (adjacent(a, b) && adjacent(b, c) && adjacent(a, c)) faces.push_back({a, b, c});
+  for (int l = 0; l < level; ++l) {
+    std::map<std::pair<int, int>, int> midpoint;
+    auto mid = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      auto it = midpoint.find(key);
+      if (it != midpoint.end()) return it->second;
+      p.push_back((p[a] + p[b]).normalized());
+      return midpoint[key] = int(p.size()) - 1;
+    };
+    std::vector<std::array<int, 3>> finer;
+    for (const auto& f : faces) {
+      const int ab = mid(f[0], f[1]), bc = mid(f[1], f[2]), ca = mid(f[2], f[0]);
+      finer.push_back({f[0], ab, ca});
+      finer.push_back({ab, f[1], bc});
+      finer.push_back({ca, bc, f[2]});
+      finer.push_back({ab, bc, ca});
+    }
+    faces.swap(finer);
+  }
+  std::vector<HalfSpace<3>> hs;
+  for (const auto& f : faces) {
+    const Vec3 a = center + radius * p[f[0]], b = center + radius * p[f[1]],
+               c = center + radius * p[f[2]];
+    Vec3 normal = (b - a).cross(c - a).normalized();
+    if (normal.dot(a - center) < 0) normal = -normal;
+    hs.push_back({normal, normal.dot(a)});
+  }
+  return Domain3::convex(hs);
+}
+
+namespace {
+
+struct Spec {
+  std::string kind;
+  std::vector<double> numbers;
+};
+
+Spec split_spec(const std::string& spec) {
+  const auto colon = spec.find(':');
+  if (colon == std::string::npos)
+    throw std::invalid_argument("domain \"" + spec +
+                                "\": expected KIND:NUMBERS, e.g. box:-1,1,-1,1 (kinds: box, disk, ball)");
+  Spec s{spec.substr(0, colon), {}};
+  if (s.kind != "box" && s.kind != "disk" && s.kind != "ball")
+    throw std::invalid_argument("domain \"" + spec + "\": unknown kind \"" + s.kind +
+                                "\" (known: box, disk, ball)");
+  std::string rest = spec.substr(colon + 1);
+  std::size_t start = 0;
+  while (true) {
+    const auto comma = rest.find(',', start);
+    const std::string token = rest.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    errno = 0;
+    char* end = nullptr;
+    const double value = std::strtod(token.c_str(), &end);
+    if (token.empty() || end != token.c_str() + token.size() || errno == ERANGE || !std::isfinite(value))
+      throw std::invalid_argument("domain \"" + spec + "\": \"" + token + "\" is not a finite number");
+    s.numbers.push_back(value);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return s;
+}
+
+int integer_parameter(const std::string& spec, double value, const char* name) {
+  if (value != std::floor(value) || std::abs(value) > 1e9)
+    throw std::invalid_argument("domain \"" + spec + "\": " + name + " must be an integer");
+  return int(value);
+}
+
+void expect_count(const std::string& spec, const Spec& s, std::size_t lo, std::size_t hi,
+                  const char* form) {
+  if (s.numbers.size() < lo || s.numbers.size() > hi)
+    throw std::invalid_argument("domain \"" + spec + "\": expected " + form + ", got " +
+                                std::to_string(s.numbers.size()) + " numbers");
+}
+
+}  // namespace
+
+int domain_spec_dimension(const std::string& spec) {
+  const Spec s = split_spec(spec);
+  if (s.kind == "disk") return 2;
+  if (s.kind == "ball") return 3;
+  if (s.numbers.size() == 4) return 2;
+  if (s.numbers.size() == 6) return 3;
+  throw std::invalid_argument("domain \"" + spec +
+                              "\": a box needs 4 numbers (x0,x1,y0,y1) or 6 (x0,x1,y0,y1,z0,z1), got " +
+                              std::to_string(s.numbers.size()));
+}
+
+Domain2 parse_domain2(const std::string& spec) {
+  const Spec s = split_spec(spec);
+  Domain2 d;
+  try {
+    if (s.kind == "box") {
+      expect_count(spec, s, 4, 4, "box:x0,x1,y0,y1");
+      d = Domain2::box(Vec2(s.numbers[0], s.numbers[2]), Vec2(s.numbers[1], s.numbers[3]));
+    } else if (s.kind == "disk") {
+      expect_count(spec, s, 3, 4, "disk:cx,cy,r[,segments]");
+      const int segments = s.numbers.size() > 3 ? integer_parameter(spec, s.numbers[3], "segments") : 64;
+      d = disk_domain(Vec2(s.numbers[0], s.numbers[1]), s.numbers[2], segments);
+    } else {
+      throw std::invalid_argument("domain \"" + spec + "\": a " + s.kind + " is not a 2D domain");
+    }
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    if (what.rfind("domain \"", 0) == 0) throw;
+    throw std::invalid_argument("domain \"" + spec + "\": " + what);
+  }
+  return d;
+}
+
+Domain3 parse_domain3(const std::string& spec) {
+  const Spec s = split_spec(spec);
+  Domain3 d;
+  try {
+    if (s.kind == "box") {
+      expect_count(spec, s, 6, 6, "box:x0,x1,y0,y1,z0,z1");
+      d = Domain3::box(Vec3(s.numbers[0], s.numbers[2], s.numbers[4]),
+                       Vec3(s.numbers[1], s.numbers[3], s.numbers[5]));
+    } else if (s.kind == "ball") {
+      expect_count(spec, s, 4, 5, "ball:cx,cy,cz,r[,level]");
+      const int level = s.numbers.size() > 4 ? integer_parameter(spec, s.numbers[4], "level") : 2;
+      d = ball_domain(Vec3(s.numbers[0], s.numbers[1], s.numbers[2]), s.numbers[3], level);
+    } else {
+      throw std::invalid_argument("domain \"" + spec + "\": a " + s.kind + " is not a 3D domain");
+    }
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    if (what.rfind("domain \"", 0) == 0) throw;
+    throw std::invalid_argument("domain \"" + spec + "\": " + what);
+  }
+  return d;
+}
+
+template class Domain<2>;
+template class Domain<3>;
+template Domain<2> make_domain<2>(ConvexPiece<2>, std::string);
+template Domain<3> make_domain<3>(ConvexPiece<3>, std::string);
+
+}  // namespace opd

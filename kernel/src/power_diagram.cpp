@@ -1,0 +1,251 @@
+#include "opd/power_diagram.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "opd/grid.h"
+#include "opd/power_cell_2d.h"
+#include "opd/power_cell_3d.h"
+
+namespace opd {
+
+void DiagramOptions::check() const {
+  if (threads < 0) throw std::invalid_argument("threads must be >= 0, got " + std::to_string(threads));
+  if (!(points_per_bucket > 0) || !std::isfinite(points_per_bucket))
+    throw std::invalid_argument("points_per_bucket must be positive, got " +
+                                std::to_string(points_per_bucket));
+}
+
+namespace {
+
+template <int D>
+using CellOf = std::conditional_t<D == 2, PowerCell2, PowerCell3>;
+
+template <int D>
+void validate(const Points<D>& sites, const Eigen::VectorXd& weights) {
+  const long n = sites.cols();
+  if (n < 1) throw std::invalid_argument("power diagram: no sites (need at least one)");
+  if (weights.size() != 0 && weights.size() != n)
+    throw std::invalid_argument("power diagram: " + std::to_string(weights.size()) +
+                                " weights for " + std::to_string(n) + " sites");
+  for (long i = 0; i < n; ++i) {
+    if (!sites.col(i).allFinite())
+      throw std::invalid_argument("power diagram: site " + std::to_string(i) +
+                                  " has a non-finite coordinate");
+    if (weights.size() && !std::isfinite(weights[i]))
+      throw std::invalid_argument("power diagram: site " + std::to_string(i) +
+                                  " has a non-finite weight");
+  }
+}
+
+// Per-thread working memory, reused from cell to cell.
+template <int D>
+struct Scratch {
+  CellOf<D> cell;
+  std::vector<std::pair<double, int>> candidates;
+  std::vector<int> facet_plane, facet_size, loop_vertex;
+};
+
+// Builds the cell of site i in `s.cell` (local coordinates, origin at the site).
+template <int D>
+void build_cell(int i, const Points<D>& sites, const Eigen::VectorXd& weights, double w_max,
+                const ConvexPiece<D>& piece, const Grid<D>& grid, Scratch<D>& s) {
+  auto& cell = s.cell;
+  const Vec<D> x = sites.col(i);
+  const double w_i = weights.size() ? weights[i] : 0.0;
+  cell.reset(piece.box.lo - x, piece.box.hi - x);
+
+  // No site farther than `reach` can cut the cell: a site j cuts at vertex v
+  // only if |v-x_j|^2 - w_j < |v-x_i|^2 - w_i; with R = max |v - x_i| and
+  // |v - x_j| >= |x_j - x_i| - R this needs |x_j - x_i| < R + sqrt(R^2 + w_max - w_i).
+  // A relative margin keeps rounding on the safe side (extra clips are no-ops).
+  double reach2 = 0;
+  auto update_reach = [&] {
+    const double r2 = cell.max_squared_radius();
+    const double reach = std::sqrt(r2) + std::sqrt(r2 + (w_max - w_i));
+    reach2 = reach * reach * (1 + 1e-10);
+  };
+  update_reach();
+
+  const auto center = grid.bucket_of(x);
+  bool hidden = false;
+  for (int ring = 0;; ++ring) {
+    s.candidates.clear();
+    auto gather = [&](int j, const Vec<D>& p) {
+      if (j == i) return;
+      const double d2 = (p - x).squaredNorm();
+      if (d2 <= reach2) s.candidates.emplace_back(d2, j);
+    };
+    grid.for_each_in_ring(center, ring, gather);
+    if (ring == 0) grid.for_each_in_ring(center, ++ring, gather);  // sort rings 0 and 1 together
+    std::sort(s.candidates.begin(), s.candidates.end());
+    for (const auto& [d2, j] : s.candidates) {
+      if (d2 > reach2) break;
+      const double w_j = weights.size() ? weights[j] : 0.0;
+      if (d2 == 0) {  // exact duplicate: the bisector degenerates to all or nothing
+        if (w_j > w_i || (w_j == w_i && j < i)) {
+          hidden = true;
+          break;
+        }
+        continue;
+      }
+      const Vec<D> e = sites.col(j) - x;
+      const double length = std::sqrt(d2);
+      if (cell.clip(e / length, (d2 + w_i - w_j) / (2 * length), j)) {
+        if (cell.empty()) break;
+        update_reach();
+      }
+    }
+    if (hidden || cell.empty()) break;
+    const double clearance = grid.ring_clearance(x, center, ring);
+    if (clearance == std::numeric_limits<double>::infinity() || clearance * clearance > reach2) break;
+  }
+  if (hidden) {
+    cell.make_empty();
+    return;
+  }
+  // The domain's own half-spaces; skip those that the cell's bounding ball
+  // (centre x, radius R) does not reach.
+  const double r2 = cell.max_squared_radius();
+  for (const HalfSpace<D>& h : piece.halfspaces) {
+    if (cell.empty()) break;
+    const double offset = h.offset - h.normal.dot(x);
+    if (offset >= 0 && offset * offset >= r2) continue;
+    cell.clip(h.normal, offset, kDomainBoundary);
+  }
+}
+
+}  // namespace
+
+template <int D>
+void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& weights,
+                              const Domain<D>& domain, const DiagramOptions& options) {
+  options.check();
+  validate<D>(sites, weights);
+  if (domain.pieces().size() != 1)
+    throw std::invalid_argument("power diagram: non-convex domains are not supported yet");
+  const ConvexPiece<D>& piece = domain.pieces().front();
+  const int n = int(sites.cols());
+  const double w_max = weights.size() ? weights.maxCoeff() : 0.0;
+  const Grid<D> grid(sites, options.points_per_bucket);
+
+  info_.resize(n);
+  const int blocks = (n + kBlock - 1) / kBlock;
+  if (int(block_.size()) < blocks) block_.resize(blocks);
+
+#ifdef _OPENMP
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+#pragma omp parallel num_threads(threads)
+#endif
+  {
+    Scratch<D> s;
+#ifdef _OPENMP
+#pragma omp for schedule(dynamic, 1)
+#endif
+    for (int b = 0; b < blocks; ++b) {
+      Block& block = block_[b];
+      block.vertex.clear();
+      block.facet.clear();
+      block.loop.clear();
+      for (int i = b * kBlock, end = std::min(n, (b + 1) * kBlock); i < end; ++i) {
+        build_cell<D>(i, sites, weights, w_max, piece, grid, s);
+        Info& info = info_[i];
+        info.first_vertex = int(block.vertex.size());
+        info.first_facet = int(block.facet.size());
+        info.first_loop = int(block.loop.size());
+        info.vertex_count = info.facet_count = 0;
+        info.measure = 0;
+        info.centroid = sites.col(i);
+        if (s.cell.empty()) continue;
+        const Vec<D> x = sites.col(i);
+        if constexpr (D == 2) {
+          const PowerCell2& c = s.cell;
+          const int m = c.size();
+          for (int k = 0; k < m; ++k) {
+            block.vertex.push_back(c.vertex(k) + x);
+            const Vec2 edge = c.vertex(k + 1 == m ? 0 : k + 1) - c.vertex(k);
+            block.facet.push_back(Facet{c.edge_tag(k), k, 2, edge.norm()});
+          }
+          info.vertex_count = info.facet_count = m;
+          info.measure = c.area();
+          info.centroid = c.centroid() + x;
+        } else {
+          const PowerCell3& c = s.cell;
+          c.facets(s.facet_plane, s.facet_size, s.loop_vertex);
+          const int nv = c.vertex_count();
+          for (int v = 0; v < nv; ++v) block.vertex.push_back(c.vertex(v) + x);
+          block.loop.insert(block.loop.end(), s.loop_vertex.begin(), s.loop_vertex.end());
+          // Volume and centroid from tetrahedra (apex, facet fan), in local coordinates.
+          const Vec3 apex = c.vertex(0);
+          double volume = 0;
+          Vec3 moment = Vec3::Zero();
+          int at = 0;
+          for (std::size_t f = 0; f < s.facet_plane.size(); ++f) {
+            const int size = s.facet_size[f];
+            const int* loop = &s.loop_vertex[at];
+            const Vec3& p0 = c.vertex(loop[0]);
+            Vec3 area_vector = Vec3::Zero();
+            for (int k = 1; k + 1 < size; ++k) {
+              const Vec3& p1 = c.vertex(loop[k]);
+              const Vec3& p2 = c.vertex(loop[k + 1]);
+              area_vector += (p1 - p0).cross(p2 - p0);
+              const double v6 = (p0 - apex).dot((p1 - apex).cross(p2 - apex));
+              volume += v6;
+              moment += v6 * (apex + p0 + p1 + p2);
+            }
+            block.facet.push_back(Facet{c.planes()[s.facet_plane[f]].tag, at, size,
+                                        0.5 * area_vector.norm()});
+            at += size;
+          }
+          info.vertex_count = nv;
+          info.facet_count = int(s.facet_plane.size());
+          info.measure = volume / 6;
+          info.centroid = (volume > 0 ? Vec3(moment / (4 * volume)) : apex) + x;
+        }
+      }
+    }
+  }
+}
+
+template <int D>
+CellView<D> PowerDiagram<D>::cell(int i) const {
+  const Info& info = info_[i];
+  const Block& block = block_[i / kBlock];
+  CellView<D> view;
+  view.empty = info.vertex_count == 0;
+  view.measure = info.measure;
+  view.centroid = info.centroid;
+  view.vertex_count = info.vertex_count;
+  view.vertex = block.vertex.data() + info.first_vertex;
+  view.facet_count = info.facet_count;
+  view.facet = block.facet.data() + info.first_facet;
+  view.loop = block.loop.data() + info.first_loop;
+  return view;
+}
+
+template <int D>
+int PowerDiagram<D>::empty_count() const {
+  int count = 0;
+  for (const Info& info : info_) count += info.vertex_count == 0;
+  return count;
+}
+
+template <int D>
+double PowerDiagram<D>::total_measure() const {
+  double sum = 0;
+  for (const Info& info : info_) sum += info.measure;
+  return sum;
+}
+
+template class PowerDiagram<2>;
+template class PowerDiagram<3>;
+
+}  // namespace opd

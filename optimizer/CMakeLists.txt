@@ -1,0 +1,17 @@
+file(GLOB OPD_OPTIMIZER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(OPD_OPTIMIZER_SOURCES)
+  add_library(opd_optimizer ${OPD_OPTIMIZER_SOURCES})
+  target_link_libraries(opd_optimizer PRIVATE $<BUILD_INTERFACE:opd_warnings>)
+else()
+  add_library(opd_optimizer INTERFACE)
+endif()
+add_library(opd::optimizer ALIAS opd_optimizer)
+if(OPD_OPTIMIZER_SOURCES)
+  target_include_directories(opd_optimizer PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+  target_link_libraries(opd_optimizer PUBLIC opd::kernel opd_lbfgspp)
+else()
+  target_include_directories(opd_optimizer INTERFACE
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+  target_link_libraries(opd_optimizer INTERFACE opd::kernel opd_lbfgspp)
+endif()

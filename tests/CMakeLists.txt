@@ -1,0 +1,14 @@
+# One doctest executable with every suite; files mirror the library's layout.
+file(GLOB OPD_TEST_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/kernel/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/optimizer/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/oracle/*.cpp)
+add_executable(opd_tests main.cpp ${OPD_TEST_SOURCES})
+target_include_directories(opd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(opd_tests PRIVATE opd::kernel opd::optimizer doctest::doctest opd_warnings)
+include(doctest)
+doctest_discover_tests(opd_tests)
+
+if(OPD_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
