@@ -93,6 +93,7 @@ Domain<D> Domain<D>::convex(const std::vector<HalfSpace<D>>& halfspaces) {
       hi = hi.cwiseMax(cell.vertex[v]);
     }
     if (pass == 0) {
+
       if ((lo.array() <= -0.5 * big).any() || (hi.array() >= 0.5 * big).any())
         throw std::invalid_argument("convex domain: the half-spaces do not bound a region");
       const Vec<D> margin = Vec<D>::Constant(0.01 * (hi - lo).maxCoeff());
@@ -100,7 +101,22 @@ Domain<D> Domain<D>::convex(const std::vector<HalfSpace<D>>& halfspaces) {
     } else {
       if (!((hi - lo).array() > 1e-12 * (hi - lo).maxCoeff()).all())
         throw std::invalid_argument("convex domain: the region is flat (zero measure)");
-      ConvexPiece<D> piece{Box<D>{lo, hi}, hs, cell.measure};
+      // Axis-aligned half-spaces are faces of the bounding box: snap the box to
+      // them and drop them, or every cell would be clipped twice by one plane.
+      std::vector<HalfSpace<D>> kept;
+      for (const auto& h : hs) {
+        int axis = -1;
+        for (int a = 0; a < D; ++a)
+          if (std::abs(h.normal[a]) == 1) axis = a;
+        if (axis < 0) {
+          kept.push_back(h);
+        } else if (h.normal[axis] > 0) {
+          hi[axis] = h.offset;
+        } else {
+          lo[axis] = -h.offset;
+        }
+      }
+      ConvexPiece<D> piece{Box<D>{lo, hi}, kept, cell.measure};
       return make_domain<D>(piece, "convex");
     }
   }

@@ -1,6 +1,7 @@
 #include "opd/power_diagram.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -57,8 +58,13 @@ struct Scratch {
 // Builds the cell of site i in `s.cell` (local coordinates, origin at the site).
 template <int D>
 void build_cell(int i, const Points<D>& sites, const Eigen::VectorXd& weights, double w_max,
-                const ConvexPiece<D>& piece, const Grid<D>& grid, Scratch<D>& s) {
+                const std::vector<std::uint8_t>& hidden, const ConvexPiece<D>& piece,
+                const Grid<D>& grid, Scratch<D>& s) {
   auto& cell = s.cell;
+  if (hidden[i]) {
+    cell.make_empty();
+    return;
+  }
   const Vec<D> x = sites.col(i);
   const double w_i = weights.size() ? weights[i] : 0.0;
   cell.reset(piece.box.lo - x, piece.box.hi - x);
@@ -76,11 +82,10 @@ void build_cell(int i, const Points<D>& sites, const Eigen::VectorXd& weights, d
   update_reach();
 
   const auto center = grid.bucket_of(x);
-  bool hidden = false;
   for (int ring = 0;; ++ring) {
     s.candidates.clear();
     auto gather = [&](int j, const Vec<D>& p) {
-      if (j == i) return;
+      if (j == i || hidden[j]) return;
       const double d2 = (p - x).squaredNorm();
       if (d2 <= reach2) s.candidates.emplace_back(d2, j);
     };
@@ -90,13 +95,7 @@ void build_cell(int i, const Points<D>& sites, const Eigen::VectorXd& weights, d
     for (const auto& [d2, j] : s.candidates) {
       if (d2 > reach2) break;
       const double w_j = weights.size() ? weights[j] : 0.0;
-      if (d2 == 0) {  // exact duplicate: the bisector degenerates to all or nothing
-        if (w_j > w_i || (w_j == w_i && j < i)) {
-          hidden = true;
-          break;
-        }
-        continue;
-      }
+      if (d2 == 0) continue;  // a duplicate that i hides: its constraint is void
       const Vec<D> e = sites.col(j) - x;
       const double length = std::sqrt(d2);
       if (cell.clip(e / length, (d2 + w_i - w_j) / (2 * length), j)) {
@@ -104,13 +103,9 @@ void build_cell(int i, const Points<D>& sites, const Eigen::VectorXd& weights, d
         update_reach();
       }
     }
-    if (hidden || cell.empty()) break;
+    if (cell.empty()) break;
     const double clearance = grid.ring_clearance(x, center, ring);
     if (clearance == std::numeric_limits<double>::infinity() || clearance * clearance > reach2) break;
-  }
-  if (hidden) {
-    cell.make_empty();
-    return;
   }
   // The domain's own half-spaces; skip those that the cell's bounding ball
   // (centre x, radius R) does not reach.
@@ -120,6 +115,29 @@ void build_cell(int i, const Points<D>& sites, const Eigen::VectorXd& weights, d
     const double offset = h.offset - h.normal.dot(x);
     if (offset >= 0 && offset * offset >= r2) continue;
     cell.clip(h.normal, offset, kDomainBoundary);
+  }
+}
+
+// hidden[i] = 1 if an exact duplicate of site i is heavier, or as heavy with a
+// lower index. Such a site has an empty cell and never constrains another
+// cell (its dominating twin imposes the same or a stronger constraint).
+// Duplicates share a grid bucket, so this is one scan of each bucket.
+template <int D>
+void find_hidden_duplicates(const Points<D>& sites, const Eigen::VectorXd& weights,
+                            const Grid<D>& grid, std::vector<std::uint8_t>& hidden) {
+  const int n = int(sites.cols());
+  hidden.assign(n, 0);
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static)
+#endif
+  for (int i = 0; i < n; ++i) {
+    const Vec<D> x = sites.col(i);
+    const double w_i = weights.size() ? weights[i] : 0.0;
+    grid.for_each_in_ring(grid.bucket_of(x), 0, [&](int j, const Vec<D>& p) {
+      if (j == i || p != x) return;
+      const double w_j = weights.size() ? weights[j] : 0.0;
+      if (w_j > w_i || (w_j == w_i && j < i)) hidden[i] = 1;
+    });
   }
 }
 
@@ -136,6 +154,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   const int n = int(sites.cols());
   const double w_max = weights.size() ? weights.maxCoeff() : 0.0;
   const Grid<D> grid(sites, options.points_per_bucket);
+  find_hidden_duplicates<D>(sites, weights, grid, hidden_);
 
   info_.resize(n);
   const int blocks = (n + kBlock - 1) / kBlock;
@@ -156,7 +175,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
       block.facet.clear();
       block.loop.clear();
       for (int i = b * kBlock, end = std::min(n, (b + 1) * kBlock); i < end; ++i) {
-        build_cell<D>(i, sites, weights, w_max, piece, grid, s);
+        build_cell<D>(i, sites, weights, w_max, hidden_, piece, grid, s);
         Info& info = info_[i];
         info.first_vertex = int(block.vertex.size());
         info.first_facet = int(block.facet.size());

@@ -41,6 +41,9 @@ class PowerCell3 {
   const std::vector<Plane>& planes() const { return planes_; }
 
   double max_squared_radius() const;  // max |v|^2 over the vertices
+  // Clips whose conflict zone stayed inconsistent even with a tolerance band:
+  // the cell's topology may be wrong. Zero on any input we know of.
+  int degenerate_clips() const { return degenerate_clips_; }
 
   // Facet loops, outward oriented (counter-clockwise seen from outside).
   // `loop_vertex` gets, facet after facet, indices into vertex(); `facet_plane`
@@ -54,13 +57,17 @@ class PowerCell3 {
     int plane[3];
   };
   Vec3 intersect(int a, int b, int c) const;
+  Vec3 edge_point(int a, int b, int t, const Vec3& normal, double offset) const;
+  bool boundary_is_one_cycle() const;
 
   std::vector<Plane> planes_;
+  int degenerate_clips_ = 0;
   std::vector<Triangle> triangle_;   // one per cell vertex
   std::vector<Vec3> point_;          // the vertex of each triangle
   // Scratch, kept to avoid allocation in the clipping loop.
   std::vector<std::uint8_t> conflict_;
-  std::vector<std::uint64_t> conflict_edge_;
+  std::vector<std::uint64_t> conflict_edge_;  // directed edges (a, b) of conflict triangles
+  std::vector<int> conflict_triangle_;        // the triangle of each conflict edge
   std::vector<Triangle> next_triangle_;
   std::vector<Vec3> next_point_;
   mutable std::vector<int> plane_first_, plane_count_, around_;

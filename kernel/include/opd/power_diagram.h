@@ -11,6 +11,7 @@
 // weight the lower index does, the others are empty.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -74,6 +75,7 @@ class PowerDiagram {
     std::vector<int> loop;
   };
   std::vector<Info> info_;
+  std::vector<std::uint8_t> hidden_;  // sites hidden by an exact duplicate
   std::vector<Block> block_;
 };
 
