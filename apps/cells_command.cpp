@@ -1,0 +1,94 @@
+// `opd cells`: the power diagram of given weighted sites, one CSV row per site.
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <set>
+#include <stdexcept>
+
+#include "atomic_file.h"
+#include "commands.h"
+#include "opd/power_diagram.h"
+#include "sites_csv.h"
+
+namespace opd::app {
+namespace {
+
+struct CellsOptions {
+  std::string sites, domain, output;
+  int threads = 0;
+};
+
+template <int D>
+void write_cells(std::ostream& out, const PowerDiagram<D>& diagram) {
+  out.precision(17);
+  out << "site,empty,measure,cx,cy" << (D == 3 ? ",cz" : "") << ",neighbors\n";
+  std::set<int> neighbors;
+  for (int i = 0; i < diagram.size(); ++i) {
+    const CellView<D> c = diagram.cell(i);
+    out << i << ',' << (c.empty ? 1 : 0) << ',' << c.measure;
+    for (int a = 0; a < D; ++a) out << ',' << (c.empty ? 0.0 : c.centroid[a]);
+    // Facets below 1e-12 of the cell's size are rounding slivers of degenerate
+    // (co-circular) configurations: a corner touch, not an adjacency.
+    const double negligible = 1e-12 * std::pow(c.measure, (D - 1.0) / D);
+    neighbors.clear();
+    for (int f = 0; f < c.facet_count; ++f)
+      if (c.facet[f].neighbor != kDomainBoundary && c.facet[f].measure > negligible)
+        neighbors.insert(c.facet[f].neighbor);
+    out << ',';
+    bool first = true;
+    for (int j : neighbors) {
+      out << (first ? "" : ";") << j;
+      first = false;
+    }
+    out << '\n';
+  }
+}
+
+template <int D>
+void run_cells(const CellsOptions& o, const SitesFile& sites, const Domain<D>& domain) {
+  PowerDiagram<D> diagram;
+  const Points<D> positions = sites.positions;
+  const auto start = std::chrono::steady_clock::now();
+  diagram.compute(positions, sites.weights, domain, DiagramOptions{o.threads, 2.0});
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (o.output.empty()) {
+    write_cells<D>(std::cout, diagram);
+  } else {
+    AtomicFile file(o.output);
+    write_cells<D>(file.stream(), diagram);
+    file.commit();
+  }
+  std::cerr.precision(15);
+  std::cerr << "cells: " << diagram.size() << ", empty: " << diagram.empty_count()
+            << ", total measure: " << diagram.total_measure() << " (domain " << domain.measure()
+            << "), seconds: " << seconds << '\n';
+}
+
+}  // namespace
+
+Action add_cells_command(CLI::App& app) {
+  auto o = std::make_shared<CellsOptions>();
+  CLI::App* cmd = app.add_subcommand("cells", "Power diagram of given weighted sites");
+  cmd->add_option("--sites", o->sites, "Sites CSV, header x,y[,w] or x,y,z[,w]")->required();
+  cmd->add_option("--domain", o->domain,
+                  "box:x0,x1,y0,y1[,z0,z1] | disk:cx,cy,r[,segments] | ball:cx,cy,cz,r[,level]")
+      ->required();
+  cmd->add_option("-o,--output", o->output,
+                  "Output CSV (site,empty,measure,cx,cy[,cz],neighbors); default standard output");
+  cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  return [cmd, o] {
+    if (!*cmd) return;
+    const SitesFile sites = read_sites_csv(o->sites);
+    const int dim = domain_spec_dimension(o->domain);
+    if (dim != sites.dim)
+      throw std::runtime_error("the sites are " + std::to_string(sites.dim) + "D but domain \"" +
+                               o->domain + "\" is " + std::to_string(dim) + "D");
+    if (dim == 2)
+      run_cells<2>(*o, sites, parse_domain2(o->domain));
+    else
+      run_cells<3>(*o, sites, parse_domain3(o->domain));
+  };
+}
+
+}  // namespace opd::app

@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# Runs the opd binary on small inputs and checks its outputs and error paths.
+# Usage: test_cli.sh PATH/TO/opd
+set -u
+opd="$1"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0 passes=0
+pass() { passes=$((passes + 1)); }
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+# expect CODE PATTERN -- command...: exit code and a pattern in stderr.
+expect() {
+  local code="$1" pattern="$2"; shift 3
+  "$@" > "$work/out" 2> "$work/err"
+  local got=$?
+  if [ "$got" != "$code" ]; then fail "$* exited $got, expected $code: $(head -3 "$work/err")"; return; fi
+  if [ -n "$pattern" ] && ! grep -q -- "$pattern" "$work/err"; then
+    fail "$*: stderr lacks '$pattern': $(head -3 "$work/err")"; return
+  fi
+  pass
+}
+
+# A 3x3 lattice in the unit square: every cell is a 1/9 square.
+printf 'x,y\n' > "$work/grid.csv"
+for i in 0 1 2; do for j in 0 1 2; do
+  awk "BEGIN { printf \"%.17g,%.17g\\n\", ($i + 0.5) / 3, ($j + 0.5) / 3 }" >> "$work/grid.csv"
+done; done
+expect 0 "cells: 9, empty: 0" -- "$opd" cells --sites "$work/grid.csv" --domain box:0,1,0,1 -o "$work/cells.csv"
+[ "$(head -1 "$work/cells.csv")" = "site,empty,measure,cx,cy,neighbors" ] && pass || fail "cells header"
+[ "$(wc -l < "$work/cells.csv")" = 10 ] && pass || fail "one row per site"
+awk -F, 'NR > 1 { s += $3; if ($3 < 1/9 - 1e-12 || $3 > 1/9 + 1e-12) bad = 1 }
+  END { exit !(s > 1 - 1e-12 && s < 1 + 1e-12 && !bad) }' "$work/cells.csv" && pass || fail "cell areas"
+# The centre cell (site 4) touches exactly sites 1, 3, 5, 7 along edges (corners have zero length).
+[ "$(awk -F, '$1 == 4 { print $6 }' "$work/cells.csv")" = "1;3;5;7" ] && pass || fail "neighbours of the centre: $(awk -F, '$1 == 4' "$work/cells.csv")"
+ls "$work" | grep -q tmp && fail "temporary file left behind" || pass
+
+# 3D with weights: two sites split the cube at x = 0.5 + (w0 - w1) / (2 * 0.5) = 0.6.
+printf 'x,y,z,w\n0.25,0.5,0.5,0.05\n0.75,0.5,0.5,-0.05\n' > "$work/two.csv"
+expect 0 "cells: 2" -- "$opd" cells --sites "$work/two.csv" --domain box:0,1,0,1,0,1 -o "$work/two_cells.csv"
+awk -F, 'NR == 2 { exit !($3 > 0.6 - 1e-12 && $3 < 0.6 + 1e-12 && $7 == "1") }' "$work/two_cells.csv" && pass || fail "weighted split: $(cat "$work/two_cells.csv")"
+expect 0 "cells: 2" -- "$opd" cells --sites "$work/two.csv" --domain ball:0.5,0.5,0.5,0.5,1
+expect 0 "" -- "$opd" cells --sites "$work/grid.csv" --domain disk:0.5,0.5,0.5,32 --threads 2
+
+# Usage errors: exit 2.
+expect 2 "" -- "$opd"
+expect 2 "domain" -- "$opd" cells --sites "$work/grid.csv"
+expect 2 "" -- "$opd" cells --sites "$work/grid.csv" --domain box:0,1,0,1 --bogus
+expect 2 "" -- "$opd" cells --sites "$work/grid.csv" --domain box:0,1,0,1 --threads -3
+expect 0 "" -- "$opd" --help
+expect 0 "" -- "$opd" --version
+
+# Runtime errors: exit 1 with a message naming the problem.
+expect 1 "unknown kind" -- "$opd" cells --sites "$work/grid.csv" --domain sphere:0,0,1
+expect 1 "not a finite number" -- "$opd" cells --sites "$work/grid.csv" --domain box:0,1,zero,1
+expect 1 "axis 1" -- "$opd" cells --sites "$work/grid.csv" --domain box:0,1,1,0
+expect 1 "radius" -- "$opd" cells --sites "$work/grid.csv" --domain disk:0,0,-1
+expect 1 "2D but domain" -- "$opd" cells --sites "$work/grid.csv" --domain box:0,1,0,1,0,1
+expect 1 "cannot read sites file" -- "$opd" cells --sites "$work/missing.csv" --domain box:0,1,0,1
+printf 'x,y\n0.1,0.2\n0.3,oops\n' > "$work/bad.csv"
+expect 1 "bad.csv:3: column y" -- "$opd" cells --sites "$work/bad.csv" --domain box:0,1,0,1
+printf 'x,y\n0.1,0.2\n0.3\n' > "$work/short.csv"
+expect 1 "short.csv:3: expected 2 values" -- "$opd" cells --sites "$work/short.csv" --domain box:0,1,0,1
+printf 'a,b\n' > "$work/header.csv"
+expect 1 "header.csv:1: header" -- "$opd" cells --sites "$work/header.csv" --domain box:0,1,0,1
+printf 'x,y\n' > "$work/empty.csv"
+expect 1 "no sites" -- "$opd" cells --sites "$work/empty.csv" --domain box:0,1,0,1
+printf 'x,y\nnan,0.5\n' > "$work/nan.csv"
+expect 1 "not a finite number" -- "$opd" cells --sites "$work/nan.csv" --domain box:0,1,0,1
+expect 1 "cannot write" -- "$opd" cells --sites "$work/grid.csv" --domain box:0,1,0,1 -o "$work/no/such/dir/out.csv"
+
+echo "$passes passed, $failures failed"
+[ "$failures" = 0 ]
