@@ -1,0 +1,76 @@
+// Scalar fields: the target function f and the density rho of an optimal power diagram.
+//
+// The integrator evaluates a field at thousands of quadrature points per cell, so the
+// interface is batched: one virtual call per batch, never one per point. Points come in
+// structure-of-arrays form, which is what the quadrature code produces and what a
+// vectorizing compiler wants.
+//
+// Derivatives are optional. The defaults below are central finite differences of
+// values(), evaluated in batches as well; compiled fields (builtin_fields.h) override
+// them with closed forms.
+#pragma once
+
+#include <string>
+
+namespace opd {
+
+// Points in structure-of-arrays form: point k is (x[k], y[k], z[k]), k < size.
+// z == nullptr means z = 0 everywhere: a 2D problem.
+struct PointBatch {
+  const double* x;
+  const double* y;
+  const double* z;
+  int size;
+};
+
+// A function R^3 -> R (or R^2 -> R on 2D batches).
+//
+// Thread safety: every member is const and must be safe to call concurrently from
+// several threads (OpenMP or not) on the same object. Implementations keep no shared
+// mutable state other than per-thread scratch.
+//
+// 2D convention: on a batch with z == nullptr the field is a function of (x, y) on the
+// plane z = 0; gradients() sets gz = 0 and hessians() sets zz = xz = yz = 0, for the
+// built-in closed forms and the finite-difference defaults alike.
+//
+// Errors: evaluation never throws (it runs inside OpenMP regions). A point where the
+// field is undefined yields NaN or Inf, which propagates; the integrator checks its
+// results and reports the offending cell.
+class ScalarField {
+ public:
+  virtual ~ScalarField() = default;
+
+  // out[k] = f(x[k], y[k], z[k]) for k < batch.size.
+  virtual void values(const PointBatch& batch, double* out) const = 0;
+
+  // out[3k + 0..2] = (df/dx, df/dy, df/dz) at point k; out has 3 * batch.size entries.
+  // Default: central differences of values() with step h = cbrt(eps) * max(1, |t|) on
+  // each axis t (6e-6 for |t| <= 1). Rounding eps |f| / h plus truncation h^2/6 |f'''|
+  // gives an absolute error of about 4e-11 |f| + 6e-12 |f'''| (for |t| <= 1), i.e.
+  // roughly 10 significant digits for a smooth field of moderate size. It costs 2 values
+  // per axis and point (4 in 2D, 6 in 3D).
+  virtual void gradients(const PointBatch& batch, double* out) const;
+
+  // out[6k + 0..5] = (f_xx, f_yy, f_zz, f_xy, f_xz, f_yz) at point k; out has
+  // 6 * batch.size entries.
+  // Default: second central differences of values() with step h = eps^(1/4) * max(1, |t|)
+  // per axis (1.2e-4 for |t| <= 1): the three-point rule on the diagonal and the
+  // four-point cross rule (f(+,+) - f(+,-) - f(-,+) + f(-,-)) / (4 h_a h_b) off it.
+  // Rounding ~4 eps |f| / h^2 and truncation ~h^2/12 |f''''| balance near this step, for
+  // an absolute error of at most about 6e-8 |f| + 1e-9 |f''''| (for |t| <= 1), i.e. about
+  // 7 significant digits: adequate for metrics and anisotropy estimates, not for further
+  // differentiation. It costs 9 values per point in 2D and 19 in 3D.
+  virtual void hessians(const PointBatch& batch, double* out) const;
+
+  // True when gradients() and hessians() are exact closed forms, not finite differences.
+  virtual bool has_analytic_derivatives() const { return false; }
+
+  // Human-readable definition, e.g. the formula text "x^2+y^2".
+  virtual std::string description() const = 0;
+
+  // Single-point convenience; each call is one virtual values() call, so do not use it
+  // in hot loops.
+  double value(double x, double y, double z = 0) const;
+};
+
+}  // namespace opd

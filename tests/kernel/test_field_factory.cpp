@@ -1,0 +1,56 @@
+// make_field: built-in names first, formulas otherwise.
+#include <doctest/doctest.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "opd/field_factory.h"
+
+TEST_CASE("make_field: built-in names, with or without the builtin: prefix") {
+  const auto plain = opd::make_field("x2y2");
+  CHECK(plain->has_analytic_derivatives());
+  CHECK(plain->description() == "x^2+y^2");
+  CHECK(opd::make_field("builtin:aniso100")->description() == "100*x^2+y^2");
+  CHECK(opd::make_field("aniso:8,1,1")->has_analytic_derivatives());
+  CHECK(opd::make_field("builtin:aniso:2,1,1")->value(1, 1, 1) == 4.0);
+
+  try {
+    opd::make_field("builtin:nope");
+    FAIL("no exception");
+  } catch (const std::invalid_argument& e) {
+    CHECK(std::string(e.what()).find("\"nope\"") != std::string::npos);
+  }
+  // A bad coefficient list is a bad built-in, not a formula.
+  try {
+    opd::make_field("aniso:1,x,3");
+    FAIL("no exception");
+  } catch (const std::invalid_argument& e) {
+    CHECK(std::string(e.what()).find("aniso:1,x,3") != std::string::npos);
+    CHECK(std::string(e.what()).find("coefficient") != std::string::npos);
+  }
+}
+
+#ifdef OPD_WITH_MUPARSER
+TEST_CASE("make_field: anything else is a formula") {
+  const auto field = opd::make_field("x^2+y^2");
+  CHECK_FALSE(field->has_analytic_derivatives());
+  CHECK(field->description() == "x^2+y^2");
+  CHECK(field->value(1, 2) == 5.0);
+  try {
+    opd::make_field("x^2+*y");
+    FAIL("no exception");
+  } catch (const std::invalid_argument& e) {
+    CHECK(std::string(e.what()).find("position 4") != std::string::npos);
+  }
+}
+#else
+TEST_CASE("make_field: without muparser, formulas are refused with the reason") {
+  try {
+    opd::make_field("x^2+y^2");
+    FAIL("no exception");
+  } catch (const std::invalid_argument& e) {
+    CHECK(std::string(e.what()).find("muparser") != std::string::npos);
+    CHECK(std::string(e.what()).find("x2y2") != std::string::npos);
+  }
+}
+#endif
