@@ -5,15 +5,24 @@
 namespace opd {
 
 void PowerCell2::reset(const Vec2& lo, const Vec2& hi) {
-  vertex_.assign({Vec2(lo.x(), lo.y()), Vec2(hi.x(), lo.y()), Vec2(hi.x(), hi.y()),
-                  Vec2(lo.x(), hi.y())});
-  tag_.assign(4, kDomainBoundary);
+  if (vertex_.size() < 8) {
+    vertex_.resize(8);
+    tag_.resize(8);
+  }
+  vertex_[0] = Vec2(lo.x(), lo.y());
+  vertex_[1] = Vec2(hi.x(), lo.y());
+  vertex_[2] = Vec2(hi.x(), hi.y());
+  vertex_[3] = Vec2(lo.x(), hi.y());
+  std::fill(tag_.begin(), tag_.begin() + 4, kDomainBoundary);
+  size_ = 4;
+  radius2_ = 0;
+  for (int k = 0; k < 4; ++k) radius2_ = std::max(radius2_, vertex_[k].squaredNorm());
 }
 
 bool PowerCell2::clip(const Vec2& normal, double offset, int tag) {
-  const int n = size();
+  const int n = size_;
   if (n == 0) return false;
-  side_.resize(n);
+  if (int(side_.size()) < n) side_.resize(2 * n);
   int outside = 0;
   for (int k = 0; k < n; ++k) {
     side_[k] = normal.dot(vertex_[k]) - offset;
@@ -25,50 +34,49 @@ bool PowerCell2::clip(const Vec2& normal, double offset, int tag) {
     return true;
   }
   // Sutherland–Hodgman on a convex polygon; each emitted vertex carries the tag
-  // of the edge that leaves it.
-  next_vertex_.clear();
-  next_tag_.clear();
+  // of the edge that leaves it. A convex polygon gains at most one vertex.
+  if (int(next_vertex_.size()) < n + 1) {
+    next_vertex_.resize(2 * n + 2);
+    next_tag_.resize(2 * n + 2);
+  }
+  Vec2* out = next_vertex_.data();
+  int* out_tag = next_tag_.data();
+  int m = 0;
+  double r2 = 0;
+  auto emit = [&](const Vec2& v, int t) {
+    out[m] = v;
+    out_tag[m++] = t;
+    r2 = std::max(r2, v.squaredNorm());
+  };
   for (int k = 0; k < n; ++k) {
     const int k1 = k + 1 == n ? 0 : k + 1;
     const double s0 = side_[k], s1 = side_[k1];
     if (s0 <= 0) {
       if (s1 <= 0) {
-        next_vertex_.push_back(vertex_[k]);
-        next_tag_.push_back(tag_[k]);
+        emit(vertex_[k], tag_[k]);
       } else if (s0 == 0) {  // leaves exactly at vertex k: it starts the new edge
-        next_vertex_.push_back(vertex_[k]);
-        next_tag_.push_back(tag);
+        emit(vertex_[k], tag);
       } else {
-        next_vertex_.push_back(vertex_[k]);
-        next_tag_.push_back(tag_[k]);
+        emit(vertex_[k], tag_[k]);
         // s0 < 0 < s1: the denominator cannot vanish and t lies in (0, 1).
-        const double t = s0 / (s0 - s1);
-        next_vertex_.push_back(vertex_[k] + t * (vertex_[k1] - vertex_[k]));
-        next_tag_.push_back(tag);
+        emit(vertex_[k] + (s0 / (s0 - s1)) * (vertex_[k1] - vertex_[k]), tag);
       }
     } else if (s1 < 0) {  // re-enters strictly inside edge k
-      const double t = s0 / (s0 - s1);
-      next_vertex_.push_back(vertex_[k] + t * (vertex_[k1] - vertex_[k]));
-      next_tag_.push_back(tag_[k]);
+      emit(vertex_[k] + (s0 / (s0 - s1)) * (vertex_[k1] - vertex_[k]), tag_[k]);
     }
     // s0 > 0, s1 == 0: vertex k1 is emitted by the next step.
   }
   vertex_.swap(next_vertex_);
   tag_.swap(next_tag_);
-  if (vertex_.size() < 3) make_empty();
+  size_ = m;
+  radius2_ = r2;
+  if (m < 3) make_empty();
   return true;
 }
 
-double PowerCell2::max_squared_radius() const {
-  double r2 = 0;
-  for (const Vec2& v : vertex_) r2 = std::max(r2, v.squaredNorm());
-  return r2;
-}
-
 double PowerCell2::area() const {
-  const int n = size();
   double twice = 0;
-  for (int k = 1; k + 1 < n; ++k) {
+  for (int k = 1; k + 1 < size_; ++k) {
     const Vec2 a = vertex_[k] - vertex_[0], b = vertex_[k + 1] - vertex_[0];
     twice += a.x() * b.y() - a.y() * b.x();
   }
@@ -76,10 +84,9 @@ double PowerCell2::area() const {
 }
 
 Vec2 PowerCell2::centroid() const {
-  const int n = size();
   double twice = 0;
   Vec2 moment = Vec2::Zero();
-  for (int k = 1; k + 1 < n; ++k) {
+  for (int k = 1; k + 1 < size_; ++k) {
     const Vec2 a = vertex_[k] - vertex_[0], b = vertex_[k + 1] - vertex_[0];
     const double t = a.x() * b.y() - a.y() * b.x();
     twice += t;

@@ -9,14 +9,8 @@ namespace {
 
 double det3(const Vec3& a, const Vec3& b, const Vec3& c) { return a.dot(b.cross(c)); }
 
-// Marks a conflict edge whose reverse is also in the zone (not on its boundary).
-constexpr std::uint64_t kInterior = ~std::uint64_t(0);
 // |det| of three unit normals above which intersecting the planes is accurate.
 constexpr double kWellConditioned = 1e-4;
-
-std::uint64_t edge_key(int a, int b) {
-  return (std::uint64_t(std::uint32_t(a)) << 32) | std::uint32_t(b);
-}
 
 }  // namespace
 
@@ -29,25 +23,27 @@ Vec3 PowerCell3::intersect(int a, int b, int c) const {
          det;
 }
 
-// The vertex where the cell edge between planes a and b meets the new plane.
-// Usually the intersection of the three planes; when that is ill-conditioned
-// (the three planes nearly share a line, e.g. a plane through an existing
-// edge), interpolate along the edge from the conflict vertex (triangle t) to
-// the surviving vertex across it, which is exact in the degenerate limit.
-Vec3 PowerCell3::edge_point(int a, int b, int t, const Vec3& normal, double offset) const {
-  const Vec3 bc = planes_[b].normal.cross(normal);
-  const double det = planes_[a].normal.dot(bc);
-  if (std::abs(det) > kWellConditioned) return intersect(a, b, int(planes_.size()) - 1);
+// The vertex where the cell edge between planes a and b meets the new plane
+// (the last one). Usually the intersection of the three planes; when that is
+// ill-conditioned (the three planes nearly share a line, e.g. a plane through
+// an existing edge), interpolate along the edge from the conflict vertex
+// (triangle t) to the surviving vertex across it, exact in the degenerate limit.
+Vec3 PowerCell3::edge_point(int a, int b, int t) const {
+  const int p = int(planes_.size()) - 1;
+  const Vec3& normal = planes_[p].normal;
+  const double offset = planes_[p].offset;
+  if (std::abs(planes_[a].normal.dot(planes_[b].normal.cross(normal))) > kWellConditioned)
+    return intersect(a, b, p);
   const int n = vertex_count();
   for (int u = 0; u < n; ++u) {
-    if (conflict_[u]) continue;
-    const int* p = triangle_[u].plane;
-    if ((p[0] == b && p[1] == a) || (p[1] == b && p[2] == a) || (p[2] == b && p[0] == a)) {
+    const int* q = triangle_[u].plane;
+    if ((q[0] == b && q[1] == a) || (q[1] == b && q[2] == a) || (q[2] == b && q[0] == a)) {
       const double s_in = normal.dot(point_[u]) - offset, s_out = normal.dot(point_[t]) - offset;
-      return point_[t] + (s_out / (s_out - s_in)) * (point_[u] - point_[t]);
+      const double f = s_out / (s_out - s_in);  // may exceed 1 when s_in is inside the band
+      return point_[t] + std::min(f, 1.0) * (point_[u] - point_[t]);
     }
   }
-  return intersect(a, b, int(planes_.size()) - 1);
+  return intersect(a, b, p);
 }
 
 void PowerCell3::reset(const Vec3& lo, const Vec3& hi) {
@@ -77,7 +73,6 @@ void PowerCell3::reset(const Vec3& lo, const Vec3& hi) {
 bool PowerCell3::clip(const Vec3& normal, double offset, int tag) {
   const int n = vertex_count();
   if (n == 0) return false;
-  conflict_.resize(n);
   // Vertices strictly outside are in conflict. When the plane passes through a
   // vertex or an edge (regular lattices, shared domain faces), rounding may
   // scatter the conflicts so that the zone is no longer a disk; then vertices
@@ -85,39 +80,15 @@ bool PowerCell3::clip(const Vec3& normal, double offset, int tag) {
   // of at most that band in measure.
   double band = 0;
   for (int attempt = 0;; ++attempt) {
-    int conflicts = 0;
-    for (int t = 0; t < n; ++t) {
-      const bool c = normal.dot(point_[t]) - offset > band;
-      conflict_[t] = c;
-      conflicts += c;
-    }
-    if (conflicts == 0) return false;
-    if (conflicts == n) {
+    conflict_.clear();
+    for (int t = 0; t < n; ++t)
+      if (normal.dot(point_[t]) - offset > band) conflict_.push_back(t);
+    if (conflict_.empty()) return false;
+    if (int(conflict_.size()) == n) {
       make_empty();
       return true;
     }
-    // Directed edges of the conflict zone; an edge whose reverse is not in the
-    // zone lies on its boundary. The zone is small (a few triangles), so a
-    // quadratic search beats any hashing.
-    conflict_edge_.clear();
-    conflict_triangle_.clear();
-    for (int t = 0; t < n; ++t) {
-      if (!conflict_[t]) continue;
-      const int* p = triangle_[t].plane;
-      conflict_edge_.push_back(edge_key(p[0], p[1]));
-      conflict_edge_.push_back(edge_key(p[1], p[2]));
-      conflict_edge_.push_back(edge_key(p[2], p[0]));
-      conflict_triangle_.insert(conflict_triangle_.end(), {t, t, t});
-    }
-    for (std::size_t k = 0; k < conflict_edge_.size(); ++k) {
-      const std::uint64_t e = conflict_edge_[k];
-      if (e == kInterior) continue;
-      const int a = int(e >> 32), b = int(e & 0xffffffffu);
-      const auto reverse =
-          std::find(conflict_edge_.begin() + k + 1, conflict_edge_.end(), edge_key(b, a));
-      if (reverse != conflict_edge_.end()) *reverse = conflict_edge_[k] = kInterior;
-    }
-    if (boundary_is_one_cycle()) break;
+    if (find_zone_boundary()) break;
     if (attempt == 2) {
       ++degenerate_clips_;
       break;
@@ -130,52 +101,92 @@ bool PowerCell3::clip(const Vec3& normal, double offset, int tag) {
       band *= 1e3;
     }
   }
-  // Boundary edges each get a new triangle (a, b, new plane): same edge
-  // direction, so orientation stays consistent with the surviving neighbour (b, a, .).
+  // Each boundary edge (a, b) of the zone gets a triangle (a, b, new plane):
+  // same edge direction, so orientation stays consistent with the surviving
+  // neighbour (b, a, .). New triangles reuse the conflict slots first.
   const int new_plane = int(planes_.size());
   planes_.push_back({normal, offset, tag});
-
-  next_triangle_.clear();
-  next_point_.clear();
-  for (int t = 0; t < n; ++t) {
-    if (conflict_[t]) continue;
-    next_triangle_.push_back(triangle_[t]);
-    next_point_.push_back(point_[t]);
+  new_point_.clear();
+  for (const BoundaryEdge& e : boundary_) new_point_.push_back(edge_point(e.a, e.b, e.t));
+  const int reused = int(std::min(conflict_.size(), boundary_.size()));
+  for (int k = 0; k < reused; ++k) {
+    triangle_[conflict_[k]] = Triangle{{boundary_[k].a, boundary_[k].b, new_plane}};
+    point_[conflict_[k]] = new_point_[k];
   }
-  for (std::size_t k = 0; k < conflict_edge_.size(); ++k) {
-    const std::uint64_t e = conflict_edge_[k];
-    if (e == kInterior) continue;
-    const int a = int(e >> 32), b = int(e & 0xffffffffu);
-    next_triangle_.push_back(Triangle{{a, b, new_plane}});
-    next_point_.push_back(edge_point(a, b, conflict_triangle_[k], normal, offset));
+  for (std::size_t k = reused; k < boundary_.size(); ++k) {
+    triangle_.push_back(Triangle{{boundary_[k].a, boundary_[k].b, new_plane}});
+    point_.push_back(new_point_[k]);
   }
-  triangle_.swap(next_triangle_);
-  point_.swap(next_point_);
+  // Leftover conflict slots (ascending): fill each from the end, largest first,
+  // so the element moved in is never itself a leftover.
+  for (int k = int(conflict_.size()) - 1; k >= reused; --k) {
+    const int hole = conflict_[k];
+    if (hole != vertex_count() - 1) {
+      triangle_[hole] = triangle_.back();
+      point_[hole] = point_.back();
+    }
+    triangle_.pop_back();
+    point_.pop_back();
+  }
   return true;
 }
 
-bool PowerCell3::boundary_is_one_cycle() const {
-  // Follow a -> b along boundary edges from the first one; a disk's boundary
-  // returns to its start after visiting every boundary edge exactly once.
-  int edges = 0, start = -1;
-  for (std::size_t k = 0; k < conflict_edge_.size(); ++k)
-    if (conflict_edge_[k] != kInterior) {
-      ++edges;
-      if (start < 0) start = int(k);
+bool PowerCell3::find_zone_boundary() {
+  // A directed edge (a, b) of a conflict triangle is on the zone's boundary iff
+  // its reverse (b, a) is not an edge of another conflict triangle.
+  boundary_.clear();
+  const int np = int(planes_.size());
+  if (np <= 64) {
+    // One bit per plane: out_mask_[a] has bit b iff (a, b) is a conflict edge.
+    out_mask_.resize(np);
+    for (int t : conflict_)
+      for (int k = 0; k < 3; ++k) out_mask_[triangle_[t].plane[k]] = 0;
+    for (int t : conflict_) {
+      const int* p = triangle_[t].plane;
+      for (int k = 0; k < 3; ++k) out_mask_[p[k]] |= std::uint64_t(1) << p[(k + 1) % 3];
     }
-  const int first = int(conflict_edge_[start] >> 32);
-  int at = int(conflict_edge_[start] & 0xffffffffu), steps = 1;
-  while (at != first) {
-    int next = -1, found = 0;
-    for (const std::uint64_t e : conflict_edge_)
-      if (e != kInterior && int(e >> 32) == at) {
-        next = int(e & 0xffffffffu);
-        ++found;
+    for (int t : conflict_) {
+      const int* p = triangle_[t].plane;
+      for (int k = 0; k < 3; ++k) {
+        const int a = p[k], b = p[(k + 1) % 3];
+        if (!((out_mask_[b] >> a) & 1)) boundary_.push_back({a, b, t});
       }
-    if (found != 1 || ++steps > edges) return false;
-    at = next;
+    }
+  } else {
+    for (int t : conflict_) {
+      const int* p = triangle_[t].plane;
+      for (int k = 0; k < 3; ++k) {
+        const int a = p[k], b = p[(k + 1) % 3];
+        bool interior = false;
+        for (int u : conflict_) {
+          const int* q = triangle_[u].plane;
+          if ((q[0] == b && q[1] == a) || (q[1] == b && q[2] == a) || (q[2] == b && q[0] == a)) {
+            interior = true;
+            break;
+          }
+        }
+        if (!interior) boundary_.push_back({a, b, t});
+      }
+    }
   }
-  return steps == edges;
+  // A disk's boundary is one cycle through distinct planes: follow a -> b.
+  if (int(next_plane_.size()) < np) next_plane_.resize(np, -1);
+  bool valid = !boundary_.empty();
+  for (const BoundaryEdge& e : boundary_) {
+    if (next_plane_[e.a] != -1) valid = false;
+    next_plane_[e.a] = e.b;
+  }
+  if (valid) {
+    const int first = boundary_.front().a;
+    int at = first, steps = 0;
+    do {
+      at = next_plane_[at];
+      ++steps;
+    } while (at >= 0 && at != first && steps <= int(boundary_.size()));
+    valid = at == first && steps == int(boundary_.size());
+  }
+  for (const BoundaryEdge& e : boundary_) next_plane_[e.a] = -1;
+  return valid;
 }
 
 double PowerCell3::max_squared_radius() const {

@@ -55,28 +55,35 @@ struct Scratch {
   std::vector<int> facet_plane, facet_size, loop_vertex;
 };
 
-// Builds the cell of site i in `s.cell` (local coordinates, origin at the site).
+// Per-site data in the grid's slot order, so a cell's neighbours are read
+// from contiguous memory.
+struct SlotData {
+  std::vector<double>& weight;
+  std::vector<std::uint8_t>& hidden;  // hidden by an exact duplicate (see fill_slots)
+};
+
+// Builds the cell of the site in grid slot `slot_i` in `s.cell` (local coordinates, origin at the site).
 template <int D>
-void build_cell(int i, const Points<D>& sites, const Eigen::VectorXd& weights, double w_max,
-                const std::vector<std::uint8_t>& hidden, const ConvexPiece<D>& piece,
-                const Grid<D>& grid, Scratch<D>& s) {
+void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w_max,
+                const ConvexPiece<D>& piece, Scratch<D>& s) {
   auto& cell = s.cell;
-  if (hidden[i]) {
+  if (slots.hidden[slot_i]) {
     cell.make_empty();
     return;
   }
-  const Vec<D> x = sites.col(i);
-  const double w_i = weights.size() ? weights[i] : 0.0;
+  const Vec<D> x = grid.point(slot_i);
+  const double w_i = slots.weight[slot_i];
   cell.reset(piece.box.lo - x, piece.box.hi - x);
 
   // No site farther than `reach` can cut the cell: a site j cuts at vertex v
   // only if |v-x_j|^2 - w_j < |v-x_i|^2 - w_i; with R = max |v - x_i| and
   // |v - x_j| >= |x_j - x_i| - R this needs |x_j - x_i| < R + sqrt(R^2 + w_max - w_i).
   // A relative margin keeps rounding on the safe side (extra clips are no-ops).
-  double reach2 = 0;
+  double reach2 = 0, radius = 0;
   auto update_reach = [&] {
     const double r2 = cell.max_squared_radius();
-    const double reach = std::sqrt(r2) + std::sqrt(r2 + (w_max - w_i));
+    radius = std::sqrt(r2);
+    const double reach = radius + std::sqrt(r2 + (w_max - w_i));
     reach2 = reach * reach * (1 + 1e-10);
   };
   update_reach();
@@ -84,21 +91,25 @@ void build_cell(int i, const Points<D>& sites, const Eigen::VectorXd& weights, d
   const auto center = grid.bucket_of(x);
   for (int ring = 0;; ++ring) {
     s.candidates.clear();
-    auto gather = [&](int j, const Vec<D>& p) {
-      if (j == i || hidden[j]) return;
-      const double d2 = (p - x).squaredNorm();
-      if (d2 <= reach2) s.candidates.emplace_back(d2, j);
+    auto gather = [&](int slot) {
+      if (slot == slot_i || slots.hidden[slot]) return;
+      const double d2 = (grid.point(slot) - x).squaredNorm();
+      if (d2 <= reach2) s.candidates.emplace_back(d2, slot);
     };
-    grid.for_each_in_ring(center, ring, gather);
-    if (ring == 0) grid.for_each_in_ring(center, ++ring, gather);  // sort rings 0 and 1 together
+    grid.for_each_in_ring(x, center, ring, reach2, gather);
+    if (ring == 0) grid.for_each_in_ring(x, center, ++ring, reach2, gather);  // sort rings 0 and 1 together
     std::sort(s.candidates.begin(), s.candidates.end());
-    for (const auto& [d2, j] : s.candidates) {
+    for (const auto& [d2, slot] : s.candidates) {
       if (d2 > reach2) break;
-      const double w_j = weights.size() ? weights[j] : 0.0;
+      const double w_j = slots.weight[slot];
       if (d2 == 0) continue;  // a duplicate that i hides: its constraint is void
-      const Vec<D> e = sites.col(j) - x;
+      // The bisector is at distance `offset` from the site; the cell lies in the
+      // ball of radius R around it, so an offset beyond R cannot cut.
       const double length = std::sqrt(d2);
-      if (cell.clip(e / length, (d2 + w_i - w_j) / (2 * length), j)) {
+      const double offset = (d2 + w_i - w_j) / (2 * length);
+      if (offset > radius * (1 + 1e-10)) continue;
+      const Vec<D> e = grid.point(slot) - x;
+      if (cell.clip(e / length, offset, grid.point_index(slot))) {
         if (cell.empty()) break;
         update_reach();
       }
@@ -118,25 +129,25 @@ void build_cell(int i, const Points<D>& sites, const Eigen::VectorXd& weights, d
   }
 }
 
-// hidden[i] = 1 if an exact duplicate of site i is heavier, or as heavy with a
-// lower index. Such a site has an empty cell and never constrains another
-// cell (its dominating twin imposes the same or a stronger constraint).
-// Duplicates share a grid bucket, so this is one scan of each bucket.
+// Fills `slots`. A site is hidden if an exact duplicate is heavier, or as heavy
+// with a lower index: its cell is empty and it never constrains another cell
+// (its dominating twin imposes the same or a stronger constraint). Duplicates
+// share a grid bucket, so this is one scan of each bucket.
 template <int D>
-void find_hidden_duplicates(const Points<D>& sites, const Eigen::VectorXd& weights,
-                            const Grid<D>& grid, std::vector<std::uint8_t>& hidden) {
-  const int n = int(sites.cols());
-  hidden.assign(n, 0);
+void fill_slots(const Eigen::VectorXd& weights, const Grid<D>& grid, int n, const SlotData& slots) {
+  slots.weight.resize(n);
+  slots.hidden.assign(n, 0);
+  for (int k = 0; k < n; ++k) slots.weight[k] = weights.size() ? weights[grid.point_index(k)] : 0.0;
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static)
 #endif
-  for (int i = 0; i < n; ++i) {
-    const Vec<D> x = sites.col(i);
-    const double w_i = weights.size() ? weights[i] : 0.0;
-    grid.for_each_in_ring(grid.bucket_of(x), 0, [&](int j, const Vec<D>& p) {
-      if (j == i || p != x) return;
-      const double w_j = weights.size() ? weights[j] : 0.0;
-      if (w_j > w_i || (w_j == w_i && j < i)) hidden[i] = 1;
+  for (int k = 0; k < n; ++k) {
+    const Vec<D> x = grid.point(k);
+    const int i = grid.point_index(k);
+    grid.for_each_in_ring(x, grid.bucket_of(x), 0, 0.0, [&](int slot) {
+      if (slot == k || grid.point(slot) != x) return;
+      const double w_i = slots.weight[k], w_j = slots.weight[slot];
+      if (w_j > w_i || (w_j == w_i && grid.point_index(slot) < i)) slots.hidden[k] = 1;
     });
   }
 }
@@ -154,9 +165,11 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   const int n = int(sites.cols());
   const double w_max = weights.size() ? weights.maxCoeff() : 0.0;
   const Grid<D> grid(sites, options.points_per_bucket);
-  find_hidden_duplicates<D>(sites, weights, grid, hidden_);
+  const SlotData slots{slot_weight_, slot_hidden_};
+  fill_slots<D>(weights, grid, n, slots);
 
   info_.resize(n);
+  const std::vector<int>& order = grid.bucket_order();
   const int blocks = (n + kBlock - 1) / kBlock;
   if (int(block_.size()) < blocks) block_.resize(blocks);
 
@@ -174,9 +187,11 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
       block.vertex.clear();
       block.facet.clear();
       block.loop.clear();
-      for (int i = b * kBlock, end = std::min(n, (b + 1) * kBlock); i < end; ++i) {
-        build_cell<D>(i, sites, weights, w_max, hidden_, piece, grid, s);
+      for (int at = b * kBlock, end = std::min(n, (b + 1) * kBlock); at < end; ++at) {
+        const int i = order[at];
+        build_cell<D>(at, grid, slots, w_max, piece, s);
         Info& info = info_[i];
+        info.block = b;
         info.first_vertex = int(block.vertex.size());
         info.first_facet = int(block.facet.size());
         info.first_loop = int(block.loop.size());
@@ -237,7 +252,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
 template <int D>
 CellView<D> PowerDiagram<D>::cell(int i) const {
   const Info& info = info_[i];
-  const Block& block = block_[i / kBlock];
+  const Block& block = block_[info.block];
   CellView<D> view;
   view.empty = info.vertex_count == 0;
   view.measure = info.measure;

@@ -21,23 +21,24 @@ class PowerCell2 {
   // Keeps { y : normal . y <= offset }; edges created on the line get `tag`.
   // Vertices exactly on the line are kept. Returns true if the cell changed.
   bool clip(const Vec2& normal, double offset, int tag);
-  void make_empty() { vertex_.clear(); tag_.clear(); }
+  void make_empty() { size_ = 0; radius2_ = 0; }
 
-  bool empty() const { return vertex_.empty(); }
-  int size() const { return int(vertex_.size()); }
+  bool empty() const { return size_ == 0; }
+  int size() const { return size_; }
   const Vec2& vertex(int k) const { return vertex_[k]; }
   int edge_tag(int k) const { return tag_[k]; }
-  const std::vector<Vec2>& vertices() const { return vertex_; }
-  const std::vector<int>& edge_tags() const { return tag_; }
 
-  double max_squared_radius() const;  // max |v|^2 over the vertices
+  double max_squared_radius() const { return radius2_; }  // max |v|^2 over the vertices
   double area() const;
   Vec2 centroid() const;  // local coordinates; undefined if empty
 
  private:
+  // Buffers only grow; the first size_ entries are the polygon.
   std::vector<Vec2> vertex_, next_vertex_;
   std::vector<int> tag_, next_tag_;
-  std::vector<double> side_;  // scratch: signed distance of each vertex to the clip line
+  std::vector<double> side_;  // signed distance of each vertex to the clip line
+  int size_ = 0;
+  double radius2_ = 0;
 };
 
 }  // namespace opd

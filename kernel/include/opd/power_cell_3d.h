@@ -57,19 +57,22 @@ class PowerCell3 {
     int plane[3];
   };
   Vec3 intersect(int a, int b, int c) const;
-  Vec3 edge_point(int a, int b, int t, const Vec3& normal, double offset) const;
-  bool boundary_is_one_cycle() const;
+  struct BoundaryEdge {
+    int a, b, t;  // directed edge (a, b) of conflict triangle t
+  };
+  Vec3 edge_point(int a, int b, int t) const;
+  bool find_zone_boundary();  // fills boundary_; false if the zone is not a disk
 
   std::vector<Plane> planes_;
   int degenerate_clips_ = 0;
   std::vector<Triangle> triangle_;   // one per cell vertex
   std::vector<Vec3> point_;          // the vertex of each triangle
   // Scratch, kept to avoid allocation in the clipping loop.
-  std::vector<std::uint8_t> conflict_;
-  std::vector<std::uint64_t> conflict_edge_;  // directed edges (a, b) of conflict triangles
-  std::vector<int> conflict_triangle_;        // the triangle of each conflict edge
-  std::vector<Triangle> next_triangle_;
-  std::vector<Vec3> next_point_;
+  std::vector<int> conflict_;            // triangles whose vertex violates the new plane, ascending
+  std::vector<BoundaryEdge> boundary_;   // boundary of the conflict zone
+  std::vector<Vec3> new_point_;
+  std::vector<std::uint64_t> out_mask_;  // per plane, the conflict edges leaving it (<= 64 planes)
+  std::vector<int> next_plane_;          // per plane, the next plane along the zone boundary, or -1
   mutable std::vector<int> plane_first_, plane_count_, around_;
 };
 

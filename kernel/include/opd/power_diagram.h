@@ -63,11 +63,14 @@ class PowerDiagram {
   double total_measure() const;  // summed in index order
 
  private:
-  static constexpr int kBlock = 256;  // cells per storage block (fixed: layout independent of threads)
+  // Cells are built in the grid's bucket order (neighbouring cells read the
+  // same memory), in blocks of kBlock consecutive cells of that order; each
+  // block has its own storage. Both are fixed by the input, not by threads.
+  static constexpr int kBlock = 256;
   struct Info {
     double measure;
     Vec<D> centroid;
-    int first_vertex, vertex_count, first_facet, facet_count, first_loop;
+    int block, first_vertex, vertex_count, first_facet, facet_count, first_loop;
   };
   struct Block {
     std::vector<Vec<D>> vertex;
@@ -75,8 +78,9 @@ class PowerDiagram {
     std::vector<int> loop;
   };
   std::vector<Info> info_;
-  std::vector<std::uint8_t> hidden_;  // sites hidden by an exact duplicate
   std::vector<Block> block_;
+  std::vector<double> slot_weight_;         // weights in the grid's slot order
+  std::vector<std::uint8_t> slot_hidden_;   // sites hidden by an exact duplicate, slot order
 };
 
 using PowerDiagram2 = PowerDiagram<2>;
