@@ -4,7 +4,7 @@
 
 namespace opd {
 
-void PowerCell2::reset(const Vec2& lo, const Vec2& hi) {
+void PowerCell2::reset(const Vec2& lo, const Vec2& hi, const int* face_tag) {
   if (vertex_.size() < 8) {
     vertex_.resize(8);
     tag_.resize(8);
@@ -13,7 +13,9 @@ void PowerCell2::reset(const Vec2& lo, const Vec2& hi) {
   vertex_[1] = Vec2(hi.x(), lo.y());
   vertex_[2] = Vec2(hi.x(), hi.y());
   vertex_[3] = Vec2(lo.x(), hi.y());
-  std::fill(tag_.begin(), tag_.begin() + 4, kDomainBoundary);
+  // Edges: bottom (y lower), right (x upper), top (y upper), left (x lower).
+  const int face_of_edge[4] = {2, 1, 3, 0};
+  for (int k = 0; k < 4; ++k) tag_[k] = face_tag ? face_tag[face_of_edge[k]] : kDomainBoundary;
   size_ = 4;
   radius2_ = 0;
   for (int k = 0; k < 4; ++k) radius2_ = std::max(radius2_, vertex_[k].squaredNorm());
@@ -72,6 +74,10 @@ bool PowerCell2::clip(const Vec2& normal, double offset, int tag) {
   radius2_ = r2;
   if (m < 3) make_empty();
   return true;
+}
+
+bool PowerCell2::has_tag(int tag) const {
+  return std::find(tag_.begin(), tag_.begin() + size_, tag) != tag_.begin() + size_;
 }
 
 double PowerCell2::area() const {

@@ -30,10 +30,14 @@ Vec3 PowerCell3::intersect(int a, int b, int c) const {
 // (triangle t) to the surviving vertex across it, exact in the degenerate limit.
 Vec3 PowerCell3::edge_point(int a, int b, int t) const {
   const int p = int(planes_.size()) - 1;
+  const Plane &A = planes_[a], &B = planes_[b];
   const Vec3& normal = planes_[p].normal;
   const double offset = planes_[p].offset;
-  if (std::abs(planes_[a].normal.dot(planes_[b].normal.cross(normal))) > kWellConditioned)
-    return intersect(a, b, p);
+  const Vec3 bp = B.normal.cross(normal);
+  const double det = A.normal.dot(bp);
+  if (std::abs(det) > kWellConditioned)
+    return (A.offset * bp + B.offset * normal.cross(A.normal) + offset * A.normal.cross(B.normal)) /
+           det;
   const int n = vertex_count();
   for (int u = 0; u < n; ++u) {
     const int* q = triangle_[u].plane;
@@ -46,16 +50,16 @@ Vec3 PowerCell3::edge_point(int a, int b, int t) const {
   return intersect(a, b, p);
 }
 
-void PowerCell3::reset(const Vec3& lo, const Vec3& hi) {
+void PowerCell3::reset(const Vec3& lo, const Vec3& hi, const int* face_tag) {
   degenerate_clips_ = 0;
   // Planes 2k (lower side) and 2k+1 (upper side) of axis k.
   planes_.clear();
   for (int axis = 0; axis < 3; ++axis) {
     Vec3 n = Vec3::Zero();
     n[axis] = -1;
-    planes_.push_back({n, -lo[axis], kDomainBoundary});
+    planes_.push_back({n, -lo[axis], face_tag ? face_tag[2 * axis] : kDomainBoundary});
     n[axis] = 1;
-    planes_.push_back({n, hi[axis], kDomainBoundary});
+    planes_.push_back({n, hi[axis], face_tag ? face_tag[2 * axis + 1] : kDomainBoundary});
   }
   triangle_.clear();
   point_.clear();
@@ -80,11 +84,17 @@ bool PowerCell3::clip(const Vec3& normal, double offset, int tag) {
   // of at most that band in measure.
   double band = 0;
   for (int attempt = 0;; ++attempt) {
-    conflict_.clear();
-    for (int t = 0; t < n; ++t)
-      if (normal.dot(point_[t]) - offset > band) conflict_.push_back(t);
-    if (conflict_.empty()) return false;
-    if (int(conflict_.size()) == n) {
+    // Branch-free scan into a buffer sized for the worst case.
+    if (int(conflict_buffer_.size()) < n) conflict_buffer_.resize(2 * n);
+    int* out = conflict_buffer_.data();
+    int conflicts = 0;
+    for (int t = 0; t < n; ++t) {
+      out[conflicts] = t;
+      conflicts += normal.dot(point_[t]) - offset > band;
+    }
+    if (conflicts == 0) return false;
+    conflict_.assign(out, out + conflicts);
+    if (conflicts == n) {
       make_empty();
       return true;
     }
@@ -187,6 +197,13 @@ bool PowerCell3::find_zone_boundary() {
   }
   for (const BoundaryEdge& e : boundary_) next_plane_[e.a] = -1;
   return valid;
+}
+
+bool PowerCell3::has_tag(int tag) const {
+  for (const Triangle& t : triangle_)
+    for (int k = 0; k < 3; ++k)
+      if (planes_[t.plane[k]].tag == tag) return true;
+  return false;
 }
 
 double PowerCell3::max_squared_radius() const {

@@ -57,24 +57,23 @@ struct Scratch {
 
 // Per-site data in the grid's slot order, so a cell's neighbours are read
 // from contiguous memory.
+// Tag of the trial box's faces (never a site id, never kDomainBoundary).
+constexpr int kTrialFace = -2;
+constexpr double kTrialBoxBuckets = 2.0;
+
 struct SlotData {
   std::vector<double>& weight;
   std::vector<std::uint8_t>& hidden;  // hidden by an exact duplicate (see fill_slots)
 };
 
-// Builds the cell of the site in grid slot `slot_i` in `s.cell` (local coordinates, origin at the site).
+// Clips the box [lo, hi] (local coordinates) by the bisectors of every site
+// that can cut it, found ring by ring in the grid.
 template <int D>
-void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w_max,
-                const ConvexPiece<D>& piece, Scratch<D>& s) {
+void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Vec<D>& lo, const Vec<D>& hi,
+                   const int* face_tag, const Grid<D>& grid, const SlotData& slots, double w_max,
+                   Scratch<D>& s) {
   auto& cell = s.cell;
-  if (slots.hidden[slot_i]) {
-    cell.make_empty();
-    return;
-  }
-  const Vec<D> x = grid.point(slot_i);
-  const double w_i = slots.weight[slot_i];
-  cell.reset(piece.box.lo - x, piece.box.hi - x);
-
+  cell.reset(lo, hi, face_tag);
   // No site farther than `reach` can cut the cell: a site j cuts at vertex v
   // only if |v-x_j|^2 - w_j < |v-x_i|^2 - w_i; with R = max |v - x_i| and
   // |v - x_j| >= |x_j - x_i| - R this needs |x_j - x_i| < R + sqrt(R^2 + w_max - w_i).
@@ -118,6 +117,43 @@ void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
     const double clearance = grid.ring_clearance(x, center, ring);
     if (clearance == std::numeric_limits<double>::infinity() || clearance * clearance > reach2) break;
   }
+}
+
+// Builds the cell of the site in grid slot `slot_i` in `s.cell` (local coordinates, origin at the site).
+template <int D>
+void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w_max,
+                const ConvexPiece<D>& piece, Scratch<D>& s) {
+  auto& cell = s.cell;
+  if (slots.hidden[slot_i]) {
+    cell.make_empty();
+    return;
+  }
+  const Vec<D> x = grid.point(slot_i);
+  const double w_i = slots.weight[slot_i];
+  // First try inside a small box around the site (a few bucket widths): the
+  // early clips are cheaper and the security radius shrinks sooner. If the
+  // result still touches that box's own faces, the box was too small: redo
+  // from the domain's box. Otherwise the trial box constrained nothing.
+  int face_tag[2 * D];
+  Vec<D> lo = piece.box.lo - x, hi = piece.box.hi - x;
+  const double half = kTrialBoxBuckets * grid.bucket_size();
+  for (int a = 0; a < D; ++a) {
+    face_tag[2 * a] = -half > lo[a] ? kTrialFace : kDomainBoundary;
+    face_tag[2 * a + 1] = half < hi[a] ? kTrialFace : kDomainBoundary;
+    lo[a] = std::max(lo[a], -half);
+    hi[a] = std::min(hi[a], half);
+  }
+  if (!(lo.array() < hi.array()).all()) {  // site far outside the domain's box
+    lo = piece.box.lo - x;
+    hi = piece.box.hi - x;
+    std::fill(face_tag, face_tag + 2 * D, kDomainBoundary);
+  }
+  clip_by_sites<D>(slot_i, x, w_i, lo, hi, face_tag, grid, slots, w_max, s);
+  // An empty trial says nothing: the cell may lie away from its site.
+  if (cell.empty() || cell.has_tag(kTrialFace))
+    clip_by_sites<D>(slot_i, x, w_i, piece.box.lo - x, piece.box.hi - x, nullptr, grid, slots,
+                     w_max, s);
+
   // The domain's own half-spaces; skip those that the cell's bounding ball
   // (centre x, radius R) does not reach.
   const double r2 = cell.max_squared_radius();

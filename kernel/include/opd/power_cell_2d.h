@@ -14,9 +14,10 @@ namespace opd {
 
 class PowerCell2 {
  public:
-  // Starts from the rectangle [lo, hi] (local coordinates), every edge tagged
-  // kDomainBoundary.
-  void reset(const Vec2& lo, const Vec2& hi);
+  // Starts from the rectangle [lo, hi] (local coordinates). Edge tags are
+  // face_tag[2 * axis + side] (side 0: lower, 1: upper), or kDomainBoundary.
+  void reset(const Vec2& lo, const Vec2& hi, const int* face_tag = nullptr);
+  bool has_tag(int tag) const;  // some edge carries `tag`
 
   // Keeps { y : normal . y <= offset }; edges created on the line get `tag`.
   // Vertices exactly on the line are kept. Returns true if the cell changed.

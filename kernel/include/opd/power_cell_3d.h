@@ -27,8 +27,10 @@ class PowerCell3 {
     int tag;
   };
 
-  // Starts from the box [lo, hi] (local coordinates), planes tagged kDomainBoundary.
-  void reset(const Vec3& lo, const Vec3& hi);
+  // Starts from the box [lo, hi] (local coordinates). Plane tags are
+  // face_tag[2 * axis + side] (side 0: lower, 1: upper), or kDomainBoundary.
+  void reset(const Vec3& lo, const Vec3& hi, const int* face_tag = nullptr);
+  bool has_tag(int tag) const;  // some facet lies on a plane tagged `tag`
 
   // Keeps { y : normal . y <= offset }. Vertices exactly on the plane are kept.
   // Returns true if the cell changed.
@@ -69,6 +71,7 @@ class PowerCell3 {
   std::vector<Vec3> point_;          // the vertex of each triangle
   // Scratch, kept to avoid allocation in the clipping loop.
   std::vector<int> conflict_;            // triangles whose vertex violates the new plane, ascending
+  std::vector<int> conflict_buffer_;
   std::vector<BoundaryEdge> boundary_;   // boundary of the conflict zone
   std::vector<Vec3> new_point_;
   std::vector<std::uint64_t> out_mask_;  // per plane, the conflict edges leaving it (<= 64 planes)

@@ -1,0 +1,3 @@
+# Bench targets print their tables; they are not tests (see README "Bench").
+add_executable(bench_cells bench_cells.cpp bench_common.cpp)
+target_link_libraries(bench_cells PRIVATE opd::kernel opd_warnings)
