@@ -1,8 +1,14 @@
 #include "opd/power_cell_2d.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace opd {
+namespace {
+// Distance to a clip line, relative to the cell's radius, below which a vertex
+// is taken to lie on the line.
+constexpr double kOnLine = 1e-14;
+}  // namespace
 
 void PowerCell2::reset(const Vec2& lo, const Vec2& hi, const int* face_tag) {
   if (vertex_.size() < 8) {
@@ -25,10 +31,16 @@ bool PowerCell2::clip(const Vec2& normal, double offset, int tag) {
   const int n = size_;
   if (n == 0) return false;
   if (int(side_.size()) < n) side_.resize(2 * n);
+  // A vertex within rounding of the line counts as on it: the line then passes
+  // through the vertex instead of cutting off a sliver edge of length ~1e-16
+  // (which would make the vertex list, and the fan over it, flicker).
+  const double on_line = kOnLine * std::sqrt(radius2_);
   int outside = 0;
   for (int k = 0; k < n; ++k) {
-    side_[k] = normal.dot(vertex_[k]) - offset;
-    outside += side_[k] > 0;
+    double s = normal.dot(vertex_[k]) - offset;
+    if (std::abs(s) <= on_line) s = 0;
+    side_[k] = s;
+    outside += s > 0;
   }
   if (outside == 0) return false;
   if (outside == n) {

@@ -9,6 +9,9 @@ namespace {
 
 double det3(const Vec3& a, const Vec3& b, const Vec3& c) { return a.dot(b.cross(c)); }
 
+// Distance to a clip plane, relative to the cell's radius, below which a
+// vertex is taken to lie on the plane.
+constexpr double kOnPlane = 1e-14;
 // |det| of three unit normals above which intersecting the planes is accurate.
 constexpr double kWellConditioned = 1e-4;
 
@@ -52,6 +55,7 @@ Vec3 PowerCell3::edge_point(int a, int b, int t) const {
 
 void PowerCell3::reset(const Vec3& lo, const Vec3& hi, const int* face_tag) {
   degenerate_clips_ = 0;
+  radius2_ = 0;
   // Planes 2k (lower side) and 2k+1 (upper side) of axis k.
   planes_.clear();
   for (int axis = 0; axis < 3; ++axis) {
@@ -71,18 +75,19 @@ void PowerCell3::reset(const Vec3& lo, const Vec3& hi, const int* face_tag) {
     triangle_.push_back(t);
     point_.emplace_back((corner & 1) ? hi.x() : lo.x(), (corner & 2) ? hi.y() : lo.y(),
                         (corner & 4) ? hi.z() : lo.z());
+    radius2_ = std::max(radius2_, point_.back().squaredNorm());
   }
 }
 
 bool PowerCell3::clip(const Vec3& normal, double offset, int tag) {
   const int n = vertex_count();
   if (n == 0) return false;
-  // Vertices strictly outside are in conflict. When the plane passes through a
-  // vertex or an edge (regular lattices, shared domain faces), rounding may
-  // scatter the conflicts so that the zone is no longer a disk; then vertices
-  // within a small band of the plane are kept, which restores a disk at a cost
-  // of at most that band in measure.
-  double band = 0;
+  // Vertices outside by more than rounding (kOnPlane of the radius) are in
+  // conflict. When the plane passes through a vertex or an edge (regular
+  // lattices, shared domain faces), rounding may still scatter the conflicts so
+  // that the zone is no longer a disk; then vertices within a wider band of the
+  // plane are kept, which restores a disk at a cost of at most that band.
+  double band = kOnPlane * std::sqrt(radius2_);
   for (int attempt = 0;; ++attempt) {
     // Branch-free scan into a buffer sized for the worst case.
     if (int(conflict_buffer_.size()) < n) conflict_buffer_.resize(2 * n);
@@ -103,13 +108,7 @@ bool PowerCell3::clip(const Vec3& normal, double offset, int tag) {
       ++degenerate_clips_;
       break;
     }
-    if (attempt == 0) {
-      double scale = 0;
-      for (int t = 0; t < n; ++t) scale = std::max(scale, point_[t].cwiseAbs().maxCoeff());
-      band = 1e-12 * scale;
-    } else {
-      band *= 1e3;
-    }
+    band = (attempt == 0 ? 1e-12 : 1e-9) * std::sqrt(radius2_);
   }
   // Each boundary edge (a, b) of the zone gets a triangle (a, b, new plane):
   // same edge direction, so orientation stays consistent with the surviving
@@ -138,6 +137,8 @@ bool PowerCell3::clip(const Vec3& normal, double offset, int tag) {
     triangle_.pop_back();
     point_.pop_back();
   }
+  radius2_ = 0;
+  for (const Vec3& q : point_) radius2_ = std::max(radius2_, q.squaredNorm());
   return true;
 }
 
@@ -204,12 +205,6 @@ bool PowerCell3::has_tag(int tag) const {
     for (int k = 0; k < 3; ++k)
       if (planes_[t.plane[k]].tag == tag) return true;
   return false;
-}
-
-double PowerCell3::max_squared_radius() const {
-  double r2 = 0;
-  for (const Vec3& p : point_) r2 = std::max(r2, p.squaredNorm());
-  return r2;
 }
 
 void PowerCell3::facets(std::vector<int>& facet_plane, std::vector<int>& facet_size,

@@ -35,14 +35,18 @@ class PowerCell3 {
   // Keeps { y : normal . y <= offset }. Vertices exactly on the plane are kept.
   // Returns true if the cell changed.
   bool clip(const Vec3& normal, double offset, int tag);
-  void make_empty() { triangle_.clear(); point_.clear(); }
+  void make_empty() {
+    triangle_.clear();
+    point_.clear();
+    radius2_ = 0;
+  }
 
   bool empty() const { return triangle_.empty(); }
   int vertex_count() const { return int(triangle_.size()); }
   const Vec3& vertex(int t) const { return point_[t]; }
   const std::vector<Plane>& planes() const { return planes_; }
 
-  double max_squared_radius() const;  // max |v|^2 over the vertices
+  double max_squared_radius() const { return radius2_; }  // max |v|^2 over the vertices
   // Clips whose conflict zone stayed inconsistent even with a tolerance band:
   // the cell's topology may be wrong. Zero on any input we know of.
   int degenerate_clips() const { return degenerate_clips_; }
@@ -67,6 +71,7 @@ class PowerCell3 {
 
   std::vector<Plane> planes_;
   int degenerate_clips_ = 0;
+  double radius2_ = 0;  // max |v|^2, kept up to date by reset and clip
   std::vector<Triangle> triangle_;   // one per cell vertex
   std::vector<Vec3> point_;          // the vertex of each triangle
   // Scratch, kept to avoid allocation in the clipping loop.

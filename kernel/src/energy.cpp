@@ -1,0 +1,255 @@
+#include "opd/energy.h"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "opd/cell_quadrature.h"
+#include "opd/quadrature.h"
+
+namespace opd {
+
+void EnergyOptions::check() const {
+  if (quadrature_degree < 1 || quadrature_degree + 1 > std::min(max_triangle_degree(), max_tetrahedron_degree()))
+    throw std::invalid_argument("quadrature degree must be in [1, " +
+                                std::to_string(std::min(max_triangle_degree(), max_tetrahedron_degree()) - 1) +
+                                "], got " + std::to_string(quadrature_degree));
+  if (threads < 0) throw std::invalid_argument("threads must be >= 0, got " + std::to_string(threads));
+}
+
+template <int D>
+double EnergyResult<D>::gradient_norm() const {
+  return std::sqrt(position_gradient.squaredNorm() + weight_gradient.squaredNorm());
+}
+
+template <int D>
+struct EnergyEvaluator<D>::Scratch {
+  QuadraturePoints points;
+  std::vector<double> f, rho;
+  std::vector<int> facet_end;  // end of each facet's points in `points`
+  // First bad sample seen by this thread (lowest cell index wins at the end).
+  int bad_cell = std::numeric_limits<int>::max();
+  std::string bad_what;
+  Vec3 bad_point = Vec3::Zero();
+};
+
+template <int D>
+EnergyEvaluator<D>::EnergyEvaluator() = default;
+template <int D>
+EnergyEvaluator<D>::~EnergyEvaluator() = default;
+template <int D>
+EnergyEvaluator<D>::EnergyEvaluator(EnergyEvaluator&&) noexcept = default;
+template <int D>
+EnergyEvaluator<D>& EnergyEvaluator<D>::operator=(EnergyEvaluator&&) noexcept = default;
+
+namespace {
+
+template <int D>
+Vec<D> point_of(const QuadraturePoints& p, int q) {
+  if constexpr (D == 2)
+    return Vec2(p.x[q], p.y[q]);
+  else
+    return Vec3(p.x[q], p.y[q], p.z[q]);
+}
+
+// Evaluates f (and rho) at all points; returns false and describes the first
+// bad sample (non-finite f or rho, negative rho).
+template <int D>
+bool sample(const ScalarField& f, const ScalarField* rho, const QuadraturePoints& p,
+            std::vector<double>& fv, std::vector<double>& rv, std::string& what, Vec3& where) {
+  const int n = p.size();
+  fv.resize(n);
+  rv.resize(n);
+  const PointBatch batch{p.x.data(), p.y.data(), D == 3 ? p.z.data() : nullptr, n};
+  f.values(batch, fv.data());
+  if (rho)
+    rho->values(batch, rv.data());
+  else
+    std::fill(rv.begin(), rv.end(), 1.0);
+  for (int q = 0; q < n; ++q) {
+    const bool bad_f = !std::isfinite(fv[q]), bad_rho = !std::isfinite(rv[q]) || rv[q] < 0;
+    if (!bad_f && !bad_rho) continue;
+    std::ostringstream s;
+    s.precision(17);
+    if (bad_f)
+      s << "f = " << fv[q];
+    else
+      s << "rho = " << rv[q] << (rv[q] < 0 ? " (negative)" : "");
+    s << " at (" << p.x[q] << ", " << p.y[q];
+    if (D == 3) s << ", " << p.z[q];
+    s << ")";
+    what = s.str();
+    where = Vec3(p.x[q], p.y[q], D == 3 ? p.z[q] : 0.0);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+template <int D>
+void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D>& sites,
+                                  const ScalarField& f, const ScalarField* rho,
+                                  const EnergyOptions& options, EnergyResult<D>& result) {
+  options.check();
+  const int n = diagram.size();
+  if (sites.cols() != n)
+    throw std::invalid_argument("energy: " + std::to_string(sites.cols()) + " sites for a diagram of " +
+                                std::to_string(n) + " cells");
+  const SimplexRule& cell_rule =
+      D == 2 ? triangle_rule(options.quadrature_degree) : tetrahedron_rule(options.quadrature_degree);
+  const SimplexRule& facet_rule = triangle_rule(options.quadrature_degree + 1);
+  const SegmentRule& segment_rule = gauss_legendre((options.quadrature_degree + 3) / 2);
+
+  result.cell_energy.resize(n);
+  result.fit.resize(n);
+  result.position_gradient.setZero(D, options.gradient ? n : 0);
+  result.weight_gradient.setZero(options.gradient ? n : 0);
+
+#ifdef _OPENMP
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+#else
+  const int threads = 1;
+#endif
+  while (int(scratch_.size()) < threads) scratch_.push_back(std::make_unique<Scratch>());
+  for (auto& s : scratch_) s->bad_cell = std::numeric_limits<int>::max();
+
+  // Pass 1: best fits and cell energies.
+#ifdef _OPENMP
+#pragma omp parallel num_threads(threads)
+#endif
+  {
+#ifdef _OPENMP
+    Scratch& s = *scratch_[omp_get_thread_num()];
+#pragma omp for schedule(dynamic, 64)
+#endif
+    for (int i = 0; i < n; ++i) {
+#ifndef _OPENMP
+      Scratch& s = *scratch_[0];
+#endif
+      const CellView<D> cell = diagram.cell(i);
+      result.cell_energy[i] = 0;
+      result.fit[i] = LinearFit<D>{cell.centroid, 0.0, Vec<D>::Zero()};
+      if (cell.empty || i > s.bad_cell) continue;
+      s.points.clear();
+      append_cell_points<D>(cell, cell_rule, s.points);
+      if (!sample<D>(f, rho, s.points, s.f, s.rho, s.bad_what, s.bad_point)) {
+        s.bad_cell = std::min(s.bad_cell, i);
+        continue;
+      }
+      BestFitPlane<D> fit(cell.centroid, std::pow(cell.measure, 1.0 / D));
+      const int m = s.points.size();
+      for (int q = 0; q < m; ++q) fit.add(point_of<D>(s.points, q), s.points.weight[q] * s.rho[q], s.f[q]);
+      const LinearFit<D> P = fit.solve();
+      double energy = 0;
+      for (int q = 0; q < m; ++q) {
+        const double r = s.f[q] - P(point_of<D>(s.points, q));
+        energy += s.points.weight[q] * s.rho[q] * r * r;
+      }
+      result.fit[i] = P;
+      result.cell_energy[i] = energy;
+    }
+  }
+  throw_first_bad("");
+  result.n_cells = n;
+  result.n_empty = diagram.empty_count();
+  result.energy = 0;
+  for (int i = 0; i < n; ++i) result.energy += result.cell_energy[i];
+  if (!options.gradient) return;
+
+  // Pass 2: facet integrals of the jump of the local error, from each side.
+#ifdef _OPENMP
+#pragma omp parallel num_threads(threads)
+#endif
+  {
+#ifdef _OPENMP
+    Scratch& s = *scratch_[omp_get_thread_num()];
+#pragma omp for schedule(dynamic, 64)
+#endif
+    for (int i = 0; i < n; ++i) {
+#ifndef _OPENMP
+      Scratch& s = *scratch_[0];
+#endif
+      const CellView<D> cell = diagram.cell(i);
+      if (cell.empty || i > s.bad_cell) continue;
+      s.points.clear();
+      s.facet_end.clear();
+      for (int k = 0; k < cell.facet_count; ++k) {
+        const int j = cell.facet[k].neighbor;
+        if (j >= 0 && !diagram.cell(j).empty) append_facet_points<D>(cell, k, segment_rule, facet_rule, s.points);
+        s.facet_end.push_back(s.points.size());
+      }
+      if (s.points.size() == 0) continue;
+      if (!sample<D>(f, rho, s.points, s.f, s.rho, s.bad_what, s.bad_point)) {
+        s.bad_cell = std::min(s.bad_cell, i);
+        continue;
+      }
+      const Vec<D> x_i = sites.col(i);
+      const LinearFit<D>& P_i = result.fit[i];
+      Vec<D> dx = Vec<D>::Zero();
+      double dw = 0;
+      int q = 0;
+      for (int k = 0; k < cell.facet_count; ++k) {
+        const int end = s.facet_end[k];
+        if (q == end) continue;
+        const int j = cell.facet[k].neighbor;
+        const LinearFit<D>& P_j = result.fit[j];
+        const double inverse_distance = 1 / (sites.col(j) - x_i).norm();
+        Vec<D> moment = Vec<D>::Zero();
+        double jump = 0;
+        for (; q < end; ++q) {
+          const Vec<D> x = point_of<D>(s.points, q);
+          const double r_i = s.f[q] - P_i(x), r_j = s.f[q] - P_j(x);
+          const double w = s.points.weight[q] * s.rho[q] * (r_i * r_i - r_j * r_j);
+          jump += w;
+          moment += w * (x - x_i);
+        }
+        dx += inverse_distance * moment;
+        dw += 0.5 * inverse_distance * jump;
+      }
+      result.position_gradient.col(i) = dx;
+      result.weight_gradient[i] = dw;
+    }
+  }
+  throw_first_bad("on a facet of ");
+}
+
+template <int D>
+void EnergyEvaluator<D>::throw_first_bad(const char* where) const {
+  // Every thread skips only cells above its own first failure, so the lowest
+  // failing cell over all threads is found whatever the schedule.
+  const Scratch* first = nullptr;
+  for (const auto& s : scratch_)
+    if (s->bad_cell != std::numeric_limits<int>::max() && (!first || s->bad_cell < first->bad_cell))
+      first = s.get();
+  if (first)
+    throw FieldError(first->bad_what + " (" + where + "cell " + std::to_string(first->bad_cell) + ")",
+                     first->bad_point);
+}
+
+template <int D>
+EnergyResult<D> opd_energy(const Points<D>& sites, const Eigen::VectorXd& weights,
+                           const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
+                           const EnergyOptions& options) {
+  PowerDiagram<D> diagram;
+  diagram.compute(sites, weights, domain, DiagramOptions{options.threads, 2.0});
+  EnergyEvaluator<D> evaluator;
+  EnergyResult<D> result;
+  evaluator.evaluate(diagram, sites, f, rho, options, result);
+  return result;
+}
+
+template struct EnergyResult<2>;
+template struct EnergyResult<3>;
+template class EnergyEvaluator<2>;
+template class EnergyEvaluator<3>;
+template EnergyResult<2> opd_energy<2>(const Points<2>&, const Eigen::VectorXd&, const Domain<2>&,
+                                       const ScalarField&, const ScalarField*, const EnergyOptions&);
+template EnergyResult<3> opd_energy<3>(const Points<3>&, const Eigen::VectorXd&, const Domain<3>&,
+                                       const ScalarField&, const ScalarField*, const EnergyOptions&);
+
+}  // namespace opd

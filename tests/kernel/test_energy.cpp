@@ -1,0 +1,362 @@
+// The OPD energy and gradient against closed forms, an independent refined
+// quadrature, central finite differences, invariances, and error paths.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include <Eigen/LU>
+
+#include "opd/builtin_fields.h"
+#include "opd/energy.h"
+#include "opd/formula_field.h"
+#include "opd/quadrature.h"
+
+using namespace opd;
+
+namespace {
+
+// A field given by a lambda (closed forms in tests).
+template <class F>
+class LambdaField : public ScalarField {
+ public:
+  explicit LambdaField(F f) : f_(f) {}
+  void values(const PointBatch& b, double* out) const override {
+    for (int k = 0; k < b.size; ++k) out[k] = f_(b.x[k], b.y[k], b.z ? b.z[k] : 0.0);
+  }
+  std::string description() const override { return "lambda"; }
+
+ private:
+  F f_;
+};
+template <class F>
+LambdaField<F> field(F f) {
+  return LambdaField<F>(f);
+}
+
+template <int D>
+struct Config {
+  Points<D> sites;
+  Eigen::VectorXd weights;
+};
+
+// Jittered lattice in [lo, hi]^D with small random weights: generic positions,
+// no near-degenerate cells, so finite differences see a smooth energy.
+template <int D>
+Config<D> jittered(int per_axis, double lo, double hi, unsigned seed, double weight_scale = 0.1) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int n = 1;
+  for (int a = 0; a < D; ++a) n *= per_axis;
+  const double h = (hi - lo) / per_axis;
+  Config<D> c{Points<D>(D, n), Eigen::VectorXd(n)};
+  for (int i = 0; i < n; ++i) {
+    int r = i;
+    for (int a = 0; a < D; ++a) {
+      c.sites(a, i) = lo + h * (r % per_axis + 0.5 + 0.3 * u(rng));
+      r /= per_axis;
+    }
+    c.weights[i] = weight_scale * h * h * u(rng);
+  }
+  return c;
+}
+
+template <int D>
+Domain<D> cube(double lo, double hi) {
+  return Domain<D>::box(Vec<D>::Constant(lo), Vec<D>::Constant(hi));
+}
+
+// Independent reference: each cell fanned from its centroid (not from a
+// vertex), every simplex integrated by a collapsed (Duffy) tensor Gauss–
+// Legendre product of `points` nodes per direction, the normal equations
+// solved by full-pivot LU in coordinates centred at the centroid.
+template <int D, class Field>
+double reference_energy(const PowerDiagram<D>& diagram, const Field& f, int points) {
+  const SegmentRule& g = gauss_legendre(points);
+  double total = 0;
+  for (int i = 0; i < diagram.size(); ++i) {
+    const CellView<D> cell = diagram.cell(i);
+    if (cell.empty) continue;
+    std::vector<Vec<D>> x;
+    std::vector<double> w;
+    const Vec<D> c = cell.centroid;
+    auto simplex = [&](const std::array<Vec<D>, D + 1>& v) {
+      // Duffy: (s, t[, r]) in the unit cube -> simplex, Jacobian included.
+      if constexpr (D == 2) {
+        const double area = 0.5 * std::abs((v[1] - v[0]).x() * (v[2] - v[0]).y() - (v[1] - v[0]).y() * (v[2] - v[0]).x());
+        for (int a = 0; a < g.size(); ++a)
+          for (int b = 0; b < g.size(); ++b) {
+            const double s = g.t[a], t = g.t[b];
+            x.push_back(v[0] + s * (v[1] - v[0]) + s * t * (v[2] - v[1]));
+            w.push_back(2 * area * g.weight[a] * g.weight[b] * s);
+          }
+      } else {
+        const double volume = std::abs((v[1] - v[0]).dot((v[2] - v[0]).cross(v[3] - v[0]))) / 6;
+        for (int a = 0; a < g.size(); ++a)
+          for (int b = 0; b < g.size(); ++b)
+            for (int e = 0; e < g.size(); ++e) {
+              const double s = g.t[a], t = g.t[b], r = g.t[e];
+              x.push_back(v[0] + s * (v[1] - v[0]) + s * t * (v[2] - v[1]) + s * t * r * (v[3] - v[2]));
+              w.push_back(6 * volume * g.weight[a] * g.weight[b] * g.weight[e] * s * s * t);
+            }
+      }
+    };
+    if constexpr (D == 2) {
+      for (int k = 0; k < cell.vertex_count; ++k)
+        simplex({c, cell.vertex[k], cell.vertex[(k + 1) % cell.vertex_count]});
+    } else {
+      for (int fct = 0; fct < cell.facet_count; ++fct) {
+        const Facet& facet = cell.facet[fct];
+        Vec3 m = Vec3::Zero();
+        for (int k = 0; k < facet.size; ++k) m += cell.vertex[cell.loop[facet.first + k]];
+        m /= facet.size;
+        for (int k = 0; k < facet.size; ++k)
+          simplex({c, m, cell.vertex[cell.loop[facet.first + k]],
+                   cell.vertex[cell.loop[facet.first + (k + 1) % facet.size]]});
+      }
+    }
+    Eigen::Matrix<double, D + 1, D + 1> M = Eigen::Matrix<double, D + 1, D + 1>::Zero();
+    Eigen::Matrix<double, D + 1, 1> b = Eigen::Matrix<double, D + 1, 1>::Zero();
+    std::vector<double> fv(x.size());
+    for (std::size_t q = 0; q < x.size(); ++q) {
+      Eigen::Matrix<double, D + 1, 1> phi;
+      phi << 1, x[q] - c;
+      fv[q] = D == 2 ? f(x[q][0], x[q][1], 0.0) : f(x[q][0], x[q][1], x[q][D - 1]);
+      M += w[q] * phi * phi.transpose();
+      b += w[q] * fv[q] * phi;
+    }
+    const Eigen::Matrix<double, D + 1, 1> p = M.fullPivLu().solve(b);
+    for (std::size_t q = 0; q < x.size(); ++q) {
+      Eigen::Matrix<double, D + 1, 1> phi;
+      phi << 1, x[q] - c;
+      const double r = fv[q] - p.dot(phi);
+      total += w[q] * r * r;
+    }
+  }
+  return total;
+}
+
+template <int D>
+EnergyResult<D> energy_of(const Config<D>& c, const Domain<D>& domain, const ScalarField& f,
+                          const ScalarField* rho, int degree, int threads = 0) {
+  EnergyOptions o;
+  o.quadrature_degree = degree;
+  o.threads = threads;
+  return opd_energy<D>(c.sites, c.weights, domain, f, rho, o);
+}
+
+}  // namespace
+
+TEST_CASE("E = 0 for linear f, and E(f + linear) = E(f)") {
+  const auto linear = field([](double x, double y, double z) { return 3 - 2 * x + 0.5 * y + 7 * z; });
+  const auto f = field([](double x, double y, double z) { return std::sin(3 * x) * std::cos(2 * y) + z * z; });
+  const auto g = field([](double x, double y, double z) {
+    return std::sin(3 * x) * std::cos(2 * y) + z * z + 3 - 2 * x + 0.5 * y + 7 * z;
+  });
+  const Config<2> c2 = jittered<2>(7, -1, 1, 1, 0.3);
+  const Config<3> c3 = jittered<3>(4, -1, 1, 2, 0.3);
+  const auto l2 = energy_of<2>(c2, cube<2>(-1, 1), linear, nullptr, 4);
+  const auto l3 = energy_of<3>(c3, cube<3>(-1, 1), linear, nullptr, 4);
+  CHECK(l2.energy < 1e-26);
+  CHECK(l3.energy < 1e-26);
+  CHECK(l2.gradient_norm() < 1e-12);
+  const double e2 = energy_of<2>(c2, cube<2>(-1, 1), f, nullptr, 6).energy;
+  const double e3 = energy_of<3>(c3, cube<3>(-1, 1), f, nullptr, 6).energy;
+  CHECK(e2 > 1e-4);
+  CHECK(energy_of<2>(c2, cube<2>(-1, 1), g, nullptr, 6).energy == doctest::Approx(e2).epsilon(1e-10));
+  CHECK(energy_of<3>(c3, cube<3>(-1, 1), g, nullptr, 6).energy == doctest::Approx(e3).epsilon(1e-10));
+}
+
+TEST_CASE("closed forms on a single unit square / cube cell") {
+  // On [0,1]: x^2 = 1/3 + u + r(x) with u = x - 1/2 and r = x^2 - x + 1/6, where r
+  // is orthogonal to 1 and u, and integral r^2 = 1/180. So the best linear fit of
+  // x^2 is 1/3 + u and E(x^2) = 1/180. For xy: xy = 1/4 + u/2 + v/2 + uv, and uv is
+  // orthogonal to 1, u, v on the square, so E(xy) = (integral u^2)^2 = 1/144.
+  // For x^2 y^2 = (1/3 + u + r(x)) (1/3 + v + r(y)): the fit is 1/9 + u/3 + v/3 and
+  // the residual r(x)/3 + r(y)/3 + uv + u r(y) + v r(x) + r(x) r(y) has mutually
+  // orthogonal terms (each pair has a factor integrating to 0), so
+  // E = 2/(9*180) + 1/144 + 2/(12*180) + 1/180^2. A cube cell gives the same
+  // numbers: none of these depends on z.
+  const double e_x2 = 1.0 / 180, e_xy = 1.0 / 144;
+  const double e_x2y2 = 2.0 / (9 * 180) + 1.0 / 144 + 2.0 / (12 * 180) + 1.0 / (180.0 * 180.0);
+  const auto x2 = field([](double x, double, double) { return x * x; });
+  const auto xy = field([](double x, double y, double) { return x * y; });
+  const auto x2y2 = field([](double x, double y, double) { return x * x * y * y; });
+  Config<2> one2{Points<2>(2, 1), Eigen::VectorXd::Zero(1)};
+  one2.sites << 0.3, 0.6;
+  Config<3> one3{Points<3>(3, 1), Eigen::VectorXd::Zero(1)};
+  one3.sites << 0.3, 0.6, 0.2;
+  CHECK(energy_of<2>(one2, cube<2>(0, 1), x2, nullptr, 4).energy == doctest::Approx(e_x2).epsilon(1e-13));
+  CHECK(energy_of<2>(one2, cube<2>(0, 1), xy, nullptr, 4).energy == doctest::Approx(e_xy).epsilon(1e-13));
+  CHECK(energy_of<2>(one2, cube<2>(0, 1), x2y2, nullptr, 8).energy == doctest::Approx(e_x2y2).epsilon(1e-13));
+  CHECK(energy_of<3>(one3, cube<3>(0, 1), x2, nullptr, 4).energy == doctest::Approx(e_x2).epsilon(1e-13));
+  CHECK(energy_of<3>(one3, cube<3>(0, 1), xy, nullptr, 4).energy == doctest::Approx(e_xy).epsilon(1e-13));
+  CHECK(energy_of<3>(one3, cube<3>(0, 1), x2y2, nullptr, 8).energy == doctest::Approx(e_x2y2).epsilon(1e-13));
+  // The default degree is exact for quadratic f but not for quartic f.
+  CHECK(std::abs(energy_of<2>(one2, cube<2>(0, 1), x2y2, nullptr, 4).energy - e_x2y2) > 1e-8);
+}
+
+TEST_CASE("agrees with an independent refined quadrature for non-polynomial f") {
+  const auto sincos = field([](double x, double y, double) {
+    const double pi = std::acos(-1.0);
+    return std::sin(pi * (x + 0.5)) * std::cos(pi * y);
+  });
+  const auto radial = field([](double x, double y, double z) { return std::sqrt(x * x + y * y + z * z); });
+  const Config<2> c2 = jittered<2>(6, -1, 1, 3);
+  PowerDiagram2 d2;
+  d2.compute(c2.sites, c2.weights, cube<2>(-1, 1));
+  const double ref2 = reference_energy<2>(d2, [&](double x, double y, double z) { return sincos.value(x, y, z); }, 24);
+  CHECK(energy_of<2>(c2, cube<2>(-1, 1), sincos, nullptr, 20).energy == doctest::Approx(ref2).epsilon(1e-9));
+  // The default degree is only approximate here, so the comparison can fail.
+  CHECK(std::abs(energy_of<2>(c2, cube<2>(-1, 1), sincos, nullptr, 2).energy - ref2) > 1e-9 * ref2);
+
+  // sqrt(x^2+y^2+z^2) on [0.2, 1.2]^3 (smooth there), and sin*cos in 3D.
+  const Config<3> c3 = jittered<3>(3, 0.2, 1.2, 4);
+  PowerDiagram3 d3;
+  d3.compute(c3.sites, c3.weights, cube<3>(0.2, 1.2));
+  const double ref3 = reference_energy<3>(d3, [&](double x, double y, double z) { return radial.value(x, y, z); }, 14);
+  CHECK(energy_of<3>(c3, cube<3>(0.2, 1.2), radial, nullptr, 14).energy == doctest::Approx(ref3).epsilon(1e-9));
+  const double ref3s = reference_energy<3>(d3, [&](double x, double y, double z) { return sincos.value(x, y, z); }, 14);
+  CHECK(energy_of<3>(c3, cube<3>(0.2, 1.2), sincos, nullptr, 14).energy == doctest::Approx(ref3s).epsilon(1e-9));
+}
+
+namespace {
+
+// Central differences of E in every position and weight, against the gradient.
+template <int D>
+void check_gradient(Config<D> c, const Domain<D>& domain, const ScalarField& f, const ScalarField* rho, int degree) {
+  const EnergyResult<D> exact = energy_of<D>(c, domain, f, rho, degree);
+  const int n = int(c.sites.cols());
+  Eigen::VectorXd analytic(n * (D + 1)), numeric(n * (D + 1));
+  const double h = 1e-6;
+  for (int i = 0; i < n; ++i)
+    for (int a = 0; a <= D; ++a) {
+      double& v = a < D ? c.sites(a, i) : c.weights[i];
+      const double scale = a < D ? 1.0 : 0.1;
+      const double saved = v;
+      v = saved + h * scale;
+      const double up = energy_of<D>(c, domain, f, rho, degree).energy;
+      v = saved - h * scale;
+      const double down = energy_of<D>(c, domain, f, rho, degree).energy;
+      v = saved;
+      numeric[i * (D + 1) + a] = (up - down) / (2 * h * scale);
+      analytic[i * (D + 1) + a] = a < D ? exact.position_gradient(a, i) : exact.weight_gradient[i];
+    }
+  CAPTURE(f.description());
+  CAPTURE(degree);
+  CAPTURE(analytic.norm());
+  CAPTURE((analytic - numeric).norm());
+  CHECK((analytic - numeric).norm() <= 1e-5 * analytic.norm());
+  if ((analytic - numeric).norm() > 1e-5 * analytic.norm())
+    for (int k = 0; k < analytic.size(); ++k)
+      if (std::abs(analytic[k] - numeric[k]) > 1e-6 * analytic.norm())
+        MESSAGE("component " << k << ": analytic " << analytic[k] << " numeric " << numeric[k]);
+}
+
+}  // namespace
+
+TEST_CASE("gradient matches central finite differences (positions and weights, with and without rho)") {
+  const auto aniso = make_builtin_field("aniso100");
+  const auto sincos = make_builtin_field("sincos");
+  const auto density = make_builtin_field("paper_density");
+  const auto fig15 = make_builtin_field("fig15");
+  const auto cubic3 = make_builtin_field("cubic3");
+  // A smooth polynomial density keeps the quadrature exact (f quadratic, rho
+  // quadratic: degree 6 in cells, 7 on facets), so the comparison is sharp.
+  const FormulaField smooth_rho("1 + 0.5*x^2 + y^2 + 0.3*z^2");
+  check_gradient<2>(jittered<2>(5, -1, 1, 10), cube<2>(-1, 1), *aniso, nullptr, 4);
+  check_gradient<2>(jittered<2>(5, -1, 1, 11), cube<2>(-1, 1), *sincos, nullptr, 10);
+  check_gradient<2>(jittered<2>(5, -1, 1, 12), cube<2>(-1, 1), *aniso, &smooth_rho, 6);
+  check_gradient<2>(jittered<2>(4, -1, 1, 13), disk_domain(Vec2(0, 0), 1.0, 32), *sincos, &smooth_rho, 10);
+  // The paper's density peaks at 1000 over a width ~0.2: it needs a high degree.
+  check_gradient<2>(jittered<2>(5, -1, 1, 16), cube<2>(-1, 1), *aniso, density.get(), 28);
+  check_gradient<3>(jittered<3>(3, -1, 1, 14), cube<3>(-1, 1), *fig15, nullptr, 4);
+  check_gradient<3>(jittered<3>(3, -1, 1, 15), cube<3>(-1, 1), *cubic3, &smooth_rho, 8);
+  const FormulaField smooth_density3("exp(0.5*x + 0.2*y - 0.3*z)");
+  check_gradient<3>(jittered<3>(3, -1, 1, 17), cube<3>(-1, 1), *fig15, &smooth_density3, 10);
+}
+
+TEST_CASE("formula and built-in give the same energy for the paper's functions") {
+  const Config<2> c2 = jittered<2>(6, -1, 1, 20);
+  const Config<3> c3 = jittered<3>(3, -1, 1, 21);
+  for (const std::string name : {"x2y2", "x4y4", "xy", "aniso100", "quartic_shift", "sincos", "cubic2", "fig14"}) {
+    CAPTURE(name);
+    const auto builtin = make_builtin_field(name);
+    const FormulaField formula(builtin_formula(name));
+    const double b = energy_of<2>(c2, cube<2>(-1, 1), *builtin, nullptr, 6).energy;
+    CHECK(energy_of<2>(c2, cube<2>(-1, 1), formula, nullptr, 6).energy == doctest::Approx(b).epsilon(1e-12));
+  }
+  for (const std::string name : {"radial3", "cubic3", "fig15"}) {
+    CAPTURE(name);
+    const auto builtin = make_builtin_field(name);
+    const FormulaField formula(builtin_formula(name));
+    const double b = energy_of<3>(c3, cube<3>(-1, 1), *builtin, nullptr, 4).energy;
+    CHECK(energy_of<3>(c3, cube<3>(-1, 1), formula, nullptr, 4).energy == doctest::Approx(b).epsilon(1e-12));
+  }
+  const auto rho = make_builtin_field("paper_density");
+  const FormulaField rho_formula(builtin_formula("paper_density"));
+  const auto f = make_builtin_field("cubic2");
+  CHECK(energy_of<2>(c2, cube<2>(-1, 1), *f, &rho_formula, 6).energy ==
+        doctest::Approx(energy_of<2>(c2, cube<2>(-1, 1), *f, rho.get(), 6).energy).epsilon(1e-12));
+}
+
+TEST_CASE("a sliver cell gets the best fit in its own dimension") {
+  // A strip [0,1] x [0, eps]: the y-moments are eps^2 smaller than the x-moments,
+  // the normal equations are singular to working precision, and the fit of x^2
+  // must still be the 1D one: E = eps / 180 (x^2 does not depend on y).
+  const double eps = 1e-9;
+  const Domain2 strip = Domain2::box(Vec2(0, 0), Vec2(1, eps));
+  Config<2> one{Points<2>(2, 1), Eigen::VectorXd::Zero(1)};
+  one.sites << 0.4, 0.5 * eps;
+  const auto x2 = field([](double x, double, double) { return x * x; });
+  const auto r = energy_of<2>(one, strip, x2, nullptr, 4);
+  CHECK(std::isfinite(r.energy));
+  CHECK(r.energy == doctest::Approx(eps / 180).epsilon(1e-6));
+  CHECK(std::isfinite(r.fit[0].slope.y()));
+  // A cell where rho vanishes entirely: no fit, zero energy, no NaN.
+  const auto zero = field([](double, double, double) { return 0.0; });
+  const auto z = energy_of<2>(one, strip, x2, &zero, 4);
+  CHECK(z.energy == 0);
+  CHECK(std::isfinite(z.fit[0].value));
+}
+
+TEST_CASE("energy and gradient are identical for 1 and 2 threads") {
+  const Config<2> c2 = jittered<2>(40, -1, 1, 30);
+  const auto f = make_builtin_field("sincos");
+  const auto a = energy_of<2>(c2, cube<2>(-1, 1), *f, nullptr, 6, 1);
+  const auto b = energy_of<2>(c2, cube<2>(-1, 1), *f, nullptr, 6, 2);
+  CHECK(a.energy == b.energy);
+  CHECK((a.position_gradient - b.position_gradient).cwiseAbs().maxCoeff() == 0);
+  CHECK((a.weight_gradient - b.weight_gradient).cwiseAbs().maxCoeff() == 0);
+  const FormulaField formula(builtin_formula("sincos"));
+  CHECK(energy_of<2>(c2, cube<2>(-1, 1), formula, nullptr, 6, 1).energy ==
+        energy_of<2>(c2, cube<2>(-1, 1), formula, nullptr, 6, 2).energy);
+}
+
+TEST_CASE("bad fields and options give clear errors") {
+  const Config<2> c2 = jittered<2>(4, -1, 1, 40);
+  const auto f = make_builtin_field("x2y2");
+  const FormulaField log_field("log(x)");  // NaN for x < 0
+  try {
+    energy_of<2>(c2, cube<2>(-1, 1), log_field, nullptr, 4);
+    FAIL("no error for a NaN-producing formula");
+  } catch (const FieldError& e) {
+    const std::string what = e.what();
+    CHECK(what.find("f = ") != std::string::npos);
+    CHECK(what.find(" at (") != std::string::npos);
+    CHECK(e.point.x() <= 0);
+  }
+  const FormulaField negative("x - 2");
+  try {
+    energy_of<2>(c2, cube<2>(-1, 1), *f, &negative, 4);
+    FAIL("no error for a negative density");
+  } catch (const FieldError& e) {
+    CHECK(std::string(e.what()).find("negative") != std::string::npos);
+  }
+  const FormulaField inf("1/(x-x)");
+  CHECK_THROWS_AS(energy_of<2>(c2, cube<2>(-1, 1), *f, &inf, 4), FieldError);
+  CHECK_THROWS_AS(energy_of<2>(c2, cube<2>(-1, 1), *f, nullptr, 0), std::invalid_argument);
+  CHECK_THROWS_AS(energy_of<2>(c2, cube<2>(-1, 1), *f, nullptr, 200), std::invalid_argument);
+  CHECK_THROWS_AS(FormulaField("x^2+*y"), std::invalid_argument);
+}
