@@ -11,5 +11,6 @@ namespace opd::app {
 using Action = std::function<void()>;
 
 Action add_cells_command(CLI::App& app);
+Action add_energy_command(CLI::App& app);
 
 }  // namespace opd::app

@@ -69,5 +69,21 @@ printf 'x,y\nnan,0.5\n' > "$work/nan.csv"
 expect 1 "not a finite number" -- "$opd" cells --sites "$work/nan.csv" --domain box:0,1,0,1
 expect 1 "cannot write" -- "$opd" cells --sites "$work/grid.csv" --domain box:0,1,0,1 -o "$work/no/such/dir/out.csv"
 
+# opd energy: one site in the unit square, f = x^2: E = 1/180 (best fit 1/3 + (x - 1/2)).
+printf 'x,y\n0.3,0.6\n' > "$work/one.csv"
+expect 0 "" -- "$opd" energy --sites "$work/one.csv" --f "x^2" --domain box:0,1,0,1 --gradient "$work/grad.csv"
+awk -F': ' '/"energy"/ { gsub(",", "", $2); e = $2 } /"n_cells"/ { c = $2 } /"gradient_norm"/ { g = $2 }
+  END { d = e - 1/180; exit !(d < 1e-15 && d > -1e-15 && c + 0 == 1 && g + 0 == 0) }' "$work/out" \
+  && pass || fail "energy JSON: $(cat "$work/out")"
+[ "$(head -1 "$work/grad.csv")" = "site,gx,gy,gw" ] && [ "$(wc -l < "$work/grad.csv")" = 2 ] && pass || fail "gradient CSV"
+expect 0 "" -- "$opd" energy --sites "$work/two.csv" --f fig15 --rho "1 + x^2" --domain box:0,1,0,1,0,1 --gradient "$work/grad3.csv"
+[ "$(head -1 "$work/grad3.csv")" = "site,gx,gy,gz,gw" ] && pass || fail "3D gradient CSV header"
+expect 1 "position 4" -- "$opd" energy --sites "$work/one.csv" --f "x^2+*y" --domain box:0,1,0,1
+expect 1 "f = .*nan.* at (" -- "$opd" energy --sites "$work/one.csv" --f "log(x-0.5)" --domain box:0,1,0,1
+expect 1 "negative" -- "$opd" energy --sites "$work/one.csv" --f "x^2" --rho "x-0.5" --domain box:0,1,0,1
+expect 1 "unknown" -- "$opd" energy --sites "$work/one.csv" --f "builtin:nosuch" --domain box:0,1,0,1
+expect 2 "" -- "$opd" energy --sites "$work/one.csv" --domain box:0,1,0,1
+expect 2 "" -- "$opd" energy --sites "$work/one.csv" --f x --domain box:0,1,0,1 --quadrature 0
+
 echo "$passes passed, $failures failed"
 [ "$failures" = 0 ]
