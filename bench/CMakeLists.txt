@@ -1,3 +1,5 @@
 # Bench targets print their tables; they are not tests (see README "Bench").
 add_executable(bench_cells bench_cells.cpp bench_common.cpp)
 target_link_libraries(bench_cells PRIVATE opd::kernel opd_warnings)
+add_executable(bench_energy bench_energy.cpp bench_common.cpp)
+target_link_libraries(bench_energy PRIVATE opd::kernel opd_warnings)
