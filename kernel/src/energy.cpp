@@ -105,6 +105,8 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
   const SimplexRule& facet_rule = triangle_rule(options.quadrature_degree + 1);
   const SegmentRule& segment_rule = gauss_legendre((options.quadrature_degree + 3) / 2);
 
+  // Cells in the diagram's build order: neighbours are near in memory.
+  const std::vector<int>& order = diagram.build_order();
   result.cell_energy.resize(n);
   result.fit.resize(n);
   result.position_gradient.setZero(D, options.gradient ? n : 0);
@@ -127,10 +129,11 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
     Scratch& s = *scratch_[omp_get_thread_num()];
 #pragma omp for schedule(dynamic, 64)
 #endif
-    for (int i = 0; i < n; ++i) {
+    for (int at = 0; at < n; ++at) {
 #ifndef _OPENMP
       Scratch& s = *scratch_[0];
 #endif
+      const int i = order[at];
       const CellView<D> cell = diagram.cell(i);
       result.cell_energy[i] = 0;
       result.fit[i] = LinearFit<D>{cell.centroid, 0.0, Vec<D>::Zero()};
@@ -170,10 +173,11 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
     Scratch& s = *scratch_[omp_get_thread_num()];
 #pragma omp for schedule(dynamic, 64)
 #endif
-    for (int i = 0; i < n; ++i) {
+    for (int at = 0; at < n; ++at) {
 #ifndef _OPENMP
       Scratch& s = *scratch_[0];
 #endif
+      const int i = order[at];
       const CellView<D> cell = diagram.cell(i);
       if (cell.empty || i > s.bad_cell) continue;
       s.points.clear();

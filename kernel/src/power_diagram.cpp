@@ -205,7 +205,8 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   fill_slots<D>(weights, grid, n, slots);
 
   info_.resize(n);
-  const std::vector<int>& order = grid.bucket_order();
+  order_ = grid.bucket_order();
+  const std::vector<int>& order = order_;
   const int blocks = (n + kBlock - 1) / kBlock;
   if (int(block_.size()) < blocks) block_.resize(blocks);
 

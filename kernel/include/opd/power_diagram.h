@@ -60,6 +60,9 @@ class PowerDiagram {
   int size() const { return int(info_.size()); }
   CellView<D> cell(int i) const;
   int empty_count() const;
+  // The order in which cells were built (spatially coherent: neighbouring cells
+  // are close in it). Iterating cells in this order is cache-friendly.
+  const std::vector<int>& build_order() const { return order_; }
   double total_measure() const;  // summed in index order
 
  private:
@@ -78,6 +81,7 @@ class PowerDiagram {
     std::vector<int> loop;
   };
   std::vector<Info> info_;
+  std::vector<int> order_;
   std::vector<Block> block_;
   std::vector<double> slot_weight_;         // weights in the grid's slot order
   std::vector<std::uint8_t> slot_hidden_;   // sites hidden by an exact duplicate, slot order
