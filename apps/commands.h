@@ -12,5 +12,6 @@ using Action = std::function<void()>;
 
 Action add_cells_command(CLI::App& app);
 Action add_energy_command(CLI::App& app);
+Action add_mesh_command(CLI::App& app);
 
 }  // namespace opd::app

@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("opd ") + OPD_VERSION);
   app.require_subcommand(1);
   std::vector<opd::app::Action> actions{opd::app::add_cells_command(app),
-                                         opd::app::add_energy_command(app)};
+                                         opd::app::add_energy_command(app),
+                                         opd::app::add_mesh_command(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

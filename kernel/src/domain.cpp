@@ -62,6 +62,17 @@ Domain<D> Domain<D>::box(const Vec<D>& lo, const Vec<D>& hi) {
 }
 
 template <int D>
+bool Domain<D>::contains(const Vec<D>& x) const {
+  for (const ConvexPiece<D>& piece : pieces_) {
+    if ((x.array() < piece.box.lo.array()).any() || (x.array() > piece.box.hi.array()).any()) continue;
+    bool inside = true;
+    for (const HalfSpace<D>& h : piece.halfspaces) inside = inside && h.normal.dot(x) <= h.offset;
+    if (inside) return true;
+  }
+  return false;
+}
+
+template <int D>
 Domain<D> Domain<D>::convex(const std::vector<HalfSpace<D>>& halfspaces) {
   if (halfspaces.size() < D + 1)
     throw std::invalid_argument("convex domain: need at least " + std::to_string(D + 1) +

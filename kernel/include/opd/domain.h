@@ -30,6 +30,7 @@ class Domain {
   double measure() const { return measure_; }
   const std::string& description() const { return description_; }
   bool is_convex() const { return pieces_.size() == 1; }
+  bool contains(const Vec<D>& x) const;  // closed domain
 
   // Axis-aligned box; throws std::invalid_argument if empty, inverted or not finite.
   static Domain box(const Vec<D>& lo, const Vec<D>& hi);

@@ -1,0 +1,172 @@
+// `opd mesh`: an optimal power diagram (or the OVT / CVT baseline) of n sites,
+// written as DIR/sites.csv and DIR/report.json.
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <sys/stat.h>
+
+#include <nlohmann/json.hpp>
+
+#include "atomic_file.h"
+#include "commands.h"
+#include "opd/builtin_fields.h"
+#include "opd/energy.h"
+#include "opd/field_factory.h"
+#include "opd/mesher.h"
+#include "opd/ovt.h"
+#include "opd/site_operations.h"
+
+namespace opd::app {
+namespace {
+
+struct MeshCommandOptions {
+  std::string f = "aniso100", rho, domain = "box:-1,1,-1,1", method = "opd", init = "metric", output = "opd-out";
+  int n = 1000, threads = 0, quadrature = EnergyOptions{}.quadrature_degree;
+  unsigned long long seed = 1;
+  bool quiet = false;
+  MesherOptions mesher;
+};
+
+void make_directory(const std::string& dir) {
+  struct stat st {};
+  if (stat(dir.c_str(), &st) == 0) {
+    if (!S_ISDIR(st.st_mode)) throw std::runtime_error("output \"" + dir + "\" exists and is not a directory");
+    return;
+  }
+  if (mkdir(dir.c_str(), 0777) != 0)
+    throw std::runtime_error("cannot create output directory \"" + dir + "\": " + std::strerror(errno));
+}
+
+template <int D>
+void write_sites(const std::string& path, const Points<D>& sites, const Eigen::VectorXd& weights) {
+  AtomicFile file(path);
+  std::ostream& s = file.stream();
+  s << (D == 2 ? "x,y,w\n" : "x,y,z,w\n");
+  for (int i = 0; i < sites.cols(); ++i) {
+    for (int a = 0; a < D; ++a) s << sites(a, i) << ',';
+    s << weights[i] << '\n';
+  }
+  file.commit();
+}
+
+template <int D>
+void run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
+  const std::unique_ptr<ScalarField> f = make_field(o.f);
+  const std::unique_ptr<ScalarField> rho = o.rho.empty() ? nullptr : make_field(o.rho);
+  MesherOptions m = o.mesher;
+  m.n_sites = o.n;
+  m.seed = o.seed;
+  m.init = parse_init(o.init);
+  m.local.energy.threads = o.threads;
+  m.local.energy.quadrature_degree = o.quadrature;
+  m.check();
+  make_directory(o.output);
+  const auto start = std::chrono::steady_clock::now();
+  auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  if (!o.quiet)
+    m.progress = [](const MeshProgress& p) {
+      std::cerr << "opd mesh: " << p.stage << " " << p.iteration << ", " << p.n_sites << " sites, E = " << p.energy
+                << ", " << p.elapsed << " s\n";
+      return true;
+    };
+
+  nlohmann::ordered_json report;
+  MeshResult<D> r;
+  if (o.method == "opd") {
+    r = optimal_power_diagram<D>(domain, *f, rho.get(), m);
+  } else if (o.method == "ovt" || o.method == "cvt") {
+    const std::unique_ptr<ScalarField> paraboloid = make_builtin_field(D == 2 ? "x2y2" : "aniso:1,1,1");
+    const ScalarField& g = o.method == "ovt" ? *f : *paraboloid;
+    Random random(o.seed);
+    Points<D> x(D, o.n);
+    for (int i = 0; i < o.n; ++i) x.col(i) = random_point<D>(domain, random);
+    PowerDiagram<D> probe;
+    probe.compute(x, Eigen::VectorXd(), domain);
+    if (o.method == "ovt" && !is_convex_on<D>(probe, g))
+      throw std::runtime_error("--method ovt needs a convex f, and \"" + o.f + "\" is not convex on the domain");
+    LloydOptions lloyd;
+    lloyd.iterations = m.lloyd_iterations;
+    lloyd.threads = o.threads;
+    const int iterations = ovt_lloyd<D>(x, domain, g, lloyd);
+    ovt_power_diagram<D>(x, g, r.sites, r.weights);
+    PowerDiagram<D> diagram;
+    diagram.compute(r.sites, r.weights, domain);
+    report["ovt_energy"] = ovt_energy<D>(diagram, x, g);
+    report["lloyd_iterations"] = iterations;
+    fit_power_diagram_in_box<D>(r.sites, r.weights, domain.bounding_box());
+    r.stages.push_back(MeshStage{"lloyd", seconds(), 0, 0, 0});
+  } else {
+    throw std::invalid_argument("unknown method \"" + o.method + "\" (known: opd, ovt, cvt)");
+  }
+  // The reported energy is always a fresh OPD evaluation of the written sites.
+  EnergyOptions e;
+  e.quadrature_degree = o.quadrature;
+  e.threads = o.threads;
+  const EnergyResult<D> final_energy = opd_energy<D>(r.sites, r.weights, domain, *f, rho.get(), e);
+  if (r.stages.size() && o.method != "opd") r.stages.back().energy = final_energy.energy;
+  write_sites<D>(o.output + "/sites.csv", r.sites, r.weights);
+
+  report["dim"] = D;
+  report["n_sites"] = o.n;
+  report["n_empty"] = final_energy.n_empty;
+  report["energy"] = final_energy.energy;
+  report["f"] = o.f;
+  report["rho"] = o.rho.empty() ? "1" : o.rho;
+  report["domain"] = o.domain;
+  report["seed"] = o.seed;
+  report["method"] = o.method;
+  if (o.method == "opd") report["init"] = init_name(r.init_used);
+  report["quadrature"] = o.quadrature;
+  report["cancelled"] = r.cancelled;
+  nlohmann::ordered_json stages = nlohmann::json::array();
+  for (const MeshStage& s : r.stages)
+    stages.push_back({{"name", s.name}, {"seconds", s.seconds}, {"energy", s.energy},
+                      {"accepted", s.accepted}, {"rejected", s.rejected}});
+  report["stages"] = stages;
+  report["total_seconds"] = seconds();
+  report["threads"] = o.threads;
+  report["version"] = OPD_VERSION;
+  AtomicFile json(o.output + "/report.json");
+  json.stream() << report.dump(2) << '\n';
+  json.commit();
+  if (!o.quiet)
+    std::cerr << "opd mesh: E = " << final_energy.energy << ", " << final_energy.n_empty << " empty cells, "
+              << seconds() << " s; wrote " << o.output << "/sites.csv and " << o.output << "/report.json\n";
+}
+
+}  // namespace
+
+Action add_mesh_command(CLI::App& app) {
+  auto o = std::make_shared<MeshCommandOptions>();
+  CLI::App* cmd = app.add_subcommand("mesh", "Optimal power diagram of n sites for a target function f");
+  cmd->add_option("--f", o->f, "Target function: formula in x, y, z or a built-in name")->capture_default_str();
+  cmd->add_option("--rho", o->rho, "Density (formula or built-in); default 1");
+  cmd->add_option("--domain", o->domain, "box:... | disk:... | ball:...")->capture_default_str();
+  cmd->add_option("-n", o->n, "Number of sites")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
+  cmd->add_option("--method", o->method, "opd | ovt | cvt")->check(CLI::IsMember({"opd", "ovt", "cvt"}))->capture_default_str();
+  cmd->add_option("--init", o->init, "paper | metric | random")->check(CLI::IsMember({"paper", "metric", "random"}))->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--quadrature", o->quadrature, "Quadrature degree")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--batches", o->mesher.batches, "Initialization batches m")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--lambda", o->mesher.lambda, "Local perturbation factor")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--beta", o->mesher.beta, "Weight perturbation factor")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--position-iterations", o->mesher.position_iterations, "MCM cap, positions")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--weight-iterations", o->mesher.weight_iterations, "MCM cap, positions+weights")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--max-rejections", o->mesher.max_rejections, "MCM stops after this many rejections")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--lbfgs-iterations", o->mesher.local.max_iterations, "L-BFGS iterations per local search")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("-o,--output", o->output, "Output directory")->capture_default_str();
+  cmd->add_flag("--quiet", o->quiet, "No progress on stderr");
+  return [cmd, o] {
+    if (!*cmd) return;
+    if (domain_spec_dimension(o->domain) == 2)
+      run_mesh<2>(*o, parse_domain2(o->domain));
+    else
+      run_mesh<3>(*o, parse_domain3(o->domain));
+  };
+}
+
+}  // namespace opd::app

@@ -1,0 +1,40 @@
+// L-BFGS-B local search of the OPD energy over site positions (and weights).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "opd/domain.h"
+#include "opd/energy.h"
+#include "opd/scalar_field.h"
+
+namespace opd {
+
+struct LocalSearchOptions {
+  bool optimize_weights = false;
+  int max_iterations = 150;
+  int history = 8;                 // L-BFGS memory
+  // Stop when the energy dropped by less than this fraction over the last
+  // iteration, or the projected gradient of E / E_start is below `epsilon`.
+  double relative_decrease = 1e-7;
+  double epsilon = 1e-7;
+  EnergyOptions energy;
+  void check() const;              // throws std::invalid_argument
+};
+
+struct LocalSearchResult {
+  double energy = 0;
+  int iterations = 0;
+  int evaluations = 0;
+  bool line_search_failed = false;  // stopped by LBFGSpp; the best point seen is kept
+};
+
+// Minimizes E over the positions (kept in the domain's bounding box) and, if
+// asked, the weights. Weights are optimized as w / h^2 with h the mean site
+// spacing, so both kinds of variables have comparable scales. `sites` and
+// `weights` are replaced by the best point evaluated.
+template <int D>
+LocalSearchResult local_search(Points<D>& sites, Eigen::VectorXd& weights, const Domain<D>& domain,
+                               const ScalarField& f, const ScalarField* rho,
+                               const LocalSearchOptions& options);
+
+}  // namespace opd

@@ -1,0 +1,75 @@
+// The paper's driver (section 5): initialization by batches with short-axis
+// site insertion, then position and position+weight modified Monte-Carlo
+// minimization. Every number of the paper is a parameter with its default.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "opd/local_search.h"
+
+namespace opd {
+
+struct MeshProgress {
+  std::string stage;   // "init", "positions", "positions+weights", "final"
+  int iteration = 0;
+  double energy = 0;
+  double elapsed = 0;  // seconds since the start
+  int n_sites = 0;
+};
+
+// How the first n sites are placed before the Monte-Carlo stages:
+// - paper:  the paper's batches with short-axis insertion (section 5.2);
+// - metric: OVT Lloyd iterations (cells that already follow the Hessian of f),
+//           expressed as the equivalent power diagram, then an OPD local search;
+//           needs a convex f: otherwise the paper's initialization is used;
+// - random: uniform random sites and one local search.
+enum class Init { paper, metric, random };
+
+struct MesherOptions {
+  int n_sites = 1000;
+  Init init = Init::metric;
+  int lloyd_iterations = 100;        // metric initialization
+  unsigned long long seed = 1;
+  int batches = 20;                  // m: sites are added in this many batches
+  double lambda = 0.2;               // local perturbation, times the short-axis length
+  double beta = 0.1;                 // weight perturbation, times the short-axis length squared
+  double global_fraction = 0.01;     // sites removed / cells split by a global perturbation
+  int max_rejections = 3;            // MCM stops after this many rejections in a row
+  int position_iterations = 20;      // MCM cap, position stage
+  int weight_iterations = 5;         // MCM cap, position+weight stage
+  LocalSearchOptions local;          // L-BFGS settings (optimize_weights is set per stage)
+  // Called after every local search; return false to stop (the best result so
+  // far is returned, with `cancelled` set).
+  std::function<bool(const MeshProgress&)> progress;
+  void check() const;                // throws std::invalid_argument
+};
+
+const char* init_name(Init init);
+Init parse_init(const std::string& name);  // throws std::invalid_argument
+
+struct MeshStage {
+  std::string name;
+  double seconds = 0;
+  double energy = 0;   // after the stage
+  int accepted = 0, rejected = 0;
+};
+
+template <int D>
+struct MeshResult {
+  Points<D> sites;
+  Eigen::VectorXd weights;
+  double energy = 0;
+  int n_empty = 0;
+  bool cancelled = false;
+  std::vector<MeshStage> stages;
+  double total_seconds = 0;
+  Init init_used = Init::paper;  // metric falls back to paper for a non-convex f
+};
+
+template <int D>
+MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& f,
+                                    const ScalarField* rho, const MesherOptions& options);
+
+}  // namespace opd

@@ -1,0 +1,52 @@
+// The site moves of the paper's driver (section 5): cell principal axes, site
+// insertion along a cell's short axis, local perturbation, random sampling.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "opd/domain.h"
+#include "opd/power_diagram.h"
+
+namespace opd {
+
+// A small, portable, seeded generator (same stream on every platform).
+class Random {
+ public:
+  explicit Random(std::uint64_t seed) : state_(seed * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull) {}
+  std::uint64_t next();                  // splitmix64
+  double uniform() { return double(next() >> 11) * 0x1.0p-53; }  // [0, 1)
+  template <int D>
+  Vec<D> in_unit_ball();                 // uniform in the unit disk / ball
+ private:
+  std::uint64_t state_;
+};
+
+// Principal axes of a cell from its exact second moments.
+template <int D>
+struct CellShape {
+  Vec<D> centroid = Vec<D>::Zero();
+  Vec<D> short_axis = Vec<D>::Unit(0);   // unit eigenvector of the smallest variance
+  double short_length = 0;               // sqrt(12 * smallest variance): the side of the equivalent box
+};
+template <int D>
+CellShape<D> cell_shape(const CellView<D>& cell);
+
+// Splits a cell along its short axis: the two sites go to centroid -/+ a quarter
+// of the short length along it (the new cells are thinner across that axis).
+template <int D>
+void split_along_short_axis(const CellShape<D>& shape, Vec<D>& site, Vec<D>& new_site);
+
+// Moves every site by lambda * short_length * (random vector in the unit ball),
+// clamped to the domain's bounding box.
+template <int D>
+void perturb_positions(Points<D>& sites, const std::vector<CellShape<D>>& shapes, double lambda,
+                       const Box<D>& box, Random& random);
+
+// A uniform random point of the domain (rejection from its bounding box).
+template <int D>
+Vec<D> random_point(const Domain<D>& domain, Random& random);
+
+}  // namespace opd

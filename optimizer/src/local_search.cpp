@@ -1,0 +1,143 @@
+#include "opd/local_search.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <LBFGSB.h>
+
+namespace opd {
+
+void LocalSearchOptions::check() const {
+  if (max_iterations < 1) throw std::invalid_argument("local search: max_iterations must be >= 1");
+  if (history < 1) throw std::invalid_argument("local search: history must be >= 1");
+  if (!(relative_decrease >= 0) || !(epsilon >= 0))
+    throw std::invalid_argument("local search: tolerances must be >= 0");
+  energy.check();
+}
+
+namespace {
+
+constexpr int kMaxRestarts = 20;
+
+// The objective seen by LBFGSpp: x = (positions, weights / weight_scale),
+// value E / E_start. Remembers the best point it evaluated, because a failed
+// line search leaves LBFGSpp's own iterate undefined.
+template <int D>
+struct Objective {
+  Objective(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
+            const LocalSearchOptions& options, int n, const Eigen::VectorXd& fixed_weights,
+            double weight_scale)
+      : domain(domain), f(f), rho(rho), options(options), n(n), fixed_weights(fixed_weights),
+        weight_scale(weight_scale) {}
+  const Domain<D>& domain;
+  const ScalarField& f;
+  const ScalarField* rho;
+  const LocalSearchOptions& options;
+  int n;
+  Eigen::VectorXd fixed_weights;
+  double weight_scale, energy_scale = 1;
+  PowerDiagram<D> diagram;
+  EnergyEvaluator<D> evaluator;
+  EnergyResult<D> result;
+  Eigen::VectorXd best_x;
+  double best = std::numeric_limits<double>::infinity();
+  int evaluations = 0;
+
+  double energy_at(const Eigen::VectorXd& x, Eigen::VectorXd* grad) {
+    const Eigen::Map<const Points<D>> sites(x.data(), D, n);
+    const Eigen::VectorXd weights = options.optimize_weights ? Eigen::VectorXd(weight_scale * x.tail(n)) : fixed_weights;
+    diagram.compute(sites, weights, domain, DiagramOptions{options.energy.threads, 2.0});
+    EnergyOptions energy = options.energy;
+    energy.gradient = grad != nullptr;
+    evaluator.evaluate(diagram, sites, f, rho, energy, result);
+    ++evaluations;
+    if (grad) {
+      grad->resize(x.size());
+      grad->head(D * n) = Eigen::Map<const Eigen::VectorXd>(result.position_gradient.data(), D * n);
+      if (options.optimize_weights) grad->tail(n) = weight_scale * result.weight_gradient;
+      *grad /= energy_scale;
+    }
+    if (result.energy < best) {
+      best = result.energy;
+      best_x = x;
+    }
+    return result.energy / energy_scale;
+  }
+  double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& grad) { return energy_at(x, &grad); }
+};
+
+}  // namespace
+
+template <int D>
+LocalSearchResult local_search(Points<D>& sites, Eigen::VectorXd& weights, const Domain<D>& domain,
+                               const ScalarField& f, const ScalarField* rho,
+                               const LocalSearchOptions& options) {
+  options.check();
+  const int n = int(sites.cols());
+  if (weights.size() != n) weights = Eigen::VectorXd::Zero(n);
+  const double spacing = std::pow(domain.measure() / n, 1.0 / D);
+  Objective<D> objective(domain, f, rho, options, n, weights, spacing * spacing);
+  const int variables = D * n + (options.optimize_weights ? n : 0);
+  Eigen::VectorXd x(variables), lower(variables), upper(variables);
+  x.head(D * n) = Eigen::Map<const Eigen::VectorXd>(sites.data(), D * n);
+  const Box<D>& box = domain.bounding_box();
+  for (int i = 0; i < n; ++i)
+    for (int a = 0; a < D; ++a) {
+      lower[D * i + a] = box.lo[a];
+      upper[D * i + a] = box.hi[a];
+    }
+  if (options.optimize_weights) {
+    x.tail(n) = weights / objective.weight_scale;
+    lower.tail(n).setConstant(-std::numeric_limits<double>::infinity());
+    upper.tail(n).setConstant(std::numeric_limits<double>::infinity());
+  }
+  x = x.cwiseMax(lower).cwiseMin(upper);
+  // Normalize by the starting energy, so tolerances are relative.
+  const double start = objective.energy_at(x, nullptr);
+  objective.energy_scale = start > 0 ? start : 1.0;
+
+  LBFGSpp::LBFGSBParam<double> param;
+  param.m = options.history;
+  param.epsilon = options.epsilon;
+  param.epsilon_rel = 0;
+  param.past = 3;
+  param.delta = options.relative_decrease;
+  param.max_iterations = options.max_iterations;
+  param.max_linesearch = 30;
+  LocalSearchResult out;
+  // LBFGSpp gives up when a line search fails (the energy is only piecewise
+  // smooth: cells appear and vanish). Restart from the best point with a fresh
+  // memory while that still pays off, within the evaluation budget.
+  const int budget = 2 * options.max_iterations;
+  double last = objective.best;
+  for (int restart = 0; start > 0 && restart < kMaxRestarts && objective.evaluations < budget; ++restart) {
+    param.max_iterations = std::max(1, options.max_iterations - out.iterations);
+    LBFGSpp::LBFGSBSolver<double> attempt(param);
+    x = objective.best_x;
+    double fx = 0;
+    try {
+      out.iterations += attempt.minimize(objective, x, fx, lower, upper);
+      break;  // converged or out of iterations
+    } catch (const std::runtime_error&) {
+      out.line_search_failed = true;
+    } catch (const std::logic_error&) {
+      out.line_search_failed = true;
+    }
+    if (!(objective.best < last * (1 - options.relative_decrease))) break;
+    last = objective.best;
+  }
+  const Eigen::VectorXd& best = objective.best_x;
+  sites = Eigen::Map<const Points<D>>(best.data(), D, n);
+  if (options.optimize_weights) weights = objective.weight_scale * best.tail(n);
+  out.energy = objective.best;
+  out.evaluations = objective.evaluations;
+  return out;
+}
+
+template LocalSearchResult local_search<2>(Points<2>&, Eigen::VectorXd&, const Domain<2>&, const ScalarField&,
+                                           const ScalarField*, const LocalSearchOptions&);
+template LocalSearchResult local_search<3>(Points<3>&, Eigen::VectorXd&, const Domain<3>&, const ScalarField&,
+                                           const ScalarField*, const LocalSearchOptions&);
+
+}  // namespace opd

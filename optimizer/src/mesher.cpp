@@ -1,0 +1,285 @@
+#include "opd/mesher.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+#include "opd/ovt.h"
+#include "opd/site_operations.h"
+
+namespace opd {
+
+void MesherOptions::check() const {
+  if (n_sites < 1) throw std::invalid_argument("mesher: n must be >= 1, got " + std::to_string(n_sites));
+  if (batches < 1) throw std::invalid_argument("mesher: batches must be >= 1");
+  if (!(lambda >= 0) || !(beta >= 0)) throw std::invalid_argument("mesher: lambda and beta must be >= 0");
+  if (!(global_fraction >= 0 && global_fraction < 0.5))
+    throw std::invalid_argument("mesher: global_fraction must be in [0, 0.5)");
+  if (max_rejections < 1 || position_iterations < 0 || weight_iterations < 0)
+    throw std::invalid_argument("mesher: bad MCM limits");
+  local.check();
+}
+
+const char* init_name(Init init) {
+  switch (init) {
+    case Init::paper: return "paper";
+    case Init::metric: return "metric";
+    case Init::random: return "random";
+  }
+  return "?";
+}
+
+Init parse_init(const std::string& name) {
+  if (name == "paper") return Init::paper;
+  if (name == "metric") return Init::metric;
+  if (name == "random") return Init::random;
+  throw std::invalid_argument("unknown initialization \"" + name + "\" (known: paper, metric, random)");
+}
+
+namespace {
+
+class Cancelled {};
+
+template <int D>
+class Mesher {
+ public:
+  Mesher(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho, const MesherOptions& o)
+      : domain_(domain), f_(f), rho_(rho), o_(o), random_(o.seed), start_(clock::now()) {}
+
+  MeshResult<D> run() {
+    MeshResult<D> out;
+    try {
+      stage("init", [&] { initialize(out.init_used); }, out);
+      stage("positions", [&] { monte_carlo(false, o_.position_iterations, out.stages.back()); }, out);
+      stage("positions+weights", [&] { monte_carlo(true, o_.weight_iterations, out.stages.back()); }, out);
+    } catch (const Cancelled&) {
+      out.cancelled = true;
+    }
+    if (sites_.cols() == 0) {  // cancelled before the first batch existed
+      sites_ = Points<D>(D, 0);
+      weights_.resize(0);
+    }
+    out.sites = sites_;
+    out.weights = weights_;
+    if (sites_.cols() > 0) {
+      analyze(sites_, weights_);
+      out.energy = energy_.energy;
+      out.n_empty = energy_.n_empty;
+    }
+    out.total_seconds = elapsed();
+    return out;
+  }
+
+ private:
+  using clock = std::chrono::steady_clock;
+  double elapsed() const { return std::chrono::duration<double>(clock::now() - start_).count(); }
+
+  template <class Body>
+  void stage(const std::string& name, Body body, MeshResult<D>& out) {
+    const double t0 = elapsed();
+    out.stages.push_back(MeshStage{name, 0, 0, 0, 0});
+    current_stage_ = name;
+    try {
+      body();
+    } catch (const Cancelled&) {
+      out.stages.back().seconds = elapsed() - t0;
+      out.stages.back().energy = energy_value_;
+      throw;
+    }
+    out.stages.back().seconds = elapsed() - t0;
+    out.stages.back().energy = energy_value_;
+  }
+
+  void report(int iteration) {
+    if (!o_.progress) return;
+    MeshProgress p{current_stage_, iteration, energy_value_, elapsed(), int(sites_.cols())};
+    if (!o_.progress(p)) throw Cancelled();
+  }
+
+  // Diagram, per-cell errors and shapes of (sites, weights).
+  void analyze(const Points<D>& sites, const Eigen::VectorXd& weights) {
+    diagram_.compute(sites, weights, domain_, DiagramOptions{o_.local.energy.threads, 2.0});
+    EnergyOptions e = o_.local.energy;
+    e.gradient = false;
+    evaluator_.evaluate(diagram_, sites, f_, rho_, e, energy_);
+    shapes_.resize(sites.cols());
+    for (int i = 0; i < sites.cols(); ++i) shapes_[i] = cell_shape<D>(diagram_.cell(i));
+  }
+
+  // Indices sorted by cell error, largest first (ties by index: deterministic).
+  std::vector<int> by_error_descending() const {
+    std::vector<int> order(energy_.cell_energy.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return energy_.cell_energy[a] > energy_.cell_energy[b]; });
+    return order;
+  }
+
+  LocalSearchResult search(Points<D>& sites, Eigen::VectorXd& weights, bool with_weights) {
+    LocalSearchOptions local = o_.local;
+    local.optimize_weights = with_weights;
+    return local_search<D>(sites, weights, domain_, f_, rho_, local);
+  }
+
+  // Sites whose cells are empty are dead weight the user paid for: move each
+  // into the cell of largest error (split along its short axis), then re-run
+  // the local search once. Requires analyze() of (sites, weights).
+  void revive_empty(Points<D>& sites, Eigen::VectorXd& weights, bool with_weights) {
+    if (energy_.n_empty == 0) return;
+    const std::vector<int> order = by_error_descending();
+    int next = 0;
+    for (int i = 0; i < sites.cols(); ++i) {
+      if (!diagram_.cell(i).empty) continue;
+      while (next < int(order.size()) && diagram_.cell(order[next]).empty) ++next;
+      if (next == int(order.size())) break;
+      const int host = order[next++];
+      Vec<D> a, b;
+      split_along_short_axis<D>(shapes_[host], a, b);
+      sites.col(host) = a;
+      sites.col(i) = b;
+      weights[i] = weights[host];
+    }
+    search(sites, weights, with_weights);
+    analyze(sites, weights);
+  }
+
+  void initialize(Init& used) {
+    used = o_.init;
+    if (used == Init::metric && !metric_initialization()) used = Init::paper;
+    if (used == Init::random) {
+      sites_.resize(D, o_.n_sites);
+      for (int i = 0; i < o_.n_sites; ++i) sites_.col(i) = random_point<D>(domain_, random_);
+      weights_ = Eigen::VectorXd::Zero(o_.n_sites);
+      energy_value_ = search(sites_, weights_, false).energy;
+      report(0);
+    }
+    if (used == Init::paper) paper_initialization();
+    analyze(sites_, weights_);
+    revive_empty(sites_, weights_, used == Init::metric);
+    energy_value_ = energy_.energy;
+  }
+
+  // OVT Lloyd from random sites; false (and nothing changed) if f is not convex.
+  bool metric_initialization() {
+    const int n = o_.n_sites;
+    Points<D> x(D, n);
+    for (int i = 0; i < n; ++i) x.col(i) = random_point<D>(domain_, random_);
+    diagram_.compute(x, Eigen::VectorXd(), domain_, DiagramOptions{o_.local.energy.threads, 2.0});
+    if (!is_convex_on<D>(diagram_, f_)) return false;
+    LloydOptions lloyd;
+    lloyd.iterations = o_.lloyd_iterations;
+    lloyd.threads = o_.local.energy.threads;
+    ovt_lloyd<D>(x, domain_, f_, lloyd);
+    ovt_power_diagram<D>(x, f_, sites_, weights_);
+    fit_power_diagram_in_box<D>(sites_, weights_, domain_.bounding_box());
+    energy_value_ = search(sites_, weights_, true).energy;
+    report(0);
+    return true;
+  }
+
+  void paper_initialization() {
+    const int n = o_.n_sites;
+    const int batch = (n + o_.batches - 1) / o_.batches;
+    sites_.resize(D, batch);
+    for (int i = 0; i < batch; ++i) sites_.col(i) = random_point<D>(domain_, random_);
+    weights_ = Eigen::VectorXd::Zero(batch);
+    energy_value_ = search(sites_, weights_, false).energy;
+    report(0);
+    for (int round = 1; sites_.cols() < n; ++round) {
+      analyze(sites_, weights_);
+      revive_empty(sites_, weights_, false);
+      const int old = int(sites_.cols()), add = std::min(batch, n - old);
+      const std::vector<int> order = by_error_descending();
+      sites_.conservativeResize(D, old + add);
+      weights_.conservativeResize(old + add);
+      shapes_.resize(old + add);
+      for (int k = 0; k < add; ++k) {
+        const int host = order[k % old];
+        Vec<D> a, b;
+        split_along_short_axis<D>(shapes_[host], a, b);
+        sites_.col(host) = a;
+        sites_.col(old + k) = b;
+        weights_[old + k] = 0;
+        shapes_[old + k] = shapes_[host];
+      }
+      perturb_positions<D>(sites_, shapes_, o_.lambda, domain_.bounding_box(), random_);
+      energy_value_ = search(sites_, weights_, false).energy;
+      report(round);
+    }
+  }
+
+  // Modified MCM: perturb globally (remove the lowest-error sites, split the
+  // highest-error cells) and locally, search, keep the result only if lower.
+  void monte_carlo(bool with_weights, int cap, MeshStage& stage) {
+    analyze(sites_, weights_);
+    energy_value_ = energy_.energy;
+    int rejections = 0;
+    for (int iteration = 1; iteration <= cap && rejections < o_.max_rejections; ++iteration) {
+      Points<D> sites = sites_;
+      Eigen::VectorXd weights = weights_;
+      const int n = int(sites.cols());
+      const std::vector<int> order = by_error_descending();
+      const int moves = n >= 4 ? std::max(1, int(std::lround(o_.global_fraction * n))) : 0;
+      for (int k = 0; k < moves; ++k) {
+        const int host = order[k], removed = order[n - 1 - k];
+        Vec<D> a, b;
+        split_along_short_axis<D>(shapes_[host], a, b);
+        sites.col(host) = a;
+        sites.col(removed) = b;
+        weights[removed] = weights[host];
+      }
+      perturb_positions<D>(sites, shapes_, o_.lambda, domain_.bounding_box(), random_);
+      if (with_weights)
+        for (int i = 0; i < n; ++i)
+          weights[i] += o_.beta * shapes_[i].short_length * shapes_[i].short_length * (2 * random_.uniform() - 1);
+      search(sites, weights, with_weights);
+      analyze(sites, weights);
+      revive_empty(sites, weights, with_weights);
+      if (energy_.energy < energy_value_) {
+        sites_ = sites;
+        weights_ = weights;
+        energy_value_ = energy_.energy;
+        rejections = 0;
+        ++stage.accepted;
+      } else {
+        ++rejections;
+        ++stage.rejected;
+      }
+      report(iteration);
+      if (rejections > 0) analyze(sites_, weights_);  // errors and shapes of the kept state
+    }
+  }
+
+  const Domain<D>& domain_;
+  const ScalarField& f_;
+  const ScalarField* rho_;
+  const MesherOptions& o_;
+  Random random_;
+  clock::time_point start_;
+  std::string current_stage_;
+  Points<D> sites_;
+  Eigen::VectorXd weights_;
+  double energy_value_ = 0;
+  PowerDiagram<D> diagram_;
+  EnergyEvaluator<D> evaluator_;
+  EnergyResult<D> energy_;
+  std::vector<CellShape<D>> shapes_;
+};
+
+}  // namespace
+
+template <int D>
+MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
+                                    const MesherOptions& options) {
+  options.check();
+  return Mesher<D>(domain, f, rho, options).run();
+}
+
+template MeshResult<2> optimal_power_diagram<2>(const Domain<2>&, const ScalarField&, const ScalarField*,
+                                                const MesherOptions&);
+template MeshResult<3> optimal_power_diagram<3>(const Domain<3>&, const ScalarField&, const ScalarField*,
+                                                const MesherOptions&);
+
+}  // namespace opd

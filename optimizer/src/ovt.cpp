@@ -1,0 +1,146 @@
+#include "opd/ovt.h"
+
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+
+#include "opd/cell_quadrature.h"
+
+namespace opd {
+namespace {
+
+template <int D>
+void gradients_at(const Points<D>& x, const ScalarField& f, Eigen::VectorXd& value, Points<D>& gradient) {
+  const int n = int(x.cols());
+  std::vector<double> xs(n), ys(n), zs(n), g(3 * n);
+  for (int i = 0; i < n; ++i) {
+    xs[i] = x(0, i);
+    ys[i] = x(1, i);
+    zs[i] = D == 3 ? x(D - 1, i) : 0.0;
+  }
+  const PointBatch batch{xs.data(), ys.data(), D == 3 ? zs.data() : nullptr, n};
+  value.resize(n);
+  f.values(batch, value.data());
+  f.gradients(batch, g.data());
+  gradient.resize(D, n);
+  for (int i = 0; i < n; ++i)
+    for (int a = 0; a < D; ++a) gradient(a, i) = g[3 * i + a];
+}
+
+}  // namespace
+
+template <int D>
+void ovt_power_diagram(const Points<D>& sites, const ScalarField& f, Points<D>& power_sites,
+                       Eigen::VectorXd& power_weights) {
+  Eigen::VectorXd value;
+  Points<D> gradient;
+  gradients_at<D>(sites, f, value, gradient);
+  const int n = int(sites.cols());
+  power_sites = 0.5 * gradient;
+  power_weights.resize(n);
+  for (int i = 0; i < n; ++i)
+    power_weights[i] = 0.25 * gradient.col(i).squaredNorm() + value[i] - gradient.col(i).dot(sites.col(i));
+}
+
+template <int D>
+double ovt_energy(const PowerDiagram<D>& diagram, const Points<D>& sites, const ScalarField& f,
+                  int quadrature_degree) {
+  Eigen::VectorXd value;
+  Points<D> gradient;
+  gradients_at<D>(sites, f, value, gradient);
+  const SimplexRule& rule = D == 2 ? triangle_rule(quadrature_degree) : tetrahedron_rule(quadrature_degree);
+  QuadraturePoints q;
+  std::vector<double> fv;
+  double total = 0;
+  for (int i = 0; i < diagram.size(); ++i) {
+    q.clear();
+    append_cell_points<D>(diagram.cell(i), rule, q);
+    fv.resize(q.size());
+    f.values(PointBatch{q.x.data(), q.y.data(), D == 3 ? q.z.data() : nullptr, q.size()}, fv.data());
+    for (int k = 0; k < q.size(); ++k) {
+      Vec<D> x;
+      x[0] = q.x[k];
+      x[1] = q.y[k];
+      if constexpr (D == 3) x[2] = q.z[k];
+      total += q.weight[k] * (fv[k] - value[i] - gradient.col(i).dot(x - sites.col(i)));
+    }
+  }
+  return total;
+}
+
+template <int D>
+int ovt_lloyd(Points<D>& sites, const Domain<D>& domain, const ScalarField& f, const LloydOptions& options) {
+  PowerDiagram<D> diagram;
+  Points<D> p;
+  Eigen::VectorXd w;
+  const double size = (domain.bounding_box().hi - domain.bounding_box().lo).maxCoeff();
+  int iteration = 0;
+  while (iteration < options.iterations) {
+    ++iteration;
+    ovt_power_diagram<D>(sites, f, p, w);
+    diagram.compute(p, w, domain, DiagramOptions{options.threads, 2.0});
+    double moved = 0;
+    for (int i = 0; i < sites.cols(); ++i) {
+      const CellView<D> cell = diagram.cell(i);
+      if (cell.empty) continue;  // keeps its position; its tangent plane is nowhere on top
+      moved = std::max(moved, (cell.centroid - sites.col(i)).cwiseAbs().maxCoeff());
+      sites.col(i) = cell.centroid;
+    }
+    if (moved <= options.tolerance * size) break;
+  }
+  return iteration;
+}
+
+template <int D>
+void fit_power_diagram_in_box(Points<D>& sites, Eigen::VectorXd& weights, const Box<D>& box) {
+  const int n = int(sites.cols());
+  if (n == 0) return;
+  if (weights.size() != n) weights = Eigen::VectorXd::Zero(n);
+  const Vec<D> lo = sites.rowwise().minCoeff(), hi = sites.rowwise().maxCoeff();
+  const Vec<D> extent = (hi - lo).cwiseMax(1e-300), room = 0.98 * (box.hi - box.lo);
+  const double lambda = std::min(1.0, (room.array() / extent.array()).minCoeff());
+  const Vec<D> from = 0.5 * (lo + hi), to = 0.5 * (box.lo + box.hi);
+  // power_i(x) = |x - p_i|^2 - w_i = |x|^2 - 2 x.p_i + c_i with c_i = |p_i|^2 - w_i.
+  // lambda * (-2 x.p_i + c_i) - 2 x.t is the same ordering with p'_i = lambda p_i + t
+  // and c'_i = lambda c_i, so w'_i = |p'_i|^2 - lambda c_i.
+  const Vec<D> t = to - lambda * from;
+  for (int i = 0; i < n; ++i) {
+    const double c = sites.col(i).squaredNorm() - weights[i];
+    sites.col(i) = lambda * sites.col(i) + t;
+    weights[i] = sites.col(i).squaredNorm() - lambda * c;
+  }
+}
+
+template <int D>
+bool is_convex_on(const PowerDiagram<D>& diagram, const ScalarField& f, double tolerance) {
+  const SimplexRule& rule = D == 2 ? triangle_rule(2) : tetrahedron_rule(2);
+  QuadraturePoints q;
+  for (int i = 0; i < diagram.size(); ++i) append_cell_points<D>(diagram.cell(i), rule, q);
+  std::vector<double> h(6 * q.size());
+  f.hessians(PointBatch{q.x.data(), q.y.data(), D == 3 ? q.z.data() : nullptr, q.size()}, h.data());
+  for (int k = 0; k < q.size(); ++k) {
+    Eigen::Matrix<double, D, D> H;
+    if constexpr (D == 2) {
+      H << h[6 * k], h[6 * k + 3], h[6 * k + 3], h[6 * k + 1];
+    } else {
+      H << h[6 * k], h[6 * k + 3], h[6 * k + 4], h[6 * k + 3], h[6 * k + 1], h[6 * k + 5], h[6 * k + 4],
+          h[6 * k + 5], h[6 * k + 2];
+    }
+    const auto values = Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>>(H).eigenvalues();
+    if (values[0] < -tolerance * values.cwiseAbs().maxCoeff()) return false;
+  }
+  return true;
+}
+
+template void ovt_power_diagram<2>(const Points<2>&, const ScalarField&, Points<2>&, Eigen::VectorXd&);
+template void ovt_power_diagram<3>(const Points<3>&, const ScalarField&, Points<3>&, Eigen::VectorXd&);
+template double ovt_energy<2>(const PowerDiagram<2>&, const Points<2>&, const ScalarField&, int);
+template double ovt_energy<3>(const PowerDiagram<3>&, const Points<3>&, const ScalarField&, int);
+template int ovt_lloyd<2>(Points<2>&, const Domain<2>&, const ScalarField&, const LloydOptions&);
+template int ovt_lloyd<3>(Points<3>&, const Domain<3>&, const ScalarField&, const LloydOptions&);
+template void fit_power_diagram_in_box<2>(Points<2>&, Eigen::VectorXd&, const Box<2>&);
+template void fit_power_diagram_in_box<3>(Points<3>&, Eigen::VectorXd&, const Box<3>&);
+template bool is_convex_on<2>(const PowerDiagram<2>&, const ScalarField&, double);
+template bool is_convex_on<3>(const PowerDiagram<3>&, const ScalarField&, double);
+
+}  // namespace opd

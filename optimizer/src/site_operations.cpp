@@ -1,0 +1,105 @@
+#include "opd/site_operations.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
+
+namespace opd {
+
+std::uint64_t Random::next() {
+  std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+template <int D>
+Vec<D> Random::in_unit_ball() {
+  while (true) {
+    Vec<D> v;
+    for (int a = 0; a < D; ++a) v[a] = 2 * uniform() - 1;
+    if (v.squaredNorm() <= 1) return v;
+  }
+}
+
+template <int D>
+CellShape<D> cell_shape(const CellView<D>& cell) {
+  CellShape<D> shape;
+  if (cell.empty || !(cell.measure > 0)) return shape;
+  shape.centroid = cell.centroid;
+  // Integral of u u^T over a simplex with vertices p_k (relative to the
+  // centroid): measure / ((d+1)(d+2)) * (sum p_k p_k^T + s s^T), s = sum p_k.
+  Eigen::Matrix<double, D, D> second = Eigen::Matrix<double, D, D>::Zero();
+  auto simplex = [&](const Vec<D>* p, double measure) {
+    Vec<D> s = Vec<D>::Zero();
+    Eigen::Matrix<double, D, D> m = Eigen::Matrix<double, D, D>::Zero();
+    for (int k = 0; k <= D; ++k) {
+      s += p[k];
+      m += p[k] * p[k].transpose();
+    }
+    second += measure / ((D + 1) * (D + 2)) * (m + s * s.transpose());
+  };
+  const Vec<D>& c = cell.centroid;
+  if constexpr (D == 2) {
+    for (int k = 1; k + 1 < cell.vertex_count; ++k) {
+      const Vec2 p[3] = {cell.vertex[0] - c, cell.vertex[k] - c, cell.vertex[k + 1] - c};
+      const Vec2 e1 = p[1] - p[0], e2 = p[2] - p[0];
+      simplex(p, 0.5 * (e1.x() * e2.y() - e1.y() * e2.x()));
+    }
+  } else {
+    for (int f = 0; f < cell.facet_count; ++f) {
+      const Facet& facet = cell.facet[f];
+      const int* loop = cell.loop + facet.first;
+      for (int k = 1; k + 1 < facet.size; ++k) {
+        const Vec3 p[4] = {Vec3::Zero(), cell.vertex[loop[0]] - c, cell.vertex[loop[k]] - c,
+                           cell.vertex[loop[k + 1]] - c};
+        simplex(p, p[1].dot(p[2].cross(p[3])) / 6);
+      }
+    }
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>> eigen(second / cell.measure);
+  shape.short_axis = eigen.eigenvectors().col(0);
+  shape.short_length = std::sqrt(12 * std::max(eigen.eigenvalues()[0], 0.0));
+  return shape;
+}
+
+template <int D>
+void split_along_short_axis(const CellShape<D>& shape, Vec<D>& site, Vec<D>& new_site) {
+  const Vec<D> offset = 0.25 * shape.short_length * shape.short_axis;
+  site = shape.centroid - offset;
+  new_site = shape.centroid + offset;
+}
+
+template <int D>
+void perturb_positions(Points<D>& sites, const std::vector<CellShape<D>>& shapes, double lambda,
+                       const Box<D>& box, Random& random) {
+  for (int i = 0; i < sites.cols(); ++i) {
+    const Vec<D> moved = sites.col(i) + lambda * shapes[i].short_length * random.in_unit_ball<D>();
+    sites.col(i) = moved.cwiseMax(box.lo).cwiseMin(box.hi);
+  }
+}
+
+template <int D>
+Vec<D> random_point(const Domain<D>& domain, Random& random) {
+  const Box<D>& box = domain.bounding_box();
+  for (int attempt = 0; attempt < 1000000; ++attempt) {
+    Vec<D> x;
+    for (int a = 0; a < D; ++a) x[a] = box.lo[a] + (box.hi[a] - box.lo[a]) * random.uniform();
+    if (domain.contains(x)) return x;
+  }
+  throw std::invalid_argument("random_point: the domain fills almost none of its bounding box");
+}
+
+template Vec2 Random::in_unit_ball<2>();
+template Vec3 Random::in_unit_ball<3>();
+template CellShape<2> cell_shape<2>(const CellView<2>&);
+template CellShape<3> cell_shape<3>(const CellView<3>&);
+template void split_along_short_axis<2>(const CellShape<2>&, Vec2&, Vec2&);
+template void split_along_short_axis<3>(const CellShape<3>&, Vec3&, Vec3&);
+template void perturb_positions<2>(Points<2>&, const std::vector<CellShape<2>>&, double, const Box<2>&, Random&);
+template void perturb_positions<3>(Points<3>&, const std::vector<CellShape<3>>&, double, const Box<3>&, Random&);
+template Vec2 random_point<2>(const Domain<2>&, Random&);
+template Vec3 random_point<3>(const Domain<3>&, Random&);
+
+}  // namespace opd
