@@ -85,5 +85,29 @@ expect 1 "unknown" -- "$opd" energy --sites "$work/one.csv" --f "builtin:nosuch"
 expect 2 "" -- "$opd" energy --sites "$work/one.csv" --domain box:0,1,0,1
 expect 2 "" -- "$opd" energy --sites "$work/one.csv" --f x --domain box:0,1,0,1 --quadrature 0
 
+# opd mesh: files of the contract, energy equal to a fresh evaluation of the written sites.
+expect 0 "" -- "$opd" mesh -n 40 --f aniso100 --position-iterations 1 --weight-iterations 1 --quiet -o "$work/mesh"
+[ "$(head -1 "$work/mesh/sites.csv")" = "x,y,w" ] && [ "$(wc -l < "$work/mesh/sites.csv")" = 41 ] && pass || fail "mesh sites.csv"
+for key in dim n_sites n_empty energy f rho domain seed method stages total_seconds threads version; do
+  grep -q "\"$key\"" "$work/mesh/report.json" && pass || fail "report.json lacks $key"
+done
+reported=$(awk -F': ' '/^  "energy"/ { gsub(",", "", $2); print $2 }' "$work/mesh/report.json")
+"$opd" energy --sites "$work/mesh/sites.csv" --f aniso100 --domain box:-1,1,-1,1 > "$work/e.json"
+fresh=$(awk -F': ' '/"energy"/ { gsub(",", "", $2); print $2 }' "$work/e.json")
+[ "$reported" = "$fresh" ] && pass || fail "reported energy $reported != fresh $fresh"
+ls "$work/mesh" | grep -q tmp && fail "temporary file left in the mesh directory" || pass
+expect 0 "" -- "$opd" mesh -n 30 --method cvt --quiet -o "$work/cvt"
+expect 0 "" -- "$opd" mesh -n 30 --method ovt --f fig14 --quiet -o "$work/ovt"
+expect 0 "" -- "$opd" mesh -n 20 --domain box:0,1,0,1,0,1 --f fig15 --position-iterations 1 --weight-iterations 0 --quiet -o "$work/mesh3"
+[ "$(head -1 "$work/mesh3/sites.csv")" = "x,y,z,w" ] && pass || fail "3D sites header"
+expect 2 "" -- "$opd" mesh -n 0 -o "$work/bad"
+expect 2 "" -- "$opd" mesh -n 10 --method magic -o "$work/bad"
+expect 2 "" -- "$opd" mesh -n ten -o "$work/bad"
+expect 1 "not convex" -- "$opd" mesh -n 10 --method ovt --f cubic2 --quiet -o "$work/bad"
+expect 1 "position" -- "$opd" mesh -n 10 --f "x^^2" --quiet -o "$work/bad"
+printf 'x' > "$work/file"
+expect 1 "not a directory" -- "$opd" mesh -n 10 --quiet -o "$work/file"
+expect 1 "cannot create" -- "$opd" mesh -n 10 --quiet -o "$work/no/such/dir"
+
 echo "$passes passed, $failures failed"
 [ "$failures" = 0 ]

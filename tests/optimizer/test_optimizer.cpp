@@ -1,0 +1,203 @@
+// Local search, the paper's driver, OVT/CVT and the site moves.
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "opd/builtin_fields.h"
+#include "opd/local_search.h"
+#include "opd/mesher.h"
+#include "opd/ovt.h"
+#include "opd/site_operations.h"
+
+using namespace opd;
+
+namespace {
+
+template <int D>
+Points<D> random_sites(const Domain<D>& domain, int n, unsigned seed) {
+  Random random(seed);
+  Points<D> x(D, n);
+  for (int i = 0; i < n; ++i) x.col(i) = random_point<D>(domain, random);
+  return x;
+}
+
+// Energy of a hexagonal lattice filling [-1,1]^2 with about n sites: a
+// reference arrangement for f = x^2 + y^2, independent of the optimizer.
+double hexagonal_reference(int n, const ScalarField& f) {
+  const double a = std::sqrt(4.0 / (n * std::sqrt(0.75)));  // area per site a^2 sqrt(3)/2 = 4/n
+  std::vector<Vec2> p;
+  for (int row = 0; -1 + (row + 0.5) * a * std::sqrt(0.75) < 1; ++row)
+    for (int col = 0; -1 + (col + 0.25 + 0.5 * (row % 2)) * a < 1; ++col)
+      p.emplace_back(-1 + (col + 0.25 + 0.5 * (row % 2)) * a, -1 + (row + 0.5) * a * std::sqrt(0.75));
+  Points<2> x(2, p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) x.col(i) = p[i];
+  return opd_energy<2>(x, Eigen::VectorXd(), Domain2::box(Vec2(-1, -1), Vec2(1, 1)), f, nullptr).energy *
+         (double(p.size()) / n) * (double(p.size()) / n);  // E ~ n^-2 for this f: rescale to n sites
+}
+
+}  // namespace
+
+TEST_CASE("local search lowers the energy from a random start, and never raises it") {
+  const auto f = make_builtin_field("aniso100");
+  const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
+  Points<2> x = random_sites<2>(square, 150, 1);
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(150);
+  const double start = opd_energy<2>(x, w, square, *f, nullptr).energy;
+  LocalSearchOptions o;
+  const LocalSearchResult r = local_search<2>(x, w, square, *f, nullptr, o);
+  CHECK(r.energy < 0.5 * start);
+  CHECK(opd_energy<2>(x, w, square, *f, nullptr).energy == doctest::Approx(r.energy).epsilon(1e-12));
+  CHECK(((x.array() >= -1) && (x.array() <= 1)).all());  // kept in the box
+  // With weights, from there: lower again (or equal), never higher.
+  o.optimize_weights = true;
+  const LocalSearchResult rw = local_search<2>(x, w, square, *f, nullptr, o);
+  CHECK(rw.energy <= r.energy);
+  const Domain3 cube = Domain3::box(Vec3(-1, -1, -1), Vec3(1, 1, 1));
+  const auto g = make_builtin_field("fig15");
+  Points<3> x3 = random_sites<3>(cube, 60, 2);
+  Eigen::VectorXd w3 = Eigen::VectorXd::Zero(60);
+  const double start3 = opd_energy<3>(x3, w3, cube, *g, nullptr).energy;
+  CHECK(local_search<3>(x3, w3, cube, *g, nullptr, LocalSearchOptions{}).energy < 0.8 * start3);
+}
+
+TEST_CASE("a long thin cell is split across its short axis") {
+  const Domain2 strip = Domain2::box(Vec2(0, 0), Vec2(4, 0.5));
+  Points<2> one(2, 1);
+  one << 1.0, 0.2;
+  PowerDiagram2 d;
+  d.compute(one, Eigen::VectorXd(), strip);
+  const CellShape<2> shape = cell_shape<2>(d.cell(0));
+  // The cell is the strip: centroid (2, 0.25), short axis y, short side 0.5
+  // (variance 0.5^2 / 12 along y).
+  CHECK(shape.centroid.x() == doctest::Approx(2.0));
+  CHECK(std::abs(shape.short_axis.y()) == doctest::Approx(1.0));
+  CHECK(shape.short_length == doctest::Approx(0.5));
+  Vec2 a, b;
+  split_along_short_axis<2>(shape, a, b);
+  CHECK(a.x() == doctest::Approx(2.0));
+  CHECK(b.x() == doctest::Approx(2.0));
+  CHECK(std::abs(a.y() - b.y()) == doctest::Approx(0.25));
+  // 3D: a slab thin along z.
+  const Domain3 slab = Domain3::box(Vec3(0, 0, 0), Vec3(2, 3, 0.3));
+  Points<3> one3(3, 1);
+  one3 << 1, 1, 0.1;
+  PowerDiagram3 d3;
+  d3.compute(one3, Eigen::VectorXd(), slab);
+  const CellShape<3> s3 = cell_shape<3>(d3.cell(0));
+  CHECK(std::abs(s3.short_axis.z()) == doctest::Approx(1.0));
+  CHECK(s3.short_length == doctest::Approx(0.3));
+}
+
+TEST_CASE("OVT with f = |x|^2 is CVT") {
+  const auto paraboloid = make_builtin_field("x2y2");
+  const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
+  Points<2> x = random_sites<2>(square, 80, 3);
+  Points<2> p;
+  Eigen::VectorXd w;
+  ovt_power_diagram<2>(x, *paraboloid, p, w);
+  // grad f / 2 = x and |x|^2 + |x|^2 - 2|x|^2 = 0: the Voronoi diagram of x.
+  CHECK((p - x).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK(w.cwiseAbs().maxCoeff() < 1e-12);
+  // OVT Lloyd = plain Lloyd on Voronoi cells (written out here independently).
+  Points<2> lloyd = x;
+  PowerDiagram2 d;
+  for (int it = 0; it < 10; ++it) {
+    d.compute(lloyd, Eigen::VectorXd(), square);
+    for (int i = 0; i < lloyd.cols(); ++i) lloyd.col(i) = d.cell(i).centroid;
+  }
+  LloydOptions o;
+  o.iterations = 10;
+  o.tolerance = 0;
+  ovt_lloyd<2>(x, square, *paraboloid, o);
+  CHECK((x - lloyd).cwiseAbs().maxCoeff() < 1e-12);
+}
+
+TEST_CASE("rewriting a power diagram into a box keeps every cell") {
+  const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
+  const auto f = make_builtin_field("aniso100");
+  Points<2> x = random_sites<2>(square, 60, 4), p;
+  Eigen::VectorXd w;
+  ovt_power_diagram<2>(x, *f, p, w);  // sites spread over [-100, 100] x [-1, 1]
+  PowerDiagram2 before, after;
+  before.compute(p, w, square);
+  fit_power_diagram_in_box<2>(p, w, square.bounding_box());
+  CHECK(((p.array() >= -1) && (p.array() <= 1)).all());
+  after.compute(p, w, square);
+  for (int i = 0; i < 60; ++i) CHECK(after.cell(i).measure == doctest::Approx(before.cell(i).measure).epsilon(1e-9));
+}
+
+TEST_CASE("the driver: stage energies never rise, deterministic across thread counts, cancellable") {
+  const auto f = make_builtin_field("aniso100");
+  const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
+  for (const Init init : {Init::paper, Init::metric}) {
+    MesherOptions o;
+    o.n_sites = 120;
+    o.init = init;
+    o.position_iterations = 4;
+    o.weight_iterations = 2;
+    std::vector<MeshProgress> trace;
+    o.progress = [&](const MeshProgress& p) {
+      trace.push_back(p);
+      return true;
+    };
+    o.local.energy.threads = 1;
+    const MeshResult<2> one = optimal_power_diagram<2>(square, *f, nullptr, o);
+    // Accepted MCM steps only: within the MCM stages the current energy never rises.
+    for (std::size_t k = 1; k < trace.size(); ++k)
+      if (trace[k].stage != "init" && trace[k].stage == trace[k - 1].stage)
+        CHECK(trace[k].energy <= trace[k - 1].energy);
+    REQUIRE(one.stages.size() == 3);
+    CHECK(one.stages[1].energy <= one.stages[0].energy);
+    CHECK(one.stages[2].energy <= one.stages[1].energy);
+    CHECK(one.n_empty == 0);
+    CHECK(one.sites.cols() == 120);
+    CHECK(one.energy == doctest::Approx(opd_energy<2>(one.sites, one.weights, square, *f, nullptr).energy).epsilon(1e-12));
+    o.local.energy.threads = 2;
+    const MeshResult<2> two = optimal_power_diagram<2>(square, *f, nullptr, o);
+    CHECK((one.sites - two.sites).cwiseAbs().maxCoeff() == 0);
+    CHECK((one.weights - two.weights).cwiseAbs().maxCoeff() == 0);
+    CHECK(one.energy == two.energy);
+  }
+  MesherOptions o;
+  o.n_sites = 100;
+  o.init = Init::paper;
+  int calls = 0;
+  o.progress = [&](const MeshProgress&) { return ++calls < 3; };
+  const MeshResult<2> stopped = optimal_power_diagram<2>(square, *f, nullptr, o);
+  CHECK(stopped.cancelled);
+  CHECK(calls == 3);
+  CHECK(std::isfinite(stopped.energy));
+}
+
+TEST_CASE("end to end: x^2 + y^2 reaches the hexagonal lattice's energy; aniso100 beats the aspect-10 grid") {
+  const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
+  const auto paraboloid = make_builtin_field("x2y2");
+  MesherOptions o;
+  o.n_sites = 200;
+  o.position_iterations = 5;
+  o.weight_iterations = 2;
+  const MeshResult<2> r = optimal_power_diagram<2>(square, *paraboloid, nullptr, o);
+  const double hex = hexagonal_reference(200, *paraboloid);
+  MESSAGE("x^2+y^2, n=200: E = " << r.energy << ", hexagonal lattice " << hex);
+  CHECK(r.energy <= 1.05 * hex);
+  // 100 x^2 + y^2 with 200 sites: a 40 x 5 grid of 0.05 x 0.4 rectangles (aspect 8,
+  // near the optimal 10) has E = 200 * (0.05*0.4) * (100^2 * 0.05^4 + 0.4^4) / 180.
+  const auto aniso = make_builtin_field("aniso100");
+  const double grid = 200 * 0.02 * (1e4 * std::pow(0.05, 4) + std::pow(0.4, 4)) / 180;
+  const MeshResult<2> a = optimal_power_diagram<2>(square, *aniso, nullptr, o);
+  MESSAGE("100x^2+y^2, n=200: E = " << a.energy << ", 40x5 grid " << grid);
+  CHECK(a.energy <= grid);
+}
+
+TEST_CASE("bad mesher options are rejected") {
+  MesherOptions o;
+  o.n_sites = 0;
+  CHECK_THROWS_AS(o.check(), std::invalid_argument);
+  o = MesherOptions{};
+  o.lambda = -1;
+  CHECK_THROWS_AS(o.check(), std::invalid_argument);
+  CHECK_THROWS_AS(parse_init("best"), std::invalid_argument);
+  o = MesherOptions{};
+  o.local.max_iterations = 0;
+  CHECK_THROWS_AS(o.check(), std::invalid_argument);
+}
