@@ -1,0 +1,139 @@
+// bench_paper: the paper's Table 1 cases (function, domain, density and site
+// count from the figure captions), run with the default schedule. Prints per
+// row the energy after each stage, seconds per stage, the total, the paper's
+// total and the speed-up; the paper's own pipeline (--init paper) for
+// comparison with --compare-init; OVT for Figs 13 and 14.
+//
+// usage: bench_paper [--quick] [--3d] [--compare-init] [--seed S]
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bench_common.h"
+#include "opd/builtin_fields.h"
+#include "opd/mesher.h"
+#include "opd/ovt.h"
+#include "opd/site_operations.h"
+
+using namespace opd;
+using namespace opd::bench;
+
+namespace {
+
+struct Case {
+  const char* figure;
+  int dim;
+  const char* f;
+  const char* rho;     // "" for none
+  const char* domain;
+  int n;
+  double paper_seconds;  // Table 1: initialization + position + position-weight
+  double paper_energy;   // where the paper prints one, else 0
+};
+
+// Table 1 of the paper. Row 14 is garbled in the source text (1028 + 23 s are
+// the only times given); Fig. 14's caption says 2000 sites.
+const std::vector<Case> kCases = {
+    {"1a", 2, "x2y2", "", "box:-1,1,-1,1", 50, 0.1 + 1.6 + 2.4, 0},
+    {"1b", 2, "x4y4", "", "box:-1,1,-1,1", 200, 49 + 65 + 72, 0},
+    {"1c", 2, "xy", "", "box:-1,1,-1,1", 800, 32 + 18.8 + 17.6, 0},
+    {"5d", 2, "x2y2", "", "box:-1,1,-1,1", 1000, 0, 6.095e-7},
+    {"6b/13", 2, "aniso100", "", "box:-1,1,-1,1", 1000, 598 + 200 + 354, 7.115e-5},
+    {"7", 2, "quartic_shift", "", "box:-10,10,-10,10", 2000, 270 + 213 + 109, 0},
+    {"8", 2, "sincos", "", "disk:0,0,1,128", 500, 56 + 27.8 + 44.8, 0},
+    {"9a", 2, "cubic2", "", "box:-1,1,-1,1", 800, 78 + 59.7 + 43.3, 0},
+    {"9b", 2, "cubic2", "paper_density", "box:-1,1,-1,1", 800, 78 + 59.7 + 43.3, 0},
+    {"14", 2, "fig14", "", "box:-1,1,-1,1", 2000, 1028 + 23, 0},
+    {"10", 3, "radial3", "", "ball:0,0,0,1,2", 500, 860 + 414 + 186, 0},
+    {"15", 3, "fig15", "", "box:-1,1,-1,1,-1,1", 1000, 36 + 128.6, 0},
+};
+
+template <int D>
+Domain<D> domain_of(const std::string& spec);
+template <>
+Domain2 domain_of<2>(const std::string& spec) { return parse_domain2(spec); }
+template <>
+Domain3 domain_of<3>(const std::string& spec) { return parse_domain3(spec); }
+
+template <int D>
+void run(const Case& c, Init init, bool quick, unsigned long long seed) {
+  const Domain<D> domain = domain_of<D>(c.domain);
+  const std::unique_ptr<ScalarField> f = make_builtin_field(c.f);
+  const std::unique_ptr<ScalarField> rho = *c.rho ? make_builtin_field(c.rho) : nullptr;
+  MesherOptions o;
+  o.n_sites = quick ? std::max(20, c.n / 10) : c.n;
+  o.init = init;
+  o.seed = seed;
+  if (quick) o.position_iterations = 3, o.weight_iterations = 1;
+  const MeshResult<D> r = optimal_power_diagram<D>(domain, *f, rho.get(), o);
+  std::printf("| %s | %s%s%s | %s | %d | %s", c.figure, builtin_formula(c.f).c_str(), *c.rho ? ", rho " : "",
+              *c.rho ? c.rho : "", c.domain, o.n_sites, init_name(r.init_used));
+  for (const MeshStage& s : r.stages) std::printf(" | %.4g (%.1f s)", s.energy, s.seconds);
+  std::printf(" | %.1f | ", r.total_seconds);
+  if (c.paper_seconds > 0 && !quick)
+    std::printf("%.0f | %.0fx", c.paper_seconds, c.paper_seconds / r.total_seconds);
+  else
+    std::printf(" | ");
+  if (c.paper_energy > 0)
+    std::printf(" | %.4g | %d |\n", c.paper_energy, r.n_empty);
+  else
+    std::printf(" |  | %d |\n", r.n_empty);
+  std::fflush(stdout);
+}
+
+template <int D>
+void run_ovt(const Case& c, bool quick, unsigned long long seed) {
+  const Domain<D> domain = domain_of<D>(c.domain);
+  const std::unique_ptr<ScalarField> f = make_builtin_field(c.f);
+  const int n = quick ? std::max(20, c.n / 10) : c.n;
+  Random random(seed);
+  Points<D> x(D, n), p;
+  for (int i = 0; i < n; ++i) x.col(i) = random_point<D>(domain, random);
+  const double start = now();
+  ovt_lloyd<D>(x, domain, *f, LloydOptions{});
+  Eigen::VectorXd w;
+  ovt_power_diagram<D>(x, *f, p, w);
+  PowerDiagram<D> d;
+  d.compute(p, w, domain);
+  const double ovt = ovt_energy<D>(d, x, *f);
+  const double opd = opd_energy<D>(p, w, domain, *f, nullptr).energy;
+  std::printf("| %s OVT | %s | %s | %d | Lloyd | OPD energy %.4g, OVT (L1) energy %.4g | %.1f s |\n", c.figure,
+              builtin_formula(c.f).c_str(), c.domain, n, opd, ovt, seconds_since(start));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool quick = false, three = false, compare = false;
+  unsigned long long seed = 1;
+  for (int k = 1; k < argc; ++k) {
+    if (!std::strcmp(argv[k], "--quick")) quick = true;
+    else if (!std::strcmp(argv[k], "--3d")) three = true;
+    else if (!std::strcmp(argv[k], "--compare-init")) compare = true;
+    else if (!std::strcmp(argv[k], "--seed") && k + 1 < argc) seed = std::strtoull(argv[++k], nullptr, 10);
+    else {
+      std::fprintf(stderr, "usage: bench_paper [--quick] [--3d] [--compare-init] [--seed S]\n");
+      return 2;
+    }
+  }
+  std::printf("| fig | f | domain | n | init | E after init (s) | E after positions (s) | E after positions+weights (s) | total s | paper s | speed-up | paper E | empty |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const Case& c : kCases) {
+    if ((c.dim == 3) != three) continue;
+    for (Init init : compare ? std::vector<Init>{Init::metric, Init::paper} : std::vector<Init>{Init::metric}) {
+      if (c.dim == 2)
+        run<2>(c, init, quick, seed);
+      else
+        run<3>(c, init, quick, seed);
+    }
+  }
+  if (!three) {
+    std::printf("\n| baseline | f | domain | n | method | energies | time |\n|---|---|---|---|---|---|---|\n");
+    for (const Case& c : kCases)
+      if (!std::strcmp(c.figure, "6b/13") || !std::strcmp(c.figure, "14")) run_ovt<2>(c, quick, seed);
+  }
+  return 0;
+}
