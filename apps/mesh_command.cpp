@@ -23,10 +23,11 @@ namespace opd::app {
 namespace {
 
 struct MeshCommandOptions {
-  std::string f = "aniso100", rho, domain = "box:-1,1,-1,1", method = "opd", init = "metric", output = "opd-out";
+  std::string f = "aniso100", rho, domain = "box:-1,1,-1,1", method = "opd", init = "paper", output = "opd-out";
   int n = 1000, threads = 0, quadrature = EnergyOptions{}.quadrature_degree;
   unsigned long long seed = 1;
   bool quiet = false;
+  std::string split = "long";
   MesherOptions mesher;
 };
 
@@ -60,6 +61,7 @@ void run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   m.n_sites = o.n;
   m.seed = o.seed;
   m.init = parse_init(o.init);
+  m.split_axis = o.split == "short" ? SplitAxis::short_axis : SplitAxis::long_axis;
   m.local.energy.threads = o.threads;
   m.local.energy.quadrature_degree = o.quadrature;
   m.check();
@@ -152,6 +154,8 @@ Action add_mesh_command(CLI::App& app) {
   cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--quadrature", o->quadrature, "Quadrature degree")->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--batches", o->mesher.batches, "Initialization batches m")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--split", o->split, "Site insertion axis: long | short (the paper's)")
+      ->check(CLI::IsMember({"long", "short"}))->capture_default_str();
   cmd->add_option("--lambda", o->mesher.lambda, "Local perturbation factor")->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_option("--beta", o->mesher.beta, "Weight perturbation factor")->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_option("--position-iterations", o->mesher.position_iterations, "MCM cap, positions")->check(CLI::NonNegativeNumber)->capture_default_str();

@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : kCases) {
     if ((c.dim == 3) != three) continue;
-    for (Init init : compare ? std::vector<Init>{Init::metric, Init::paper} : std::vector<Init>{Init::metric}) {
+    for (Init init : compare ? std::vector<Init>{Init::paper, Init::metric} : std::vector<Init>{Init::paper}) {
       if (c.dim == 2)
         run<2>(c, init, quick, seed);
       else

@@ -7,7 +7,9 @@ add_executable(opd_tests main.cpp ${OPD_TEST_SOURCES})
 target_include_directories(opd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(opd_tests PRIVATE opd::kernel opd::optimizer doctest::doctest opd_warnings)
 include(doctest)
-doctest_discover_tests(opd_tests)
+# ctest runs suites side by side; OpenMP threads that spin while waiting
+# would then fight over the cores, so they sleep instead.
+doctest_discover_tests(opd_tests PROPERTIES ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
 
 if(OPD_BUILD_APPS)
   add_subdirectory(apps)

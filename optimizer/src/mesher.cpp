@@ -108,6 +108,8 @@ class Mesher {
     for (int i = 0; i < sites.cols(); ++i) shapes_[i] = cell_shape<D>(diagram_.cell(i));
   }
 
+  void split(int host, Vec<D>& a, Vec<D>& b) const { split_cell<D>(shapes_[host], o_.split_axis, a, b); }
+
   // Indices sorted by cell error, largest first (ties by index: deterministic).
   std::vector<int> by_error_descending() const {
     std::vector<int> order(energy_.cell_energy.size());
@@ -136,7 +138,7 @@ class Mesher {
       if (next == int(order.size())) break;
       const int host = order[next++];
       Vec<D> a, b;
-      split_along_short_axis<D>(shapes_[host], a, b);
+      split(host, a, b);
       sites.col(host) = a;
       sites.col(i) = b;
       weights[i] = weights[host];
@@ -198,7 +200,7 @@ class Mesher {
       for (int k = 0; k < add; ++k) {
         const int host = order[k % old];
         Vec<D> a, b;
-        split_along_short_axis<D>(shapes_[host], a, b);
+        split(host, a, b);
         sites_.col(host) = a;
         sites_.col(old + k) = b;
         weights_[old + k] = 0;
@@ -225,7 +227,7 @@ class Mesher {
       for (int k = 0; k < moves; ++k) {
         const int host = order[k], removed = order[n - 1 - k];
         Vec<D> a, b;
-        split_along_short_axis<D>(shapes_[host], a, b);
+        split(host, a, b);
         sites.col(host) = a;
         sites.col(removed) = b;
         weights[removed] = weights[host];

@@ -61,12 +61,16 @@ CellShape<D> cell_shape(const CellView<D>& cell) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>> eigen(second / cell.measure);
   shape.short_axis = eigen.eigenvectors().col(0);
   shape.short_length = std::sqrt(12 * std::max(eigen.eigenvalues()[0], 0.0));
+  shape.long_axis = eigen.eigenvectors().col(D - 1);
+  shape.long_length = std::sqrt(12 * std::max(eigen.eigenvalues()[D - 1], 0.0));
   return shape;
 }
 
 template <int D>
-void split_along_short_axis(const CellShape<D>& shape, Vec<D>& site, Vec<D>& new_site) {
-  const Vec<D> offset = 0.25 * shape.short_length * shape.short_axis;
+void split_cell(const CellShape<D>& shape, SplitAxis axis, Vec<D>& site, Vec<D>& new_site) {
+  // A quarter of the short side either way: the new site starts next to the old one.
+  const Vec<D> offset = 0.25 * shape.short_length *
+                        (axis == SplitAxis::short_axis ? shape.short_axis : shape.long_axis);
   site = shape.centroid - offset;
   new_site = shape.centroid + offset;
 }
@@ -95,8 +99,8 @@ template Vec2 Random::in_unit_ball<2>();
 template Vec3 Random::in_unit_ball<3>();
 template CellShape<2> cell_shape<2>(const CellView<2>&);
 template CellShape<3> cell_shape<3>(const CellView<3>&);
-template void split_along_short_axis<2>(const CellShape<2>&, Vec2&, Vec2&);
-template void split_along_short_axis<3>(const CellShape<3>&, Vec3&, Vec3&);
+template void split_cell<2>(const CellShape<2>&, SplitAxis, Vec2&, Vec2&);
+template void split_cell<3>(const CellShape<3>&, SplitAxis, Vec3&, Vec3&);
 template void perturb_positions<2>(Points<2>&, const std::vector<CellShape<2>>&, double, const Box<2>&, Random&);
 template void perturb_positions<3>(Points<3>&, const std::vector<CellShape<3>>&, double, const Box<3>&, Random&);
 template Vec2 random_point<2>(const Domain<2>&, Random&);

@@ -1,2 +1,3 @@
 # The real binary, driven from a shell script: outputs read back, error paths.
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:opd>)
+set_tests_properties(cli PROPERTIES ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)

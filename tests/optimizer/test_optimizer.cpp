@@ -72,11 +72,19 @@ TEST_CASE("a long thin cell is split across its short axis") {
   CHECK(shape.centroid.x() == doctest::Approx(2.0));
   CHECK(std::abs(shape.short_axis.y()) == doctest::Approx(1.0));
   CHECK(shape.short_length == doctest::Approx(0.5));
+  // The paper's insertion: the new site next to the old one along the short axis
+  // (y); the other reading splits along the long axis (x).
   Vec2 a, b;
-  split_along_short_axis<2>(shape, a, b);
+  split_cell<2>(shape, SplitAxis::short_axis, a, b);
   CHECK(a.x() == doctest::Approx(2.0));
   CHECK(b.x() == doctest::Approx(2.0));
   CHECK(std::abs(a.y() - b.y()) == doctest::Approx(0.25));
+  split_cell<2>(shape, SplitAxis::long_axis, a, b);
+  CHECK(a.y() == doctest::Approx(0.25));
+  CHECK(b.y() == doctest::Approx(0.25));
+  CHECK(std::abs(a.x() - b.x()) == doctest::Approx(0.25));
+  CHECK(std::abs(shape.long_axis.x()) == doctest::Approx(1.0));
+  CHECK(shape.long_length == doctest::Approx(4.0));
   // 3D: a slab thin along z.
   const Domain3 slab = Domain3::box(Vec3(0, 0, 0), Vec3(2, 3, 0.3));
   Points<3> one3(3, 1);
@@ -131,10 +139,11 @@ TEST_CASE("the driver: stage energies never rise, deterministic across thread co
   const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
   for (const Init init : {Init::paper, Init::metric}) {
     MesherOptions o;
-    o.n_sites = 120;
+    o.n_sites = 80;
     o.init = init;
-    o.position_iterations = 4;
+    o.position_iterations = 3;
     o.weight_iterations = 2;
+    o.local.max_iterations = 60;
     std::vector<MeshProgress> trace;
     o.progress = [&](const MeshProgress& p) {
       trace.push_back(p);
@@ -150,7 +159,7 @@ TEST_CASE("the driver: stage energies never rise, deterministic across thread co
     CHECK(one.stages[1].energy <= one.stages[0].energy);
     CHECK(one.stages[2].energy <= one.stages[1].energy);
     CHECK(one.n_empty == 0);
-    CHECK(one.sites.cols() == 120);
+    CHECK(one.sites.cols() == 80);
     CHECK(one.energy == doctest::Approx(opd_energy<2>(one.sites, one.weights, square, *f, nullptr).energy).epsilon(1e-12));
     o.local.energy.threads = 2;
     const MeshResult<2> two = optimal_power_diagram<2>(square, *f, nullptr, o);

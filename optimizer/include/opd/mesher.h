@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "opd/local_search.h"
+#include "opd/site_operations.h"
 
 namespace opd {
 
@@ -23,17 +24,23 @@ struct MeshProgress {
 // - paper:  the paper's batches with short-axis insertion (section 5.2);
 // - metric: OVT Lloyd iterations (cells that already follow the Hessian of f),
 //           expressed as the equivalent power diagram, then an OPD local search;
-//           needs a convex f: otherwise the paper's initialization is used;
+//           needs a convex f: otherwise the paper's initialization is used.
+//           Best for a (near) constant Hessian; worse where the Hessian
+//           degenerates (x^4 + y^4 at the origin), see bench_paper;
 // - random: uniform random sites and one local search.
 enum class Init { paper, metric, random };
 
 struct MesherOptions {
   int n_sites = 1000;
-  Init init = Init::metric;
+  Init init = Init::paper;
   int lloyd_iterations = 100;        // metric initialization
   unsigned long long seed = 1;
   int batches = 20;                  // m: sites are added in this many batches
   double lambda = 0.2;               // local perturbation, times the short-axis length
+  // Site insertion: across which principal axis a chosen cell is split. The
+  // paper displaces the new site along the short axis; along the long axis
+  // measures lower energies here (bench_paper), so it is the default.
+  SplitAxis split_axis = SplitAxis::long_axis;
   double beta = 0.1;                 // weight perturbation, times the short-axis length squared
   double global_fraction = 0.01;     // sites removed / cells split by a global perturbation
   int max_rejections = 3;            // MCM stops after this many rejections in a row

@@ -30,14 +30,19 @@ struct CellShape {
   Vec<D> centroid = Vec<D>::Zero();
   Vec<D> short_axis = Vec<D>::Unit(0);   // unit eigenvector of the smallest variance
   double short_length = 0;               // sqrt(12 * smallest variance): the side of the equivalent box
+  Vec<D> long_axis = Vec<D>::Unit(D - 1);  // unit eigenvector of the largest variance
+  double long_length = 0;
 };
 template <int D>
 CellShape<D> cell_shape(const CellView<D>& cell);
 
-// Splits a cell along its short axis: the two sites go to centroid -/+ a quarter
-// of the short length along it (the new cells are thinner across that axis).
+// Splits a cell in two with two sites at centroid -/+ a quarter of its short
+// side along one principal axis: the short axis (the paper's insertion,
+// section 5.2: the new cells are thinner across it) or the long axis (the
+// new cells are rounder).
+enum class SplitAxis { short_axis, long_axis };
 template <int D>
-void split_along_short_axis(const CellShape<D>& shape, Vec<D>& site, Vec<D>& new_site);
+void split_cell(const CellShape<D>& shape, SplitAxis axis, Vec<D>& site, Vec<D>& new_site);
 
 // Moves every site by lambda * short_length * (random vector in the unit ball),
 // clamped to the domain's bounding box.
