@@ -1,0 +1,191 @@
+#include "opd/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Eigenvalues>
+
+#include "opd/cell_quadrature.h"
+
+namespace opd {
+namespace {
+
+template <int D>
+using Matrix = Eigen::Matrix<double, D, D>;
+
+template <int D>
+Matrix<D> hessian_at(const double* h) {
+  Matrix<D> H;
+  if constexpr (D == 2)
+    H << h[0], h[3], h[3], h[1];
+  else
+    H << h[0], h[3], h[4], h[3], h[1], h[5], h[4], h[5], h[2];
+  return H;
+}
+
+template <int D>
+PointBatch batch_of(const QuadraturePoints& q) {
+  return PointBatch{q.x.data(), q.y.data(), D == 3 ? q.z.data() : nullptr, q.size()};
+}
+
+template <int D>
+Vec<D> point_of(const QuadraturePoints& q, int k) {
+  Vec<D> x;
+  x[0] = q.x[k];
+  x[1] = q.y[k];
+  if constexpr (D == 3) x[2] = q.z[k];
+  return x;
+}
+
+void push(QuadraturePoints& q, const double* p, int d) {
+  q.x.push_back(p[0]);
+  q.y.push_back(p[1]);
+  q.z.push_back(d == 3 ? p[2] : 0.0);
+  q.weight.push_back(0);
+}
+
+}  // namespace
+
+template <int D>
+CellMetrics cell_metrics(const PowerDiagram<D>& diagram, const ScalarField& f, const ScalarField* rho,
+                         int quadrature_degree) {
+  const int n = diagram.size();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  CellMetrics m{std::vector<double>(n, nan), std::vector<double>(n, nan), std::vector<double>(n, nan)};
+  const SimplexRule& rule = D == 2 ? triangle_rule(quadrature_degree) : tetrahedron_rule(quadrature_degree);
+  QuadraturePoints q, corners;
+  std::vector<double> h, r, hc;
+  for (int i = 0; i < n; ++i) {
+    const CellView<D> cell = diagram.cell(i);
+    if (cell.empty || !(cell.measure > 0)) continue;
+    q.clear();
+    append_cell_points<D>(cell, rule, q);
+    h.resize(6 * q.size());
+    r.assign(q.size(), 1.0);
+    f.hessians(batch_of<D>(q), h.data());
+    if (rho) rho->values(batch_of<D>(q), r.data());
+    Matrix<D> mean = Matrix<D>::Zero();
+    double rho_mean = 0;
+    for (int k = 0; k < q.size(); ++k) {
+      mean += q.weight[k] * hessian_at<D>(&h[6 * k]);
+      rho_mean += q.weight[k] * r[k];
+    }
+    mean /= cell.measure;
+    rho_mean /= cell.measure;
+    const Eigen::SelfAdjointEigenSolver<Matrix<D>> eigen(mean);
+    const Vec<D> values = eigen.eigenvalues().cwiseAbs();
+    const Matrix<D> absolute = eigen.eigenvectors() * values.asDiagonal() * eigen.eigenvectors().transpose();
+    const double det = values.prod();
+    // Vertices (and the centroid) for the max-over-pairs measures.
+    corners.clear();
+    for (int v = 0; v < cell.vertex_count; ++v) push(corners, cell.vertex[v].data(), D);
+    push(corners, cell.centroid.data(), D);
+    hc.resize(6 * corners.size());
+    f.hessians(batch_of<D>(corners), hc.data());
+    double variation = 0, diameter2 = 0;
+    for (int a = 0; a < corners.size(); ++a)
+      for (int b = a + 1; b < corners.size(); ++b) {
+        variation = std::max(variation, (hessian_at<D>(&hc[6 * a]) - hessian_at<D>(&hc[6 * b])).norm());
+        const Vec<D> d = point_of<D>(corners, a) - point_of<D>(corners, b);
+        diameter2 = std::max(diameter2, d.dot(absolute * d));
+      }
+    m.hessian_variation[i] = variation;
+    m.shape_ratio[i] = det > 0 ? std::sqrt(diameter2) / std::pow(cell.measure * std::sqrt(det), 1.0 / D) : nan;
+    m.modified_area[i] = std::pow(std::pow(rho_mean, D) * det, 1.0 / (D + 2)) * cell.measure;
+  }
+  return m;
+}
+
+Summary summarize(const std::vector<double>& values, int bins) {
+  Summary s;
+  std::vector<double> v;
+  for (double x : values)
+    if (std::isfinite(x)) v.push_back(x);
+  s.histogram.assign(std::max(bins, 1), 0);
+  if (v.empty()) return s;
+  s.count = int(v.size());
+  s.min = *std::min_element(v.begin(), v.end());
+  s.max = *std::max_element(v.begin(), v.end());
+  double sum = 0, sum2 = 0;
+  for (double x : v) sum += x;
+  s.mean = sum / s.count;
+  for (double x : v) sum2 += (x - s.mean) * (x - s.mean);
+  s.stddev = std::sqrt(sum2 / s.count);
+  s.lo = s.min;
+  s.hi = s.max;
+  const double width = (s.hi - s.lo) / s.histogram.size();
+  for (double x : v) {
+    int b = width > 0 ? int((x - s.lo) / width) : 0;
+    s.histogram[std::min(b, int(s.histogram.size()) - 1)]++;
+  }
+  return s;
+}
+
+namespace {
+
+template <int D, class Approximant>
+ApproximationErrors errors(const PowerDiagram<D>& diagram, const ScalarField& f, const ScalarField* rho,
+                           int quadrature_degree, Approximant approximant) {
+  const SimplexRule& rule = D == 2 ? triangle_rule(quadrature_degree) : tetrahedron_rule(quadrature_degree);
+  QuadraturePoints q;
+  std::vector<double> fv, r;
+  ApproximationErrors e;
+  double l2 = 0;
+  for (int i = 0; i < diagram.size(); ++i) {
+    q.clear();
+    append_cell_points<D>(diagram.cell(i), rule, q);
+    fv.resize(q.size());
+    r.assign(q.size(), 1.0);
+    f.values(batch_of<D>(q), fv.data());
+    if (rho) rho->values(batch_of<D>(q), r.data());
+    for (int k = 0; k < q.size(); ++k) {
+      const double d = fv[k] - approximant(i, point_of<D>(q, k));
+      e.l1 += q.weight[k] * r[k] * std::abs(d);
+      l2 += q.weight[k] * r[k] * d * d;
+    }
+  }
+  e.l2 = std::sqrt(l2);
+  return e;
+}
+
+}  // namespace
+
+template <int D>
+ApproximationErrors opd_errors(const PowerDiagram<D>& diagram, const std::vector<LinearFit<D>>& fits,
+                               const ScalarField& f, const ScalarField* rho, int quadrature_degree) {
+  return errors<D>(diagram, f, rho, quadrature_degree, [&](int i, const Vec<D>& x) { return fits[i](x); });
+}
+
+template <int D>
+ApproximationErrors ovt_errors(const PowerDiagram<D>& diagram, const Points<D>& generators, const ScalarField& f,
+                               const ScalarField* rho, int quadrature_degree) {
+  const int n = int(generators.cols());
+  std::vector<double> x(n), y(n), z(n), value(n), gradient(3 * n);
+  for (int i = 0; i < n; ++i) {
+    x[i] = generators(0, i);
+    y[i] = generators(1, i);
+    z[i] = D == 3 ? generators(D - 1, i) : 0.0;
+  }
+  const PointBatch batch{x.data(), y.data(), D == 3 ? z.data() : nullptr, n};
+  f.values(batch, value.data());
+  f.gradients(batch, gradient.data());
+  return errors<D>(diagram, f, rho, quadrature_degree, [&](int i, const Vec<D>& p) {
+    double t = value[i];
+    for (int a = 0; a < D; ++a) t += gradient[3 * i + a] * (p[a] - generators(a, i));
+    return t;
+  });
+}
+
+template CellMetrics cell_metrics<2>(const PowerDiagram<2>&, const ScalarField&, const ScalarField*, int);
+template CellMetrics cell_metrics<3>(const PowerDiagram<3>&, const ScalarField&, const ScalarField*, int);
+template ApproximationErrors opd_errors<2>(const PowerDiagram<2>&, const std::vector<LinearFit<2>>&,
+                                           const ScalarField&, const ScalarField*, int);
+template ApproximationErrors opd_errors<3>(const PowerDiagram<3>&, const std::vector<LinearFit<3>>&,
+                                           const ScalarField&, const ScalarField*, int);
+template ApproximationErrors ovt_errors<2>(const PowerDiagram<2>&, const Points<2>&, const ScalarField&,
+                                           const ScalarField*, int);
+template ApproximationErrors ovt_errors<3>(const PowerDiagram<3>&, const Points<3>&, const ScalarField&,
+                                           const ScalarField*, int);
+
+}  // namespace opd
