@@ -15,6 +15,7 @@
 #include "bench_common.h"
 #include "opd/builtin_fields.h"
 #include "opd/mesher.h"
+#include "opd/metrics.h"
 #include "opd/ovt.h"
 #include "opd/site_operations.h"
 
@@ -22,6 +23,21 @@ using namespace opd;
 using namespace opd::bench;
 
 namespace {
+
+// "mean +- std" of a metric over the cells (the paper's histograms, in brief).
+std::string spread(const std::vector<double>& values) {
+  const Summary s = summarize(values);
+  char text[64];
+  std::snprintf(text, sizeof text, "%.3g +- %.2g", s.mean, s.stddev);
+  return text;
+}
+
+template <int D>
+void quality_row(const char* label, const char* figure, int n, double energy, const ApproximationErrors& e,
+                 const CellMetrics& m) {
+  std::printf("| %s | %s | %d | %.4g | %.4g | %.4g | %s | %s | %s |\n", figure, label, n, energy, e.l1, e.l2,
+              spread(m.hessian_variation).c_str(), spread(m.shape_ratio).c_str(), spread(m.modified_area).c_str());
+}
 
 struct Case {
   const char* figure;
@@ -84,24 +100,35 @@ void run(const Case& c, Init init, bool quick, unsigned long long seed) {
   std::fflush(stdout);
 }
 
+// OPD (default pipeline) against OVT (Lloyd) on the same f: energies, the L1
+// and L2 errors of each method's own approximant, and the quality measures.
 template <int D>
-void run_ovt(const Case& c, bool quick, unsigned long long seed) {
+void compare_with_ovt(const Case& c, bool quick, unsigned long long seed) {
   const Domain<D> domain = domain_of<D>(c.domain);
   const std::unique_ptr<ScalarField> f = make_builtin_field(c.f);
   const int n = quick ? std::max(20, c.n / 10) : c.n;
+  MesherOptions o;
+  o.n_sites = n;
+  o.seed = seed;
+  if (quick) o.position_iterations = 3, o.weight_iterations = 1;
+  const MeshResult<D> r = optimal_power_diagram<D>(domain, *f, nullptr, o);
+  PowerDiagram<D> d;
+  d.compute(r.sites, r.weights, domain);
+  EnergyEvaluator<D> evaluator;
+  EnergyResult<D> e;
+  evaluator.evaluate(d, r.sites, *f, nullptr, EnergyOptions{}, e);
+  quality_row<D>("OPD", c.figure, n, e.energy, opd_errors<D>(d, e.fit, *f, nullptr), cell_metrics<D>(d, *f, nullptr));
+
   Random random(seed);
   Points<D> x(D, n), p;
   for (int i = 0; i < n; ++i) x.col(i) = random_point<D>(domain, random);
-  const double start = now();
   ovt_lloyd<D>(x, domain, *f, LloydOptions{});
   Eigen::VectorXd w;
   ovt_power_diagram<D>(x, *f, p, w);
-  PowerDiagram<D> d;
-  d.compute(p, w, domain);
-  const double ovt = ovt_energy<D>(d, x, *f);
-  const double opd = opd_energy<D>(p, w, domain, *f, nullptr).energy;
-  std::printf("| %s OVT | %s | %s | %d | Lloyd | OPD energy %.4g, OVT (L1) energy %.4g | %.1f s |\n", c.figure,
-              builtin_formula(c.f).c_str(), c.domain, n, opd, ovt, seconds_since(start));
+  PowerDiagram<D> ovt;
+  ovt.compute(p, w, domain);
+  const double opd_energy_of_ovt = opd_energy<D>(p, w, domain, *f, nullptr).energy;
+  quality_row<D>("OVT", c.figure, n, opd_energy_of_ovt, ovt_errors<D>(ovt, x, *f, nullptr), cell_metrics<D>(ovt, *f, nullptr));
 }
 
 }  // namespace
@@ -131,9 +158,12 @@ int main(int argc, char** argv) {
     }
   }
   if (!three) {
-    std::printf("\n| baseline | f | domain | n | method | energies | time |\n|---|---|---|---|---|---|---|\n");
+    std::printf("\nOPD vs OVT (Figs 13, 14): OPD energy of the cells, L1 / L2 error of each method's own\n"
+                "approximant (OPD: best fits, OVT: tangent planes), per-cell measures as mean +- std.\n\n"
+                "| fig | method | n | OPD energy | L1 | L2 | Hessian variation | shape ratio | modified area |\n"
+                "|---|---|---|---|---|---|---|---|---|\n");
     for (const Case& c : kCases)
-      if (!std::strcmp(c.figure, "6b/13") || !std::strcmp(c.figure, "14")) run_ovt<2>(c, quick, seed);
+      if (!std::strcmp(c.figure, "6b/13") || !std::strcmp(c.figure, "14")) compare_with_ovt<2>(c, quick, seed);
   }
   return 0;
 }

@@ -17,7 +17,7 @@ void MesherOptions::check() const {
   if (!(lambda >= 0) || !(beta >= 0)) throw std::invalid_argument("mesher: lambda and beta must be >= 0");
   if (!(global_fraction >= 0 && global_fraction < 0.5))
     throw std::invalid_argument("mesher: global_fraction must be in [0, 0.5)");
-  if (max_rejections < 1 || position_iterations < 0 || weight_iterations < 0)
+  if (max_rejections < 1 || position_iterations < 0 || weight_iterations < 0 || mcm_lbfgs_iterations < 0)
     throw std::invalid_argument("mesher: bad MCM limits");
   local.check();
 }
@@ -64,7 +64,11 @@ class Mesher {
     out.sites = sites_;
     out.weights = weights_;
     if (sites_.cols() > 0) {
+      // The user asked for n cells: a last local search may have hidden some
+      // again, so revive them (a few rounds at most) before returning.
       analyze(sites_, weights_);
+      for (int round = 0; round < 3 && energy_.n_empty > 0 && !out.cancelled; ++round)
+        revive_empty(sites_, weights_, true);
       out.energy = energy_.energy;
       out.n_empty = energy_.n_empty;
     }
@@ -119,9 +123,10 @@ class Mesher {
     return order;
   }
 
-  LocalSearchResult search(Points<D>& sites, Eigen::VectorXd& weights, bool with_weights) {
+  LocalSearchResult search(Points<D>& sites, Eigen::VectorXd& weights, bool with_weights, int iterations = 0) {
     LocalSearchOptions local = o_.local;
     local.optimize_weights = with_weights;
+    if (iterations > 0) local.max_iterations = iterations;
     return local_search<D>(sites, weights, domain_, f_, rho_, local);
   }
 
@@ -236,7 +241,7 @@ class Mesher {
       if (with_weights)
         for (int i = 0; i < n; ++i)
           weights[i] += o_.beta * shapes_[i].short_length * shapes_[i].short_length * (2 * random_.uniform() - 1);
-      search(sites, weights, with_weights);
+      search(sites, weights, with_weights, o_.mcm_lbfgs_iterations);
       analyze(sites, weights);
       revive_empty(sites, weights, with_weights);
       if (energy_.energy < energy_value_) {

@@ -46,6 +46,9 @@ struct MesherOptions {
   int max_rejections = 3;            // MCM stops after this many rejections in a row
   int position_iterations = 20;      // MCM cap, position stage
   int weight_iterations = 5;         // MCM cap, position+weight stage
+  // L-BFGS iterations of the local search after each MCM perturbation (0: as
+  // `local`). It starts next to a minimum, so it needs fewer than the batches.
+  int mcm_lbfgs_iterations = 0;
   LocalSearchOptions local;          // L-BFGS settings (optimize_weights is set per stage)
   // Called after every local search; return false to stop (the best result so
   // far is returned, with `cancelled` set).
