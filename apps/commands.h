@@ -4,7 +4,13 @@
 
 #include <functional>
 
+#include <string>
+#include <type_traits>
+
 #include <CLI/CLI.hpp>
+
+#include "opd/domain.h"
+#include "sites_csv.h"
 
 namespace opd::app {
 
@@ -13,5 +19,18 @@ using Action = std::function<void()>;
 Action add_cells_command(CLI::App& app);
 Action add_energy_command(CLI::App& app);
 Action add_mesh_command(CLI::App& app);
+
+// Parses a domain spec and calls run(domain) with a Domain2 or a Domain3;
+// the body gets D as std::decay_t<decltype(domain)>::dimension.
+template <class Run>
+void with_domain(const std::string& spec, Run&& run) {
+  if (domain_spec_dimension(spec) == 2)
+    run(parse_domain2(spec));
+  else
+    run(parse_domain3(spec));
+}
+
+// Throws if the sites file and the domain spec disagree on the dimension.
+void require_same_dimension(const SitesFile& sites, const std::string& spec);
 
 }  // namespace opd::app

@@ -71,14 +71,10 @@ Action add_energy_command(CLI::App& app) {
   return [cmd, o] {
     if (!*cmd) return;
     const SitesFile sites = read_sites_csv(o->sites);
-    const int dim = domain_spec_dimension(o->domain);
-    if (dim != sites.dim)
-      throw std::runtime_error("the sites are " + std::to_string(sites.dim) + "D but domain \"" +
-                               o->domain + "\" is " + std::to_string(dim) + "D");
-    if (dim == 2)
-      run_energy<2>(*o, sites, parse_domain2(o->domain));
-    else
-      run_energy<3>(*o, sites, parse_domain3(o->domain));
+    require_same_dimension(sites, o->domain);
+    with_domain(o->domain, [&](const auto& domain) {
+      run_energy<std::decay_t<decltype(domain)>::dimension>(*o, sites, domain);
+    });
   };
 }
 

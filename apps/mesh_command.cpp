@@ -166,10 +166,9 @@ Action add_mesh_command(CLI::App& app) {
   cmd->add_flag("--quiet", o->quiet, "No progress on stderr");
   return [cmd, o] {
     if (!*cmd) return;
-    if (domain_spec_dimension(o->domain) == 2)
-      run_mesh<2>(*o, parse_domain2(o->domain));
-    else
-      run_mesh<3>(*o, parse_domain3(o->domain));
+    with_domain(o->domain, [&](const auto& domain) {
+      run_mesh<std::decay_t<decltype(domain)>::dimension>(*o, domain);
+    });
   };
 }
 

@@ -91,6 +91,25 @@ bool sample(const ScalarField& f, const ScalarField* rho, const QuadraturePoints
 
 }  // namespace
 
+// Runs body(scratch, i) for every cell i, in the diagram's build order, in
+// parallel with one reusable scratch per thread.
+template <int D>
+template <class Body>
+void EnergyEvaluator<D>::for_each_cell(const std::vector<int>& order, int threads, Body&& body) {
+  const int n = int(order.size());
+#ifdef _OPENMP
+#pragma omp parallel num_threads(threads)
+  {
+    Scratch& s = *scratch_[omp_get_thread_num()];
+#pragma omp for schedule(dynamic, 64)
+    for (int at = 0; at < n; ++at) body(s, order[at]);
+  }
+#else
+  (void)threads;
+  for (int at = 0; at < n; ++at) body(*scratch_[0], order[at]);
+#endif
+}
+
 template <int D>
 void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D>& sites,
                                   const ScalarField& f, const ScalarField* rho,
@@ -121,42 +140,29 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
   for (auto& s : scratch_) s->bad_cell = std::numeric_limits<int>::max();
 
   // Pass 1: best fits and cell energies.
-#ifdef _OPENMP
-#pragma omp parallel num_threads(threads)
-#endif
-  {
-#ifdef _OPENMP
-    Scratch& s = *scratch_[omp_get_thread_num()];
-#pragma omp for schedule(dynamic, 64)
-#endif
-    for (int at = 0; at < n; ++at) {
-#ifndef _OPENMP
-      Scratch& s = *scratch_[0];
-#endif
-      const int i = order[at];
-      const CellView<D> cell = diagram.cell(i);
-      result.cell_energy[i] = 0;
-      result.fit[i] = LinearFit<D>{cell.centroid, 0.0, Vec<D>::Zero()};
-      if (cell.empty || i > s.bad_cell) continue;
-      s.points.clear();
-      append_cell_points<D>(cell, cell_rule, s.points);
-      if (!sample<D>(f, rho, s.points, s.f, s.rho, s.bad_what, s.bad_point)) {
-        s.bad_cell = std::min(s.bad_cell, i);
-        continue;
-      }
-      BestFitPlane<D> fit(cell.centroid, std::pow(cell.measure, 1.0 / D));
-      const int m = s.points.size();
-      for (int q = 0; q < m; ++q) fit.add(point_of<D>(s.points, q), s.points.weight[q] * s.rho[q], s.f[q]);
-      const LinearFit<D> P = fit.solve();
-      double energy = 0;
-      for (int q = 0; q < m; ++q) {
-        const double r = s.f[q] - P(point_of<D>(s.points, q));
-        energy += s.points.weight[q] * s.rho[q] * r * r;
-      }
-      result.fit[i] = P;
-      result.cell_energy[i] = energy;
+  for_each_cell(order, threads, [&](Scratch& s, int i) {
+    const CellView<D> cell = diagram.cell(i);
+    result.cell_energy[i] = 0;
+    result.fit[i] = LinearFit<D>{cell.centroid, 0.0, Vec<D>::Zero()};
+    if (cell.empty || i > s.bad_cell) return;
+    s.points.clear();
+    append_cell_points<D>(cell, cell_rule, s.points);
+    if (!sample<D>(f, rho, s.points, s.f, s.rho, s.bad_what, s.bad_point)) {
+      s.bad_cell = std::min(s.bad_cell, i);
+      return;
     }
-  }
+    BestFitPlane<D> fit(cell.centroid, std::pow(cell.measure, 1.0 / D));
+    const int m = s.points.size();
+    for (int q = 0; q < m; ++q) fit.add(point_of<D>(s.points, q), s.points.weight[q] * s.rho[q], s.f[q]);
+    const LinearFit<D> P = fit.solve();
+    double energy = 0;
+    for (int q = 0; q < m; ++q) {
+      const double r = s.f[q] - P(point_of<D>(s.points, q));
+      energy += s.points.weight[q] * s.rho[q] * r * r;
+    }
+    result.fit[i] = P;
+    result.cell_energy[i] = energy;
+  });
   throw_first_bad("");
   result.n_cells = n;
   result.n_empty = diagram.empty_count();
@@ -165,60 +171,47 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
   if (!options.gradient) return;
 
   // Pass 2: facet integrals of the jump of the local error, from each side.
-#ifdef _OPENMP
-#pragma omp parallel num_threads(threads)
-#endif
-  {
-#ifdef _OPENMP
-    Scratch& s = *scratch_[omp_get_thread_num()];
-#pragma omp for schedule(dynamic, 64)
-#endif
-    for (int at = 0; at < n; ++at) {
-#ifndef _OPENMP
-      Scratch& s = *scratch_[0];
-#endif
-      const int i = order[at];
-      const CellView<D> cell = diagram.cell(i);
-      if (cell.empty || i > s.bad_cell) continue;
-      s.points.clear();
-      s.facet_end.clear();
-      for (int k = 0; k < cell.facet_count; ++k) {
-        const int j = cell.facet[k].neighbor;
-        if (j >= 0 && !diagram.cell(j).empty) append_facet_points<D>(cell, k, segment_rule, facet_rule, s.points);
-        s.facet_end.push_back(s.points.size());
-      }
-      if (s.points.size() == 0) continue;
-      if (!sample<D>(f, rho, s.points, s.f, s.rho, s.bad_what, s.bad_point)) {
-        s.bad_cell = std::min(s.bad_cell, i);
-        continue;
-      }
-      const Vec<D> x_i = sites.col(i);
-      const LinearFit<D>& P_i = result.fit[i];
-      Vec<D> dx = Vec<D>::Zero();
-      double dw = 0;
-      int q = 0;
-      for (int k = 0; k < cell.facet_count; ++k) {
-        const int end = s.facet_end[k];
-        if (q == end) continue;
-        const int j = cell.facet[k].neighbor;
-        const LinearFit<D>& P_j = result.fit[j];
-        const double inverse_distance = 1 / (sites.col(j) - x_i).norm();
-        Vec<D> moment = Vec<D>::Zero();
-        double jump = 0;
-        for (; q < end; ++q) {
-          const Vec<D> x = point_of<D>(s.points, q);
-          const double r_i = s.f[q] - P_i(x), r_j = s.f[q] - P_j(x);
-          const double w = s.points.weight[q] * s.rho[q] * (r_i * r_i - r_j * r_j);
-          jump += w;
-          moment += w * (x - x_i);
-        }
-        dx += inverse_distance * moment;
-        dw += 0.5 * inverse_distance * jump;
-      }
-      result.position_gradient.col(i) = dx;
-      result.weight_gradient[i] = dw;
+  for_each_cell(order, threads, [&](Scratch& s, int i) {
+    const CellView<D> cell = diagram.cell(i);
+    if (cell.empty || i > s.bad_cell) return;
+    s.points.clear();
+    s.facet_end.clear();
+    for (int k = 0; k < cell.facet_count; ++k) {
+      const int j = cell.facet[k].neighbor;
+      if (j >= 0 && !diagram.cell(j).empty) append_facet_points<D>(cell, k, segment_rule, facet_rule, s.points);
+      s.facet_end.push_back(s.points.size());
     }
-  }
+    if (s.points.size() == 0) return;
+    if (!sample<D>(f, rho, s.points, s.f, s.rho, s.bad_what, s.bad_point)) {
+      s.bad_cell = std::min(s.bad_cell, i);
+      return;
+    }
+    const Vec<D> x_i = sites.col(i);
+    const LinearFit<D>& P_i = result.fit[i];
+    Vec<D> dx = Vec<D>::Zero();
+    double dw = 0;
+    int q = 0;
+    for (int k = 0; k < cell.facet_count; ++k) {
+      const int end = s.facet_end[k];
+      if (q == end) continue;
+      const int j = cell.facet[k].neighbor;
+      const LinearFit<D>& P_j = result.fit[j];
+      const double inverse_distance = 1 / (sites.col(j) - x_i).norm();
+      Vec<D> moment = Vec<D>::Zero();
+      double jump = 0;
+      for (; q < end; ++q) {
+        const Vec<D> x = point_of<D>(s.points, q);
+        const double r_i = s.f[q] - P_i(x), r_j = s.f[q] - P_j(x);
+        const double w = s.points.weight[q] * s.rho[q] * (r_i * r_i - r_j * r_j);
+        jump += w;
+        moment += w * (x - x_i);
+      }
+      dx += inverse_distance * moment;
+      dw += 0.5 * inverse_distance * jump;
+    }
+    result.position_gradient.col(i) = dx;
+    result.weight_gradient[i] = dw;
+  });
   throw_first_bad("on a facet of ");
 }
 

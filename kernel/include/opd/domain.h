@@ -25,6 +25,7 @@ struct ConvexPiece {
 template <int D>
 class Domain {
  public:
+  static constexpr int dimension = D;
   const std::vector<ConvexPiece<D>>& pieces() const { return pieces_; }
   const Box<D>& bounding_box() const { return box_; }
   double measure() const { return measure_; }

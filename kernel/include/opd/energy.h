@@ -70,6 +70,8 @@ class EnergyEvaluator {
  private:
   struct Scratch;
   void throw_first_bad(const char* where) const;
+  template <class Body>
+  void for_each_cell(const std::vector<int>& order, int threads, Body&& body);
   std::vector<std::unique_ptr<Scratch>> scratch_;  // one per thread, reused
 };
 
