@@ -55,12 +55,13 @@ struct Scratch {
   std::vector<int> facet_plane, facet_size, loop_vertex;
 };
 
-// Per-site data in the grid's slot order, so a cell's neighbours are read
-// from contiguous memory.
-// Tag of the trial box's faces (never a site id, never kDomainBoundary).
+// Tag of the trial box's faces (never a site id, never kDomainBoundary), and
+// the trial box's half-size in bucket widths.
 constexpr int kTrialFace = -2;
 constexpr double kTrialBoxBuckets = 2.0;
 
+// Per-site data in the grid's slot order, so a cell's neighbours are read
+// from contiguous memory.
 struct SlotData {
   std::vector<double>& weight;
   std::vector<std::uint8_t>& hidden;  // hidden by an exact duplicate (see fill_slots)
