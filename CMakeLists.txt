@@ -33,7 +33,7 @@ if(OPD_NATIVE)
   target_compile_options(opd_warnings INTERFACE -march=native)
 endif()
 if(OPD_SANITIZE)
-  target_compile_options(opd_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_compile_options(opd_warnings INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(opd_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
