@@ -61,8 +61,6 @@ class Mesher {
       sites_ = Points<D>(D, 0);
       weights_.resize(0);
     }
-    out.sites = sites_;
-    out.weights = weights_;
     if (sites_.cols() > 0) {
       // The user asked for n cells: a last local search may have hidden some
       // again, so revive them (a few rounds at most) before returning.
@@ -72,6 +70,8 @@ class Mesher {
       out.energy = energy_.energy;
       out.n_empty = energy_.n_empty;
     }
+    out.sites = sites_;
+    out.weights = weights_;
     out.total_seconds = elapsed();
     return out;
   }

@@ -158,9 +158,12 @@ TEST_CASE("the driver: stage energies never rise, deterministic across thread co
     REQUIRE(one.stages.size() == 3);
     CHECK(one.stages[1].energy <= one.stages[0].energy);
     CHECK(one.stages[2].energy <= one.stages[1].energy);
-    CHECK(one.n_empty == 0);
+    // The returned numbers describe the returned sites (a fresh evaluation).
+    const EnergyResult<2> fresh = opd_energy<2>(one.sites, one.weights, square, *f, nullptr);
+    CHECK(one.n_empty == fresh.n_empty);
+    CHECK(fresh.n_empty == 0);
     CHECK(one.sites.cols() == 80);
-    CHECK(one.energy == doctest::Approx(opd_energy<2>(one.sites, one.weights, square, *f, nullptr).energy).epsilon(1e-12));
+    CHECK(one.energy == doctest::Approx(fresh.energy).epsilon(1e-12));
     o.local.energy.threads = 2;
     const MeshResult<2> two = optimal_power_diagram<2>(square, *f, nullptr, o);
     CHECK((one.sites - two.sites).cwiseAbs().maxCoeff() == 0);
