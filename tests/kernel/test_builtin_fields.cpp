@@ -2,6 +2,8 @@
 // built-ins' own values, and (with muparser) FormulaField on the same formula text.
 #include <doctest/doctest.h>
 
+#include "kernel/field_test_points.h"
+
 #include <cmath>
 #include <functional>
 #include <map>
@@ -97,24 +99,8 @@ const std::map<std::string, ClosedForm>& closed_forms() {
   return forms;
 }
 
-struct Points {
-  std::vector<double> x, y, z;
-  int size() const { return static_cast<int>(x.size()); }
-  opd::PointBatch batch3() const { return {x.data(), y.data(), z.data(), size()}; }
-  opd::PointBatch batch2() const { return {x.data(), y.data(), nullptr, size()}; }
-};
-
-Points random_points(int n, double half_width, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-half_width, half_width);
-  Points p;
-  for (int i = 0; i < n; ++i) {
-    p.x.push_back(u(rng));
-    p.y.push_back(u(rng));
-    p.z.push_back(u(rng));
-  }
-  return p;
-}
+using opd::test::Points;
+using opd::test::random_points;
 
 // |a - b| relative to max(|a|, |b|, floor).
 double relative_error(double a, double b, double floor = 1.0) {

@@ -2,6 +2,8 @@
 // evaluation, finite-difference derivatives.
 #include <doctest/doctest.h>
 
+#include "kernel/field_test_points.h"
+
 #ifdef OPD_WITH_MUPARSER
 
 #include <cmath>
@@ -36,23 +38,8 @@ std::string construction_error(const std::string& formula) {
   return "";
 }
 
-struct Points {
-  std::vector<double> x, y, z;
-  int size() const { return static_cast<int>(x.size()); }
-  opd::PointBatch batch3() const { return {x.data(), y.data(), z.data(), size()}; }
-};
-
-Points random_points(int n, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1, 1);
-  Points p;
-  for (int i = 0; i < n; ++i) {
-    p.x.push_back(u(rng));
-    p.y.push_back(u(rng));
-    p.z.push_back(u(rng));
-  }
-  return p;
-}
+using opd::test::Points;
+using opd::test::random_points;
 
 }  // namespace
 
@@ -158,7 +145,7 @@ TEST_CASE("FormulaField: NaN and Inf propagate, evaluation does not throw") {
 
 TEST_CASE("FormulaField: a batch of 1000 points equals 1000 single-point evaluations") {
   const opd::FormulaField field("sin(pi*(x+0.5))*cos(pi*y) + exp(z)*x^3 - 1/(1+y^2)");
-  const Points p = random_points(1000, 21);
+  const Points p = random_points(1000, 1.0, 21);
   std::vector<double> batch(p.size());
   field.values(p.batch3(), batch.data());
   for (int k = 0; k < p.size(); ++k) {
@@ -171,7 +158,7 @@ TEST_CASE("FormulaField: finite-difference derivatives of a polynomial") {
   // f = x^3 y - 2 x y^2 z + z^4 + 3 x z. Tolerances: gradient 1e-9, Hessian 1e-6,
   // relative to 1 + |exact| (see ScalarField for the error model).
   const opd::FormulaField field("x^3*y - 2*x*y^2*z + z^4 + 3*x*z");
-  const Points p = random_points(100, 22);
+  const Points p = random_points(100, 1.0, 22);
   std::vector<double> g(3 * p.size()), h(6 * p.size());
   field.gradients(p.batch3(), g.data());
   field.hessians(p.batch3(), h.data());
@@ -187,7 +174,7 @@ TEST_CASE("FormulaField: finite-difference derivatives of a polynomial") {
 
 TEST_CASE("FormulaField: concurrent evaluation equals single-thread evaluation") {
   const opd::FormulaField field("x^4+y^4+(x-3)^2+(y-3)^2 + sin(7*z)*x*y");
-  const Points p = random_points(20000, 23);
+  const Points p = random_points(20000, 1.0, 23);
   std::vector<double> serial(p.size());
   field.values(p.batch3(), serial.data());
 

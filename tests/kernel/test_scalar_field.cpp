@@ -2,6 +2,8 @@
 // checked on test-local fields whose derivatives are written out here.
 #include <doctest/doctest.h>
 
+#include "kernel/field_test_points.h"
+
 #include <cmath>
 #include <random>
 #include <string>
@@ -66,23 +68,8 @@ class PartialField final : public opd::ScalarField {
   std::string description() const override { return "partial"; }
 };
 
-struct Points {
-  std::vector<double> x, y, z;
-  opd::PointBatch batch3() const { return {x.data(), y.data(), z.data(), static_cast<int>(x.size())}; }
-  opd::PointBatch batch2() const { return {x.data(), y.data(), nullptr, static_cast<int>(x.size())}; }
-};
-
-Points random_points(int n, double half_width, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-half_width, half_width);
-  Points p;
-  for (int i = 0; i < n; ++i) {
-    p.x.push_back(u(rng));
-    p.y.push_back(u(rng));
-    p.z.push_back(u(rng));
-  }
-  return p;
-}
+using opd::test::Points;
+using opd::test::random_points;
 
 }  // namespace
 
