@@ -4,7 +4,7 @@
 // total and the speed-up; the paper's own pipeline (--init paper) for
 // comparison with --compare-init; OVT for Figs 13 and 14.
 //
-// usage: bench_paper [--quick] [--3d] [--compare-init] [--seed S]
+// usage: bench_paper [--quick] [--3d] [--compare-init] [--no-frame] [--only FIG] [--seed S]
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -75,7 +75,7 @@ template <>
 Domain3 domain_of<3>(const std::string& spec) { return parse_domain3(spec); }
 
 template <int D>
-void run(const Case& c, Init init, bool quick, unsigned long long seed) {
+void run(const Case& c, Init init, bool quick, bool frame, unsigned long long seed) {
   const Domain<D> domain = domain_of<D>(c.domain);
   const std::unique_ptr<ScalarField> f = make_builtin_field(c.f);
   const std::unique_ptr<ScalarField> rho = *c.rho ? make_builtin_field(c.rho) : nullptr;
@@ -83,10 +83,12 @@ void run(const Case& c, Init init, bool quick, unsigned long long seed) {
   o.n_sites = quick ? std::max(20, c.n / 10) : c.n;
   o.init = init;
   o.seed = seed;
+  o.metric_frame = frame;
   if (quick) o.position_iterations = 3, o.weight_iterations = 1;
   const MeshResult<D> r = optimal_power_diagram<D>(domain, *f, rho.get(), o);
   std::printf("| %s | %s%s%s | %s | %d | %s", c.figure, builtin_formula(c.f).c_str(), *c.rho ? ", rho " : "",
               *c.rho ? c.rho : "", c.domain, o.n_sites, init_name(r.init_used));
+  if (r.frame_stretch > 1) std::printf(", frame %.2g:1", r.frame_stretch);
   for (const MeshStage& s : r.stages) std::printf(" | %.4g (%.1f s)", s.energy, s.seconds);
   std::printf(" | %.1f | ", r.total_seconds);
   if (c.paper_seconds > 0 && !quick)
@@ -134,30 +136,33 @@ void compare_with_ovt(const Case& c, bool quick, unsigned long long seed) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false, three = false, compare = false;
+  bool quick = false, three = false, compare = false, frame = true;
+  const char* only = nullptr;
   unsigned long long seed = 1;
   for (int k = 1; k < argc; ++k) {
     if (!std::strcmp(argv[k], "--quick")) quick = true;
     else if (!std::strcmp(argv[k], "--3d")) three = true;
     else if (!std::strcmp(argv[k], "--compare-init")) compare = true;
+    else if (!std::strcmp(argv[k], "--no-frame")) frame = false;
+    else if (!std::strcmp(argv[k], "--only") && k + 1 < argc) only = argv[++k];
     else if (!std::strcmp(argv[k], "--seed") && k + 1 < argc) seed = std::strtoull(argv[++k], nullptr, 10);
     else {
-      std::fprintf(stderr, "usage: bench_paper [--quick] [--3d] [--compare-init] [--seed S]\n");
+      std::fprintf(stderr, "usage: bench_paper [--quick] [--3d] [--compare-init] [--no-frame] [--only FIG] [--seed S]\n");
       return 2;
     }
   }
   std::printf("| fig | f | domain | n | init | E after init (s) | E after positions (s) | E after positions+weights (s) | total s | paper s | speed-up | paper E | empty |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : kCases) {
-    if ((c.dim == 3) != three) continue;
+    if ((c.dim == 3) != three || (only && std::strcmp(c.figure, only))) continue;
     for (Init init : compare ? std::vector<Init>{Init::paper, Init::metric} : std::vector<Init>{Init::paper}) {
       if (c.dim == 2)
-        run<2>(c, init, quick, seed);
+        run<2>(c, init, quick, frame, seed);
       else
-        run<3>(c, init, quick, seed);
+        run<3>(c, init, quick, frame, seed);
     }
   }
-  if (!three) {
+  if (!three && !only) {
     std::printf("\nOPD vs OVT (Figs 13, 14): OPD energy of the cells, L1 / L2 error of each method's own\n"
                 "approximant (OPD: best fits, OVT: tangent planes), per-cell measures as mean +- std.\n\n"
                 "| fig | method | n | OPD energy | L1 | L2 | Hessian variation | shape ratio | modified area |\n"

@@ -4,8 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 
+#include "opd/metric_frame.h"
 #include "opd/ovt.h"
 #include "opd/site_operations.h"
 
@@ -17,6 +19,7 @@ void MesherOptions::check() const {
   if (!(lambda >= 0) || !(beta >= 0)) throw std::invalid_argument("mesher: lambda and beta must be >= 0");
   if (!(global_fraction >= 0 && global_fraction < 0.5))
     throw std::invalid_argument("mesher: global_fraction must be in [0, 0.5)");
+  if (!(max_frame_stretch >= 1)) throw std::invalid_argument("mesher: max_frame_stretch must be >= 1");
   if (max_rejections < 1 || position_iterations < 0 || weight_iterations < 0 || mcm_lbfgs_iterations < 0)
     throw std::invalid_argument("mesher: bad MCM limits");
   local.check();
@@ -277,11 +280,33 @@ class Mesher {
 
 }  // namespace
 
+// Below this aspect ratio the mean optimal cell counts as round: the frame
+// would only add rounding.
+constexpr double kRoundEnough = 1.05;
+
 template <int D>
 MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
                                     const MesherOptions& options) {
   options.check();
-  return Mesher<D>(domain, f, rho, options).run();
+  if (!options.metric_frame) return Mesher<D>(domain, f, rho, options).run();
+  const auto start = std::chrono::steady_clock::now();
+  const MetricFrame<D> frame = mean_metric_frame<D>(domain, f, rho, options.max_frame_stretch);
+  const std::optional<Domain<D>> framed = frame.stretch > kRoundEnough ? domain_in_frame<D>(domain, frame) : std::nullopt;
+  if (!framed) return Mesher<D>(domain, f, rho, options).run();
+  const FieldInFrame<D> f_framed(f, frame);
+  const std::optional<FieldInFrame<D>> rho_framed = rho ? std::optional<FieldInFrame<D>>(std::in_place, *rho, frame) : std::nullopt;
+  MeshResult<D> result = Mesher<D>(*framed, f_framed, rho ? &*rho_framed : nullptr, options).run();
+  diagram_from_frame<D>(frame, result.sites, result.weights);
+  fit_power_diagram_in_box<D>(result.sites, result.weights, domain.bounding_box());
+  // The same diagram up to rounding: report what the returned sites give.
+  EnergyOptions e = options.local.energy;
+  e.gradient = false;
+  const EnergyResult<D> fresh = opd_energy<D>(result.sites, result.weights, domain, f, rho, e);
+  result.energy = fresh.energy;
+  result.n_empty = fresh.n_empty;
+  result.frame_stretch = frame.stretch;
+  result.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
 }
 
 template MeshResult<2> optimal_power_diagram<2>(const Domain<2>&, const ScalarField&, const ScalarField*,

@@ -49,6 +49,11 @@ struct MesherOptions {
   // L-BFGS iterations of the local search after each MCM perturbation (0: as
   // `local`). It starts next to a minimum, so it needs fewer than the batches.
   int mcm_lbfgs_iterations = 0;
+  // Run the whole pipeline in the mean metric frame of f (metric_frame.h):
+  // the same problem, in coordinates where the optimal cells are round on
+  // average. Off: the paper's pipeline in the domain's own coordinates.
+  bool metric_frame = true;
+  double max_frame_stretch = 100;    // cap on the frame's aspect ratio
   LocalSearchOptions local;          // L-BFGS settings (optimize_weights is set per stage)
   // Called after every local search; return false to stop (the best result so
   // far is returned, with `cancelled` set).
@@ -76,6 +81,7 @@ struct MeshResult {
   std::vector<MeshStage> stages;
   double total_seconds = 0;
   Init init_used = Init::paper;  // metric falls back to paper for a non-convex f
+  double frame_stretch = 1;      // aspect ratio of the metric frame used (1: none)
 };
 
 template <int D>

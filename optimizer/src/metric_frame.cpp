@@ -1,0 +1,175 @@
+#include "opd/metric_frame.h"
+
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
+
+#include "opd/cell_quadrature.h"
+#include "opd/power_diagram.h"
+
+namespace opd {
+namespace {
+
+template <int D>
+using Matrix = Eigen::Matrix<double, D, D>;
+
+// Unpacks the (xx, yy, zz, xy, xz, yz) layout of ScalarField::hessians.
+template <int D>
+Matrix<D> unpack_hessian(const double* h) {
+  Matrix<D> H;
+  if constexpr (D == 2) {
+    H << h[0], h[3], h[3], h[1];
+  } else {
+    H << h[0], h[3], h[4], h[3], h[1], h[5], h[4], h[5], h[2];
+  }
+  return H;
+}
+
+template <int D>
+void pack_hessian(const Matrix<D>& H, double* h) {
+  h[0] = H(0, 0);
+  h[1] = H(1, 1);
+  h[3] = H(0, 1);
+  if constexpr (D == 2) {
+    h[2] = h[4] = h[5] = 0;
+  } else {
+    h[2] = H(2, 2);
+    h[4] = H(0, 2);
+    h[5] = H(1, 2);
+  }
+}
+
+}  // namespace
+
+template <int D>
+MetricFrame<D> mean_metric_frame(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
+                                 double max_stretch) {
+  // A regular lattice of sample cells over the domain's box: symmetric
+  // problems give symmetric samples, hence exactly round frames.
+  const int k = D == 2 ? 24 : 10;
+  const Box<D>& box = domain.bounding_box();
+  Points<D> lattice(D, int(std::pow(k, D)));
+  for (int i = 0; i < lattice.cols(); ++i)
+    for (int a = 0, rest = i; a < D; ++a, rest /= k)
+      lattice(a, i) = box.lo[a] + (rest % k + 0.5) / k * (box.hi[a] - box.lo[a]);
+  PowerDiagram<D> diagram;
+  diagram.compute(lattice, Eigen::VectorXd(), domain);
+  QuadraturePoints q;
+  const SimplexRule& rule = D == 2 ? triangle_rule(2) : tetrahedron_rule(2);
+  for (int i = 0; i < diagram.size(); ++i) append_cell_points<D>(diagram.cell(i), rule, q);
+  const PointBatch batch{q.x.data(), q.y.data(), D == 3 ? q.z.data() : nullptr, q.size()};
+  std::vector<double> hessian(6 * q.size()), density(q.size(), 1.0);
+  f.hessians(batch, hessian.data());
+  if (rho) rho->values(batch, density.data());
+
+  Matrix<D> mean_log = Matrix<D>::Zero();
+  double total = 0;
+  for (int s = 0; s < q.size(); ++s) {
+    const Matrix<D> H = unpack_hessian<D>(&hessian[6 * s]);
+    if (!H.allFinite() || !(density[s] >= 0) || !std::isfinite(density[s])) continue;
+    const Eigen::SelfAdjointEigenSolver<Matrix<D>> eigen(H);
+    Eigen::Matrix<double, D, 1> lambda = eigen.eigenvalues().cwiseAbs();
+    const double largest = lambda.maxCoeff();
+    if (!(largest > 0)) continue;  // no curvature here: no preferred shape
+    lambda = lambda.cwiseMax(1e-12 * largest);
+    const double weight = q.weight[s] * std::pow(density[s], D / 4.0) * std::sqrt(lambda.prod());
+    Eigen::Matrix<double, D, 1> log_shape = lambda.array().log().matrix();
+    log_shape.array() -= log_shape.mean();  // unit determinant
+    mean_log += weight * eigen.eigenvectors() * log_shape.asDiagonal() * eigen.eigenvectors().transpose();
+    total += weight;
+  }
+  MetricFrame<D> frame;
+  if (!(total > 0) || !std::isfinite(total)) return frame;
+  mean_log /= total;
+  const Eigen::SelfAdjointEigenSolver<Matrix<D>> eigen(mean_log);
+  Eigen::Matrix<double, D, 1> l = eigen.eigenvalues();
+  // The cell is round in the metric exp(L): its axes go as exp(-l / 2).
+  const double half_range = 0.5 * (l.maxCoeff() - l.minCoeff()), cap = std::log(max_stretch);
+  if (half_range > cap) l *= cap / half_range;
+  frame.stretch = std::exp(std::min(half_range, cap));
+  frame.B = eigen.eigenvectors() * (-0.5 * l.array()).exp().matrix().asDiagonal() *
+            eigen.eigenvectors().transpose();
+  return frame;
+}
+
+template <int D>
+std::optional<Domain<D>> domain_in_frame(const Domain<D>& domain, const MetricFrame<D>& frame) {
+  if (domain.pieces().size() != 1) return std::nullopt;
+  const ConvexPiece<D>& piece = domain.pieces().front();
+  std::vector<HalfSpace<D>> halfspaces = piece.halfspaces;
+  for (int a = 0; a < D; ++a) {
+    const Vec<D> e = Vec<D>::Unit(a);
+    halfspaces.push_back({e, piece.box.hi[a]});
+    halfspaces.push_back({-e, -piece.box.lo[a]});
+  }
+  // n . (B y) <= offset  <=>  (B^T n) . y <= offset.
+  for (HalfSpace<D>& h : halfspaces) h.normal = frame.B.transpose() * h.normal;
+  return Domain<D>::convex(halfspaces);
+}
+
+template <int D>
+void diagram_from_frame(const MetricFrame<D>& frame, Points<D>& sites, Eigen::VectorXd& weights) {
+  // y-space power: |y|^2 - 2 q.y + c with c = |q|^2 - w; with y = B^-1 x the
+  // ordering is that of -2 (B^-T q).x + c.
+  const Matrix<D> inverse_transpose = frame.B.inverse().transpose();
+  if (weights.size() != sites.cols()) weights = Eigen::VectorXd::Zero(sites.cols());
+  for (int i = 0; i < sites.cols(); ++i) {
+    const double c = sites.col(i).squaredNorm() - weights[i];
+    sites.col(i) = inverse_transpose * sites.col(i);
+    weights[i] = sites.col(i).squaredNorm() - c;
+  }
+}
+
+template <int D>
+PointBatch FieldInFrame<D>::to_x(const PointBatch& batch) const {
+  thread_local std::vector<double> buffer;
+  buffer.resize(3 * std::size_t(batch.size));
+  double* x = buffer.data();
+  double* y = x + batch.size;
+  double* z = y + batch.size;
+  const Matrix<D>& B = frame_.B;
+  for (int k = 0; k < batch.size; ++k) {
+    Vec<D> p;
+    p[0] = batch.x[k];
+    p[1] = batch.y[k];
+    if constexpr (D == 3) p[2] = batch.z ? batch.z[k] : 0.0;
+    const Vec<D> image = B * p;
+    x[k] = image[0];
+    y[k] = image[1];
+    if constexpr (D == 3) z[k] = image[2];
+  }
+  return PointBatch{x, y, D == 3 ? z : nullptr, batch.size};
+}
+
+template <int D>
+void FieldInFrame<D>::values(const PointBatch& batch, double* out) const {
+  field_.values(to_x(batch), out);
+}
+
+template <int D>
+void FieldInFrame<D>::gradients(const PointBatch& batch, double* out) const {
+  field_.gradients(to_x(batch), out);
+  for (int k = 0; k < batch.size; ++k) {
+    const Vec<D> g = frame_.B.transpose() * Eigen::Map<const Vec<D>>(out + 3 * k);
+    for (int a = 0; a < D; ++a) out[3 * k + a] = g[a];
+  }
+}
+
+template <int D>
+void FieldInFrame<D>::hessians(const PointBatch& batch, double* out) const {
+  field_.hessians(to_x(batch), out);
+  for (int k = 0; k < batch.size; ++k)
+    pack_hessian<D>(frame_.B.transpose() * unpack_hessian<D>(out + 6 * k) * frame_.B, out + 6 * k);
+}
+
+template MetricFrame<2> mean_metric_frame<2>(const Domain<2>&, const ScalarField&, const ScalarField*, double);
+template MetricFrame<3> mean_metric_frame<3>(const Domain<3>&, const ScalarField&, const ScalarField*, double);
+template std::optional<Domain<2>> domain_in_frame<2>(const Domain<2>&, const MetricFrame<2>&);
+template std::optional<Domain<3>> domain_in_frame<3>(const Domain<3>&, const MetricFrame<3>&);
+template void diagram_from_frame<2>(const MetricFrame<2>&, Points<2>&, Eigen::VectorXd&);
+template void diagram_from_frame<3>(const MetricFrame<3>&, Points<3>&, Eigen::VectorXd&);
+template class FieldInFrame<2>;
+template class FieldInFrame<3>;
+
+}  // namespace opd
