@@ -10,15 +10,6 @@ BestFitPlane<D>::BestFitPlane(const Vec<D>& center, double scale)
     : center_(center), scale_(scale > 0 ? scale : 1.0) {}
 
 template <int D>
-void BestFitPlane<D>::add(const Vec<D>& x, double weight, double f) {
-  Eigen::Matrix<double, D + 1, 1> basis;
-  basis[0] = 1;
-  basis.template tail<D>() = (x - center_) / scale_;
-  normal_.template selfadjointView<Eigen::Lower>().rankUpdate(basis, weight);
-  rhs_ += (weight * f) * basis;
-}
-
-template <int D>
 LinearFit<D> BestFitPlane<D>::solve() const {
   using Matrix = Eigen::Matrix<double, D + 1, D + 1>;
   using Vector = Eigen::Matrix<double, D + 1, 1>;

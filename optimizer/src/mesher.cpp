@@ -20,7 +20,8 @@ void MesherOptions::check() const {
   if (!(global_fraction >= 0 && global_fraction < 0.5))
     throw std::invalid_argument("mesher: global_fraction must be in [0, 0.5)");
   if (!(max_frame_stretch >= 1)) throw std::invalid_argument("mesher: max_frame_stretch must be >= 1");
-  if (max_rejections < 1 || position_iterations < 0 || weight_iterations < 0 || mcm_lbfgs_iterations < 0)
+  if (max_rejections < 1 || position_iterations < 0 || weight_iterations < 0 || mcm_lbfgs_iterations < 0 ||
+      batch_lbfgs_iterations < 0)
     throw std::invalid_argument("mesher: bad MCM limits");
   local.check();
 }
@@ -88,15 +89,18 @@ class Mesher {
     const double t0 = elapsed();
     out.stages.push_back(MeshStage{name, 0, 0, 0, 0});
     current_stage_ = name;
+    const long evaluations_before = evaluations_;
     try {
       body();
     } catch (const Cancelled&) {
       out.stages.back().seconds = elapsed() - t0;
       out.stages.back().energy = energy_value_;
+      out.stages.back().evaluations = int(evaluations_ - evaluations_before);
       throw;
     }
     out.stages.back().seconds = elapsed() - t0;
     out.stages.back().energy = energy_value_;
+    out.stages.back().evaluations = int(evaluations_ - evaluations_before);
   }
 
   void report(int iteration) {
@@ -108,6 +112,7 @@ class Mesher {
   // Diagram, per-cell errors and shapes of (sites, weights).
   void analyze(const Points<D>& sites, const Eigen::VectorXd& weights) {
     diagram_.compute(sites, weights, domain_, DiagramOptions{o_.local.energy.threads, 2.0});
+    ++evaluations_;
     EnergyOptions e = o_.local.energy;
     e.gradient = false;
     evaluator_.evaluate(diagram_, sites, f_, rho_, e, energy_);
@@ -130,7 +135,9 @@ class Mesher {
     LocalSearchOptions local = o_.local;
     local.optimize_weights = with_weights;
     if (iterations > 0) local.max_iterations = iterations;
-    return local_search<D>(sites, weights, domain_, f_, rho_, local);
+    const LocalSearchResult r = local_search<D>(sites, weights, domain_, f_, rho_, local);
+    evaluations_ += r.evaluations;
+    return r;
   }
 
   // Sites whose cells are empty are dead weight the user paid for: move each
@@ -177,6 +184,7 @@ class Mesher {
     Points<D> x(D, n);
     for (int i = 0; i < n; ++i) x.col(i) = random_point<D>(domain_, random_);
     diagram_.compute(x, Eigen::VectorXd(), domain_, DiagramOptions{o_.local.energy.threads, 2.0});
+    ++evaluations_;
     if (!is_convex_on<D>(diagram_, f_)) return false;
     LloydOptions lloyd;
     lloyd.iterations = o_.lloyd_iterations;
@@ -215,7 +223,8 @@ class Mesher {
         shapes_[old + k] = shapes_[host];
       }
       perturb_positions<D>(sites_, shapes_, o_.lambda, domain_.bounding_box(), random_);
-      energy_value_ = search(sites_, weights_, false).energy;
+      const bool last = sites_.cols() == n;
+      energy_value_ = search(sites_, weights_, false, last ? 0 : o_.batch_lbfgs_iterations).energy;
       report(round);
     }
   }
@@ -272,6 +281,7 @@ class Mesher {
   Points<D> sites_;
   Eigen::VectorXd weights_;
   double energy_value_ = 0;
+  long evaluations_ = 0;  // diagrams computed (Lloyd steps of the metric initialization not counted)
   PowerDiagram<D> diagram_;
   EnergyEvaluator<D> evaluator_;
   EnergyResult<D> energy_;

@@ -197,13 +197,14 @@ TEST_CASE("end to end: x^2 + y^2 reaches the hexagonal lattice's energy; aniso10
   const auto aniso = make_builtin_field("aniso100");
   const double grid = 200 * 0.02 * (1e4 * std::pow(0.05, 4) + std::pow(0.4, 4)) / 180;
   // The default pipeline works in the mean metric frame, where the best cells
-  // are regular hexagons: 10% below that grid. The paper's pipeline in the
-  // domain's own coordinates gets within 10% of it.
+  // are regular hexagons: 10% below that grid. The paper's pipeline (its own
+  // coordinates, every batch converged) gets within 10% of it.
   const MeshResult<2> a = optimal_power_diagram<2>(square, *aniso, nullptr, o);
   MESSAGE("100x^2+y^2, n=200: E = " << a.energy << " (frame " << a.frame_stretch << ":1), 40x5 grid " << grid);
   CHECK(a.frame_stretch == doctest::Approx(10));
   CHECK(a.energy <= 0.9 * grid);
   o.metric_frame = false;
+  o.batch_lbfgs_iterations = 0;
   const MeshResult<2> plain = optimal_power_diagram<2>(square, *aniso, nullptr, o);
   MESSAGE("100x^2+y^2, n=200, no frame: E = " << plain.energy);
   CHECK(plain.frame_stretch == 1);

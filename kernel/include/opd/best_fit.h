@@ -24,7 +24,19 @@ template <int D>
 class BestFitPlane {
  public:
   BestFitPlane(const Vec<D>& center, double scale);
-  void add(const Vec<D>& x, double weight, double f);  // weight = quadrature weight * rho
+  // weight = quadrature weight * rho. Inline: it runs once per quadrature
+  // point, and a hand-written lower-triangle update of the tiny fixed-size
+  // system is several times cheaper than a generic rank update.
+  void add(const Vec<D>& x, double weight, double f) {
+    double basis[D + 1];
+    basis[0] = 1;
+    for (int a = 0; a < D; ++a) basis[a + 1] = (x[a] - center_[a]) / scale_;
+    for (int i = 0; i < D + 1; ++i) {
+      const double wb = weight * basis[i];
+      rhs_[i] += wb * f;
+      for (int j = 0; j <= i; ++j) normal_(i, j) += wb * basis[j];
+    }
+  }
   // Solves the small SPD system. If it is singular or nearly so (a sliver cell,
   // a cell where rho vanishes), returns the minimum-norm least-squares fit in
   // the scaled coordinates: the best fit in the cell's own dimension, no slope

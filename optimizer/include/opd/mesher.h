@@ -49,6 +49,11 @@ struct MesherOptions {
   // L-BFGS iterations of the local search after each MCM perturbation (0: as
   // `local`). It starts next to a minimum, so it needs fewer than the batches.
   int mcm_lbfgs_iterations = 0;
+  // L-BFGS iterations after each intermediate batch of the initialization (0:
+  // as `local`); the last batch always gets `local`'s. The next batch splits
+  // and perturbs the cells anyway, so converging them is wasted: 30 cuts the
+  // initialization's evaluations 4x at equal final energies (bench_paper).
+  int batch_lbfgs_iterations = 30;
   // Run the whole pipeline in the mean metric frame of f (metric_frame.h):
   // the same problem, in coordinates where the optimal cells are round on
   // average. Off: the paper's pipeline in the domain's own coordinates.
@@ -69,6 +74,7 @@ struct MeshStage {
   double seconds = 0;
   double energy = 0;   // after the stage
   int accepted = 0, rejected = 0;
+  int evaluations = 0;  // energy evaluations (one power diagram each)
 };
 
 template <int D>
