@@ -33,7 +33,7 @@ void write_cells(std::ostream& out, const PowerDiagram<D>& diagram) {
     const double negligible = 1e-12 * std::pow(c.measure, (D - 1.0) / D);
     neighbors.clear();
     for (int f = 0; f < c.facet_count; ++f)
-      if (c.facet[f].neighbor != kDomainBoundary && c.facet[f].measure > negligible)
+      if (c.facet[f].neighbor >= 0 && c.facet[f].measure > negligible)
         neighbors.insert(c.facet[f].neighbor);
     out << ',';
     bool first = true;
@@ -72,7 +72,8 @@ Action add_cells_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("cells", "Power diagram of given weighted sites");
   cmd->add_option("--sites", o->sites, "Sites CSV, header x,y[,w] or x,y,z[,w]")->required();
   cmd->add_option("--domain", o->domain,
-                  "box:x0,x1,y0,y1[,z0,z1] | disk:cx,cy,r[,segments] | ball:cx,cy,cz,r[,level]")
+                  "box:x0,x1,y0,y1[,z0,z1] | disk:cx,cy,r[,segments] | ball:cx,cy,cz,r[,level] | "
+                  "polygon:FILE | mesh:FILE")
       ->required();
   cmd->add_option("-o,--output", o->output,
                   "Output CSV (site,empty,measure,cx,cy[,cz],neighbors); default standard output");

@@ -21,11 +21,8 @@ void append_triangle(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Simpl
   }
 }
 
-}  // namespace
-
-template <>
-void append_cell_points<2>(const CellView<2>& cell, const SimplexRule& rule, QuadraturePoints& out) {
-  if (cell.empty) return;
+// The points of one convex part (a one-part view).
+void append_convex_points(const CellView<2>& cell, const SimplexRule& rule, QuadraturePoints& out) {
   const Vec2& p0 = cell.vertex[0];
   for (int k = 1; k + 1 < cell.vertex_count; ++k) {
     const Vec2 e1 = cell.vertex[k] - p0, e2 = cell.vertex[k + 1] - p0;
@@ -38,9 +35,7 @@ void append_cell_points<2>(const CellView<2>& cell, const SimplexRule& rule, Qua
   }
 }
 
-template <>
-void append_cell_points<3>(const CellView<3>& cell, const SimplexRule& rule, QuadraturePoints& out) {
-  if (cell.empty) return;
+void append_convex_points(const CellView<3>& cell, const SimplexRule& rule, QuadraturePoints& out) {
   const Vec3& apex = cell.vertex[0];
   for (int f = 0; f < cell.facet_count; ++f) {
     const Facet& facet = cell.facet[f];
@@ -61,9 +56,8 @@ void append_cell_points<3>(const CellView<3>& cell, const SimplexRule& rule, Qua
   }
 }
 
-template <>
-void append_facet_points<2>(const CellView<2>& cell, int f, const SegmentRule& segment,
-                            const SimplexRule&, QuadraturePoints& out) {
+void append_convex_facet_points(const CellView<2>& cell, int f, const SegmentRule& segment,
+                                const SimplexRule&, QuadraturePoints& out) {
   const Facet& facet = cell.facet[f];
   const Vec2& a = cell.vertex[facet.first];
   const Vec2& b = cell.vertex[facet.first + 1 == cell.vertex_count ? 0 : facet.first + 1];
@@ -74,14 +68,38 @@ void append_facet_points<2>(const CellView<2>& cell, int f, const SegmentRule& s
   }
 }
 
-template <>
-void append_facet_points<3>(const CellView<3>& cell, int f, const SegmentRule&,
-                            const SimplexRule& triangle, QuadraturePoints& out) {
+void append_convex_facet_points(const CellView<3>& cell, int f, const SegmentRule&,
+                                const SimplexRule& triangle, QuadraturePoints& out) {
   const Facet& facet = cell.facet[f];
   const int* loop = cell.loop + facet.first;
   const Vec3& p0 = cell.vertex[loop[0]];
   for (int k = 1; k + 1 < facet.size; ++k)
     append_triangle(p0, cell.vertex[loop[k]], cell.vertex[loop[k + 1]], triangle, out);
 }
+
+}  // namespace
+
+template <int D>
+void append_cell_points(const CellView<D>& cell, const SimplexRule& rule, QuadraturePoints& out) {
+  if (cell.empty) return;
+  for (int p = 0; p < cell.part_count; ++p) append_convex_points(cell.part(p), rule, out);
+}
+
+template <int D>
+void append_facet_points(const CellView<D>& cell, int f, const SegmentRule& segment, const SimplexRule& triangle,
+                         QuadraturePoints& out) {
+  int p = 0;
+  if (cell.part_count > 1)
+    while (p + 1 < cell.part_count && f >= cell.parts[p + 1].first_facet) ++p;
+  const int first = cell.part_count > 1 ? cell.parts[p].first_facet : 0;
+  append_convex_facet_points(cell.part(p), f - first, segment, triangle, out);
+}
+
+template void append_cell_points<2>(const CellView<2>&, const SimplexRule&, QuadraturePoints&);
+template void append_cell_points<3>(const CellView<3>&, const SimplexRule&, QuadraturePoints&);
+template void append_facet_points<2>(const CellView<2>&, int, const SegmentRule&, const SimplexRule&,
+                                     QuadraturePoints&);
+template void append_facet_points<3>(const CellView<3>&, int, const SegmentRule&, const SimplexRule&,
+                                     QuadraturePoints&);
 
 }  // namespace opd

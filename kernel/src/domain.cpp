@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "opd/mesh_reader.h"
+#include "opd/polygon_reader.h"
 #include "opd/power_diagram.h"
 
 namespace opd {
@@ -19,6 +21,7 @@ Domain<E> make_domain(ConvexPiece<E> piece, std::string description) {
   d.measure_ = piece.measure;
   d.description_ = std::move(description);
   d.pieces_.push_back(std::move(piece));
+  d.piece_index_ = BoxIndex<E>({d.box_});
   return d;
 }
 
@@ -63,14 +66,66 @@ Domain<D> Domain<D>::box(const Vec<D>& lo, const Vec<D>& hi) {
 
 template <int D>
 bool Domain<D>::contains(const Vec<D>& x) const {
-  for (const ConvexPiece<D>& piece : pieces_) {
-    if ((x.array() < piece.box.lo.array()).any() || (x.array() > piece.box.hi.array()).any()) continue;
+  // The index visits only the pieces whose box holds x (one bucket's list).
+  return piece_index_.any_at(x, [&](int k) {
     bool inside = true;
-    for (const HalfSpace<D>& h : piece.halfspaces) inside = inside && h.normal.dot(x) <= h.offset;
-    if (inside) return true;
-  }
-  return false;
+    for (const HalfSpace<D>& h : pieces_[k].halfspaces) inside = inside && h.normal.dot(x) <= h.offset;
+    return inside;
+  });
 }
+
+template <int D>
+Domain<D> Domain<D>::from_pieces(std::vector<ConvexPiece<D>> pieces, std::vector<BoundaryFace<D>> boundary,
+                                 std::string description) {
+  if (pieces.empty()) throw std::invalid_argument(description + ": no piece of positive measure");
+  Domain<D> d;
+  d.box_ = pieces[0].box;
+  std::vector<Box<D>> boxes;
+  for (const ConvexPiece<D>& p : pieces) {
+    d.box_.lo = d.box_.lo.cwiseMin(p.box.lo);
+    d.box_.hi = d.box_.hi.cwiseMax(p.box.hi);
+    d.measure_ += p.measure;
+    boxes.push_back(p.box);
+  }
+  if (!(d.measure_ > 0)) throw std::invalid_argument(description + ": zero measure");
+  d.piece_index_ = BoxIndex<D>(boxes);
+  boxes.clear();
+  for (const BoundaryFace<D>& f : boundary) {
+    Box<D> b{f.vertex[0], f.vertex[0]};
+    for (const Vec<D>& v : f.vertex) {
+      b.lo = b.lo.cwiseMin(v);
+      b.hi = b.hi.cwiseMax(v);
+    }
+    boxes.push_back(b);
+  }
+  d.boundary_index_ = BoxIndex<D>(boxes);
+  d.pieces_ = std::move(pieces);
+  d.boundary_ = std::move(boundary);
+  d.description_ = std::move(description);
+  return d;
+}
+
+namespace {
+
+// A plane that is an axis-aligned face of the piece's box is that face: give
+// its tag to the box face and drop it, or cells would be clipped twice by it
+// (and the box face's tag, not the plane's, would survive the no-op clip).
+template <int D>
+void add_plane(ConvexPiece<D>& piece, const HalfSpace<D>& h, int tag) {
+  for (int a = 0; a < D; ++a) {
+    if (std::abs(h.normal[a]) != 1) continue;
+    const int side = h.normal[a] > 0 ? 1 : 0;
+    const double face = side ? piece.box.hi[a] : piece.box.lo[a];
+    if (h.normal[a] * h.offset == face) {
+      piece.box_tag[2 * a + side] = tag;
+      return;
+    }
+  }
+  piece.halfspaces.push_back(h);
+  piece.halfspace_tag.push_back(tag);
+}
+
+}  // namespace
 
 template <int D>
 Domain<D> Domain<D>::convex(const std::vector<HalfSpace<D>>& halfspaces) {
@@ -169,6 +224,153 @@ Domain2 convex_polygon_domain(const std::vector<Vec2>& vertices) {
   return d;
 }
 
+Domain2 convex_polygons_domain(const std::vector<Vec2>& points, const std::vector<std::vector<int>>& polygons,
+                               std::string description) {
+  const int np = int(points.size());
+  // Undirected edge -> number of polygons using it (sorted list, no map).
+  std::vector<std::pair<std::pair<int, int>, int>> edges;  // ((min, max), polygon)
+  std::vector<char> kept(polygons.size(), 0);
+  for (std::size_t k = 0; k < polygons.size(); ++k) {
+    const std::vector<int>& poly = polygons[k];
+    const int n = int(poly.size());
+    if (n < 3)
+      throw std::invalid_argument(description + ": polygon " + std::to_string(k) + " has fewer than 3 vertices");
+    double twice = 0, extent = 0;
+    for (int v = 0; v < n; ++v) {
+      if (poly[v] < 0 || poly[v] >= np)
+        throw std::invalid_argument(description + ": polygon " + std::to_string(k) + " uses vertex " +
+                                    std::to_string(poly[v]) + " of " + std::to_string(np));
+      const Vec2 &a = points[poly[v]], &b = points[poly[(v + 1) % n]];
+      twice += (a.x() - points[poly[0]].x()) * (b.y() - points[poly[0]].y()) -
+               (a.y() - points[poly[0]].y()) * (b.x() - points[poly[0]].x());
+      extent = std::max(extent, (b - a).norm());
+    }
+    if (twice < -1e-12 * extent * extent)
+      throw std::invalid_argument(description + ": polygon " + std::to_string(k) + " is clockwise");
+    if (!(twice > 1e-14 * extent * extent)) continue;  // a sliver of collinear vertices: no area
+    kept[k] = 1;
+    for (int v = 0; v < n; ++v) edges.push_back({{std::min(poly[v], poly[(v + 1) % n]), std::max(poly[v], poly[(v + 1) % n])}, int(k)});
+  }
+  std::sort(edges.begin(), edges.end());
+  auto uses = [&](int a, int b) {
+    const std::pair<int, int> key(std::min(a, b), std::max(a, b));
+    const auto lo = std::lower_bound(edges.begin(), edges.end(), std::make_pair(key, -1));
+    int count = 0;
+    for (auto it = lo; it != edges.end() && it->first == key; ++it) ++count;
+    return count;
+  };
+  std::vector<ConvexPiece<2>> pieces;
+  std::vector<BoundaryFace<2>> boundary;
+  for (std::size_t k = 0; k < polygons.size(); ++k) {
+    if (!kept[k]) continue;
+    const std::vector<int>& poly = polygons[k];
+    const int n = int(poly.size());
+    ConvexPiece<2> piece;
+    piece.box = Box<2>{points[poly[0]], points[poly[0]]};
+    double twice = 0, extent = 0;
+    for (int v = 0; v < n; ++v) {
+      const Vec2 &a = points[poly[v]], &b = points[poly[(v + 1) % n]];
+      piece.box.lo = piece.box.lo.cwiseMin(a);
+      piece.box.hi = piece.box.hi.cwiseMax(a);
+      twice += (a.x() - points[poly[0]].x()) * (b.y() - points[poly[0]].y()) -
+               (a.y() - points[poly[0]].y()) * (b.x() - points[poly[0]].x());
+      extent = std::max(extent, (b - a).norm());
+    }
+    piece.measure = 0.5 * twice;
+    for (int v = 0; v < n; ++v) {
+      const Vec2 &a = points[poly[v]], &b = points[poly[(v + 1) % n]];
+      const Vec2 edge = b - a;
+      if (!(edge.norm() > 0)) continue;  // repeated vertex
+      const Vec2 normal = Vec2(edge.y(), -edge.x()) / edge.norm();  // outward (counter-clockwise)
+      for (int m = 0; m < n; ++m)
+        if (normal.dot(points[poly[m]] - a) > 1e-12 * extent)
+          throw std::invalid_argument(description + ": polygon " + std::to_string(k) + " is not convex");
+      const int count = uses(poly[v], poly[(v + 1) % n]);
+      if (count > 2)
+        throw std::invalid_argument(description + ": edge (" + std::to_string(poly[v]) + ", " +
+                                    std::to_string(poly[(v + 1) % n]) + ") is shared by " +
+                                    std::to_string(count) + " polygons (overlapping polygons)");
+      const HalfSpace<2> h{normal, normal.dot(a)};
+      add_plane<2>(piece, h, count == 2 ? kInteriorFace : kDomainBoundary);
+      if (count == 1) boundary.push_back(BoundaryFace<2>{{a, b}, h});
+    }
+    pieces.push_back(std::move(piece));
+  }
+  return Domain2::from_pieces(std::move(pieces), std::move(boundary), std::move(description));
+}
+
+Domain3 tetrahedra_domain(const std::vector<Vec3>& points, const std::vector<std::array<int, 4>>& tetrahedra,
+                          std::string description) {
+  const int np = int(points.size());
+  struct FaceKey {
+    std::array<int, 3> key;
+    int tet, face;
+    bool operator<(const FaceKey& o) const { return key < o.key || (key == o.key && tet < o.tet); }
+  };
+  // Face f of a tetrahedron is the one opposite its vertex f.
+  static constexpr int kFace[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+  std::vector<FaceKey> faces;
+  for (std::size_t k = 0; k < tetrahedra.size(); ++k) {
+    const auto& t = tetrahedra[k];
+    for (int v : t)
+      if (v < 0 || v >= np)
+        throw std::invalid_argument(description + ": tetrahedron " + std::to_string(k) + " uses vertex " +
+                                    std::to_string(v) + " of " + std::to_string(np));
+    const Vec3 &a = points[t[0]], &b = points[t[1]], &c = points[t[2]], &d = points[t[3]];
+    const double six = (b - a).dot((c - a).cross(d - a));
+    const double scale = std::max({(b - a).norm(), (c - a).norm(), (d - a).norm()});
+    if (!(six > 1e-14 * scale * scale * scale))
+      throw std::invalid_argument(description + ": tetrahedron " + std::to_string(k) +
+                                  (six < 0 ? " is inverted (negative volume)" : " is flat (zero volume)"));
+    for (int f = 0; f < 4; ++f) {
+      std::array<int, 3> key{t[kFace[f][0]], t[kFace[f][1]], t[kFace[f][2]]};
+      std::sort(key.begin(), key.end());
+      faces.push_back({key, int(k), f});
+    }
+  }
+  std::sort(faces.begin(), faces.end());
+  // shared[4k + f]: how many tetrahedra use face f of tetrahedron k.
+  std::vector<int> shared(4 * tetrahedra.size(), 0);
+  for (std::size_t a = 0; a < faces.size();) {
+    std::size_t b = a;
+    while (b < faces.size() && faces[b].key == faces[a].key) ++b;
+    if (b - a > 2)
+      throw std::invalid_argument(description + ": a triangle is shared by " + std::to_string(b - a) +
+                                  " tetrahedra (overlapping tetrahedra), e.g. tetrahedron " +
+                                  std::to_string(faces[a].tet));
+    for (std::size_t c = a; c < b; ++c) shared[4 * faces[c].tet + faces[c].face] = int(b - a);
+    a = b;
+  }
+  std::vector<ConvexPiece<3>> pieces;
+  std::vector<BoundaryFace<3>> boundary;
+  for (std::size_t k = 0; k < tetrahedra.size(); ++k) {
+    const auto& t = tetrahedra[k];
+    ConvexPiece<3> piece;
+    piece.box = Box<3>{points[t[0]], points[t[0]]};
+    for (int v : t) {
+      piece.box.lo = piece.box.lo.cwiseMin(points[v]);
+      piece.box.hi = piece.box.hi.cwiseMax(points[v]);
+    }
+    const Vec3 &a = points[t[0]], &b = points[t[1]], &c = points[t[2]], &d = points[t[3]];
+    piece.measure = (b - a).dot((c - a).cross(d - a)) / 6;
+    for (int f = 0; f < 4; ++f) {
+      Vec3 p = points[t[kFace[f][0]]], q = points[t[kFace[f][1]]], r = points[t[kFace[f][2]]];
+      Vec3 normal = (q - p).cross(r - p);
+      if (normal.dot(points[t[f]] - p) > 0) {  // point away from the opposite vertex
+        normal = -normal;
+        std::swap(q, r);
+      }
+      normal.normalize();
+      const HalfSpace<3> h{normal, normal.dot(p)};
+      const bool interior = shared[4 * k + f] == 2;
+      add_plane<3>(piece, h, interior ? kInteriorFace : kDomainBoundary);
+      if (!interior) boundary.push_back(BoundaryFace<3>{{p, q, r}, h});
+    }
+    pieces.push_back(std::move(piece));
+  }
+  return Domain3::from_pieces(std::move(pieces), std::move(boundary), std::move(description));
+}
+
 Domain2 disk_domain(const Vec2& center, double radius, int segments) {
   if (!center.allFinite()) throw std::invalid_argument("disk domain: non-finite centre");
   if (!(radius > 0) || !std::isfinite(radius))
@@ -244,18 +446,25 @@ namespace {
 struct Spec {
   std::string kind;
   std::vector<double> numbers;
+  std::string file;  // polygon:FILE, mesh:FILE
 };
 
 Spec split_spec(const std::string& spec) {
   const auto colon = spec.find(':');
   if (colon == std::string::npos)
     throw std::invalid_argument("domain \"" + spec +
-                                "\": expected KIND:NUMBERS, e.g. box:-1,1,-1,1 (kinds: box, disk, ball)");
-  Spec s{spec.substr(0, colon), {}};
-  if (s.kind != "box" && s.kind != "disk" && s.kind != "ball")
+                                "\": expected KIND:NUMBERS or KIND:FILE, e.g. box:-1,1,-1,1 "
+                                "(kinds: box, disk, ball, polygon, mesh)");
+  Spec s{spec.substr(0, colon), {}, {}};
+  if (s.kind != "box" && s.kind != "disk" && s.kind != "ball" && s.kind != "polygon" && s.kind != "mesh")
     throw std::invalid_argument("domain \"" + spec + "\": unknown kind \"" + s.kind +
-                                "\" (known: box, disk, ball)");
+                                "\" (known: box, disk, ball, polygon, mesh)");
   std::string rest = spec.substr(colon + 1);
+  if (s.kind == "polygon" || s.kind == "mesh") {
+    if (rest.empty()) throw std::invalid_argument("domain \"" + spec + "\": no file name after \"" + s.kind + ":\"");
+    s.file = rest;
+    return s;
+  }
   std::size_t start = 0;
   while (true) {
     const auto comma = rest.find(',', start);
@@ -289,6 +498,14 @@ void expect_count(const std::string& spec, const Spec& s, std::size_t lo, std::s
 
 int domain_spec_dimension(const std::string& spec) {
   const Spec s = split_spec(spec);
+  if (s.kind == "polygon") return 2;
+  if (s.kind == "mesh") {
+    try {
+      return mesh_file_dimension(s.file);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("domain \"" + spec + "\": " + e.what());
+    }
+  }
   if (s.kind == "disk") return 2;
   if (s.kind == "ball") return 3;
   if (s.numbers.size() == 4) return 2;
@@ -309,6 +526,10 @@ Domain2 parse_domain2(const std::string& spec) {
       expect_count(spec, s, 3, 4, "disk:cx,cy,r[,segments]");
       const int segments = s.numbers.size() > 3 ? integer_parameter(spec, s.numbers[3], "segments") : 64;
       d = disk_domain(Vec2(s.numbers[0], s.numbers[1]), s.numbers[2], segments);
+    } else if (s.kind == "polygon") {
+      d = polygon_file_domain(s.file);
+    } else if (s.kind == "mesh") {
+      d = mesh_file_domain2(s.file);
     } else {
       throw std::invalid_argument("domain \"" + spec + "\": a " + s.kind + " is not a 2D domain");
     }
@@ -332,6 +553,8 @@ Domain3 parse_domain3(const std::string& spec) {
       expect_count(spec, s, 4, 5, "ball:cx,cy,cz,r[,level]");
       const int level = s.numbers.size() > 4 ? integer_parameter(spec, s.numbers[4], "level") : 2;
       d = ball_domain(Vec3(s.numbers[0], s.numbers[1], s.numbers[2]), s.numbers[3], level);
+    } else if (s.kind == "mesh") {
+      d = mesh_file_domain3(s.file);
     } else {
       throw std::invalid_argument("domain \"" + spec + "\": a " + s.kind + " is not a 3D domain");
     }

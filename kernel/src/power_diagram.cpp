@@ -50,9 +50,10 @@ void validate(const Points<D>& sites, const Eigen::VectorXd& weights) {
 // Per-thread working memory, reused from cell to cell.
 template <int D>
 struct Scratch {
-  CellOf<D> cell;
+  CellOf<D> cell, part;
   std::vector<std::pair<double, int>> candidates;
   std::vector<int> facet_plane, facet_size, loop_vertex;
+  std::vector<int> found;  // pieces or boundary faces near the cell
 };
 
 // Tag of the trial box's faces (never a site id, never kDomainBoundary), and
@@ -120,6 +121,9 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Vec<D>& lo, co
   }
 }
 
+template <int D>
+void clip_by_piece(const Vec<D>& x, const ConvexPiece<D>& piece, bool with_box, CellOf<D>& cell);
+
 // Builds the cell of the site in grid slot `slot_i` in `s.cell` (local coordinates, origin at the site).
 template <int D>
 void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w_max,
@@ -154,16 +158,121 @@ void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
   if (cell.empty() || cell.has_tag(kTrialFace))
     clip_by_sites<D>(slot_i, x, w_i, piece.box.lo - x, piece.box.hi - x, nullptr, grid, slots,
                      w_max, s);
+  clip_by_piece<D>(x, piece, false, cell);
+}
 
-  // The domain's own half-spaces; skip those that the cell's bounding ball
-  // (centre x, radius R) does not reach.
-  const double r2 = cell.max_squared_radius();
-  for (const HalfSpace<D>& h : piece.halfspaces) {
+// Clips `cell` (local coordinates around x) by the piece's half-spaces, and by
+// its box faces if `with_box`; skips the planes that the cell's bounding ball
+// (centre x, radius R) does not reach.
+template <int D>
+void clip_by_piece(const Vec<D>& x, const ConvexPiece<D>& piece, bool with_box, CellOf<D>& cell) {
+  double r2 = cell.max_squared_radius();
+  if (with_box) {
+    for (int a = 0; a < D && !cell.empty(); ++a) {
+      Vec<D> normal = Vec<D>::Zero();
+      normal[a] = -1;
+      const double lower = x[a] - piece.box.lo[a], upper = piece.box.hi[a] - x[a];
+      if (!(lower >= 0 && lower * lower >= r2) && cell.clip(normal, lower, piece.box_tag[2 * a]))
+        r2 = cell.max_squared_radius();
+      normal[a] = 1;
+      if (!cell.empty() && !(upper >= 0 && upper * upper >= r2) && cell.clip(normal, upper, piece.box_tag[2 * a + 1]))
+        r2 = cell.max_squared_radius();
+    }
+  }
+  const bool tagged = !piece.halfspace_tag.empty();
+  for (std::size_t k = 0; k < piece.halfspaces.size(); ++k) {
     if (cell.empty()) break;
+    const HalfSpace<D>& h = piece.halfspaces[k];
     const double offset = h.offset - h.normal.dot(x);
     if (offset >= 0 && offset * offset >= r2) continue;
-    cell.clip(h.normal, offset, kDomainBoundary);
+    cell.clip(h.normal, offset, tagged ? piece.halfspace_tag[k] : kDomainBoundary);
   }
+}
+
+// Bounding box of a cell's vertices, in local coordinates; the cell is not empty.
+template <int D>
+Box<D> cell_box(const CellOf<D>& cell) {
+  const int n = cell.vertex_count();
+  Box<D> b{cell.vertex(0), cell.vertex(0)};
+  for (int k = 1; k < n; ++k) {
+    b.lo = b.lo.cwiseMin(cell.vertex(k));
+    b.hi = b.hi.cwiseMax(cell.vertex(k));
+  }
+  return b;
+}
+
+// Appends the convex cell `c` (local coordinates around x) to `block`: its
+// vertices, facets and loops, indices relative to its own first vertex / loop.
+template <int D, class Block>
+void append_convex(const CellOf<D>& c, const Vec<D>& x, Block& block, Scratch<D>& s, CellPart<D>& part) {
+  part.first_vertex = int(block.vertex.size());
+  part.first_facet = int(block.facet.size());
+  part.first_loop = int(block.loop.size());
+  if constexpr (D == 2) {
+    const int m = c.size();
+    for (int k = 0; k < m; ++k) {
+      block.vertex.push_back(c.vertex(k) + x);
+      const Vec2 edge = c.vertex(k + 1 == m ? 0 : k + 1) - c.vertex(k);
+      block.facet.push_back(Facet{c.edge_tag(k), k, 2, edge.norm()});
+    }
+    part.vertex_count = part.facet_count = m;
+    part.measure = c.area();
+    part.centroid = c.centroid() + x;
+  } else {
+    c.facets(s.facet_plane, s.facet_size, s.loop_vertex);
+    const int nv = c.vertex_count();
+    for (int v = 0; v < nv; ++v) block.vertex.push_back(c.vertex(v) + x);
+    block.loop.insert(block.loop.end(), s.loop_vertex.begin(), s.loop_vertex.end());
+    // Volume and centroid from tetrahedra (apex, facet fan), in local coordinates.
+    const Vec3 apex = c.vertex(0);
+    double volume = 0;
+    Vec3 moment = Vec3::Zero();
+    int at = 0;
+    for (std::size_t f = 0; f < s.facet_plane.size(); ++f) {
+      const int size = s.facet_size[f];
+      const int* loop = &s.loop_vertex[at];
+      const Vec3& p0 = c.vertex(loop[0]);
+      Vec3 area_vector = Vec3::Zero();
+      for (int k = 1; k + 1 < size; ++k) {
+        const Vec3& p1 = c.vertex(loop[k]);
+        const Vec3& p2 = c.vertex(loop[k + 1]);
+        area_vector += (p1 - p0).cross(p2 - p0);
+        const double v6 = (p0 - apex).dot((p1 - apex).cross(p2 - apex));
+        volume += v6;
+        moment += v6 * (apex + p0 + p1 + p2);
+      }
+      block.facet.push_back(Facet{c.planes()[s.facet_plane[f]].tag, at, size, 0.5 * area_vector.norm()});
+      at += size;
+    }
+    part.vertex_count = nv;
+    part.facet_count = int(s.facet_plane.size());
+    part.measure = volume / 6;
+    part.centroid = (volume > 0 ? Vec3(moment / (4 * volume)) : apex) + x;
+  }
+}
+
+// Whether some boundary face's plane passes strictly through the cell (local
+// coordinates around x, world box `box`): only then may the cell straddle the
+// boundary. Conservative: a plane may cut the cell away from its face.
+template <int D>
+bool may_cross_boundary(const CellOf<D>& cell, const Vec<D>& x, const Box<D>& box, const Domain<D>& domain,
+                        Scratch<D>& s) {
+  domain.boundary_index().overlapping(box, s.found);
+  if (s.found.empty()) return false;
+  const int n = cell.vertex_count();
+  const double tolerance = 1e-12 * std::sqrt(cell.max_squared_radius());
+  for (int f : s.found) {
+    const HalfSpace<D>& h = domain.boundary_faces()[f].plane;
+    const double offset = h.offset - h.normal.dot(x);
+    bool in = false, out = false;
+    for (int k = 0; k < n && !(in && out); ++k) {
+      const double side = h.normal.dot(cell.vertex(k)) - offset;
+      in |= side < -tolerance;
+      out |= side > tolerance;
+    }
+    if (in && out) return true;
+  }
+  return false;
 }
 
 // Fills `slots`. A site is hidden if an exact duplicate is heavier, or as heavy
@@ -196,9 +305,10 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
                               const Domain<D>& domain, const DiagramOptions& options) {
   options.check();
   validate<D>(sites, weights);
-  if (domain.pieces().size() != 1)
-    throw std::invalid_argument("power diagram: non-convex domains are not supported yet");
+  const bool convex = domain.pieces().size() == 1;
   const ConvexPiece<D>& piece = domain.pieces().front();
+  // Non-convex: the power cell is first built in the domain's bounding box.
+  const ConvexPiece<D> bounding{domain.bounding_box(), {}, domain.bounding_box().measure()};
   const int n = int(sites.cols());
   const double w_max = weights.size() ? weights.maxCoeff() : 0.0;
   const Grid<D> grid(sites, options.points_per_bucket);
@@ -225,63 +335,65 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
       block.vertex.clear();
       block.facet.clear();
       block.loop.clear();
+      block.part.clear();
       for (int at = b * kBlock, end = std::min(n, (b + 1) * kBlock); at < end; ++at) {
         const int i = order[at];
-        build_cell<D>(at, grid, slots, w_max, piece, s);
+        build_cell<D>(at, grid, slots, w_max, convex ? piece : bounding, s);
         Info& info = info_[i];
         info.block = b;
         info.first_vertex = int(block.vertex.size());
         info.first_facet = int(block.facet.size());
         info.first_loop = int(block.loop.size());
-        info.vertex_count = info.facet_count = 0;
+        info.first_part = int(block.part.size());
+        info.vertex_count = info.facet_count = info.part_count = 0;
         info.measure = 0;
         info.centroid = sites.col(i);
         if (s.cell.empty()) continue;
         const Vec<D> x = sites.col(i);
-        if constexpr (D == 2) {
-          const PowerCell2& c = s.cell;
-          const int m = c.size();
-          for (int k = 0; k < m; ++k) {
-            block.vertex.push_back(c.vertex(k) + x);
-            const Vec2 edge = c.vertex(k + 1 == m ? 0 : k + 1) - c.vertex(k);
-            block.facet.push_back(Facet{c.edge_tag(k), k, 2, edge.norm()});
-          }
-          info.vertex_count = info.facet_count = m;
-          info.measure = c.area();
-          info.centroid = c.centroid() + x;
-        } else {
-          const PowerCell3& c = s.cell;
-          c.facets(s.facet_plane, s.facet_size, s.loop_vertex);
-          const int nv = c.vertex_count();
-          for (int v = 0; v < nv; ++v) block.vertex.push_back(c.vertex(v) + x);
-          block.loop.insert(block.loop.end(), s.loop_vertex.begin(), s.loop_vertex.end());
-          // Volume and centroid from tetrahedra (apex, facet fan), in local coordinates.
-          const Vec3 apex = c.vertex(0);
-          double volume = 0;
-          Vec3 moment = Vec3::Zero();
-          int at = 0;
-          for (std::size_t f = 0; f < s.facet_plane.size(); ++f) {
-            const int size = s.facet_size[f];
-            const int* loop = &s.loop_vertex[at];
-            const Vec3& p0 = c.vertex(loop[0]);
-            Vec3 area_vector = Vec3::Zero();
-            for (int k = 1; k + 1 < size; ++k) {
-              const Vec3& p1 = c.vertex(loop[k]);
-              const Vec3& p2 = c.vertex(loop[k + 1]);
-              area_vector += (p1 - p0).cross(p2 - p0);
-              const double v6 = (p0 - apex).dot((p1 - apex).cross(p2 - apex));
-              volume += v6;
-              moment += v6 * (apex + p0 + p1 + p2);
-            }
-            block.facet.push_back(Facet{c.planes()[s.facet_plane[f]].tag, at, size,
-                                        0.5 * area_vector.norm()});
-            at += size;
-          }
-          info.vertex_count = nv;
-          info.facet_count = int(s.facet_plane.size());
-          info.measure = volume / 6;
-          info.centroid = (volume > 0 ? Vec3(moment / (4 * volume)) : apex) + x;
+        CellPart<D> part;
+        Box<D> box = domain.bounding_box();
+        if (!convex) {
+          box = cell_box<D>(s.cell);
+          box.lo += x;
+          box.hi += x;
         }
+        if (convex || !may_cross_boundary<D>(s.cell, x, box, domain, s)) {
+          if (!convex) {
+            // Wholly inside or wholly outside: test an interior point.
+            const int nv = s.cell.vertex_count();
+            Vec<D> mean = Vec<D>::Zero();
+            for (int k = 0; k < nv; ++k) mean += s.cell.vertex(k);
+            if (!domain.contains(mean / nv + x)) continue;
+          }
+          append_convex<D>(s.cell, x, block, s, part);
+          info.vertex_count = part.vertex_count;
+          info.facet_count = part.facet_count;
+          info.part_count = 1;
+          info.measure = part.measure;
+          info.centroid = part.centroid;
+          continue;
+        }
+        // Straddles the boundary: one part per overlapping piece, in piece order.
+        domain.piece_index().overlapping(box, s.found);
+        Vec<D> moment = Vec<D>::Zero();
+        for (int k : s.found) {
+          s.part = s.cell;
+          clip_by_piece<D>(x, domain.pieces()[k], true, s.part);
+          if (s.part.empty()) continue;
+          append_convex<D>(s.part, x, block, s, part);
+          part.first_vertex -= info.first_vertex;
+          part.first_facet -= info.first_facet;
+          part.first_loop -= info.first_loop;
+          block.part.push_back(part);
+          info.vertex_count += part.vertex_count;
+          info.facet_count += part.facet_count;
+          info.measure += part.measure;
+          moment += part.measure * part.centroid;
+          ++info.part_count;
+        }
+        if (info.part_count == 1) block.part.pop_back();  // the part is the whole cell
+        if (info.part_count > 1) info.centroid = info.measure > 0 ? Vec<D>(moment / info.measure) : part.centroid;
+        else if (info.part_count == 1) info.centroid = part.centroid;
       }
     }
   }
@@ -300,6 +412,8 @@ CellView<D> PowerDiagram<D>::cell(int i) const {
   view.facet_count = info.facet_count;
   view.facet = block.facet.data() + info.first_facet;
   view.loop = block.loop.data() + info.first_loop;
+  view.part_count = info.part_count;
+  view.parts = info.part_count > 1 ? block.part.data() + info.first_part : nullptr;
   return view;
 }
 

@@ -41,20 +41,25 @@ CellShape<D> cell_shape(const CellView<D>& cell) {
     second += measure / ((D + 1) * (D + 2)) * (m + s * s.transpose());
   };
   const Vec<D>& c = cell.centroid;
-  if constexpr (D == 2) {
-    for (int k = 1; k + 1 < cell.vertex_count; ++k) {
-      const Vec2 p[3] = {cell.vertex[0] - c, cell.vertex[k] - c, cell.vertex[k + 1] - c};
-      const Vec2 e1 = p[1] - p[0], e2 = p[2] - p[0];
-      simplex(p, 0.5 * (e1.x() * e2.y() - e1.y() * e2.x()));
-    }
-  } else {
-    for (int f = 0; f < cell.facet_count; ++f) {
-      const Facet& facet = cell.facet[f];
-      const int* loop = cell.loop + facet.first;
-      for (int k = 1; k + 1 < facet.size; ++k) {
-        const Vec3 p[4] = {Vec3::Zero(), cell.vertex[loop[0]] - c, cell.vertex[loop[k]] - c,
-                           cell.vertex[loop[k + 1]] - c};
-        simplex(p, p[1].dot(p[2].cross(p[3])) / 6);
+  for (int part = 0; part < cell.part_count; ++part) {  // a restricted cell: every convex part
+    const CellView<D> convex = cell.part(part);
+    if constexpr (D == 2) {
+      for (int k = 1; k + 1 < convex.vertex_count; ++k) {
+        const Vec2 p[3] = {convex.vertex[0] - c, convex.vertex[k] - c, convex.vertex[k + 1] - c};
+        const Vec2 e1 = p[1] - p[0], e2 = p[2] - p[0];
+        simplex(p, 0.5 * (e1.x() * e2.y() - e1.y() * e2.x()));
+      }
+    } else {
+      // Signed tetrahedra from the centroid to every facet triangle: exact for
+      // any apex over a closed surface, even one outside the part.
+      for (int f = 0; f < convex.facet_count; ++f) {
+        const Facet& facet = convex.facet[f];
+        const int* loop = convex.loop + facet.first;
+        for (int k = 1; k + 1 < facet.size; ++k) {
+          const Vec3 p[4] = {Vec3::Zero(), convex.vertex[loop[0]] - c, convex.vertex[loop[k]] - c,
+                             convex.vertex[loop[k + 1]] - c};
+          simplex(p, p[1].dot(p[2].cross(p[3])) / 6);
+        }
       }
     }
   }

@@ -4,6 +4,7 @@
 // may lie outside its cell): triangles (v0, v_k, v_k+1) in 2D, tetrahedra from
 // the cell's first vertex to a fan of every facet not containing it in 3D.
 // Facets: Gauss–Legendre on 2D edges, a fan of triangles on 3D polygons.
+// A restricted cell of several convex parts is fanned part by part.
 #pragma once
 
 #include <vector>
@@ -31,7 +32,8 @@ struct QuadraturePoints {
 template <int D>
 void append_cell_points(const CellView<D>& cell, const SimplexRule& rule, QuadraturePoints& out);
 
-// Appends the points of facet f of `cell`. 2D uses `segment`, 3D `triangle`.
+// Appends the points of facet f of `cell` (0 <= f < facet_count, over all its
+// parts). 2D uses `segment`, 3D `triangle`.
 template <int D>
 void append_facet_points(const CellView<D>& cell, int f, const SegmentRule& segment,
                          const SimplexRule& triangle, QuadraturePoints& out);

@@ -17,6 +17,10 @@ using Points = Eigen::Matrix<double, D, Eigen::Dynamic>;
 
 // Neighbour id of a cell facet that lies on the domain boundary.
 constexpr int kDomainBoundary = -1;
+// Tag of a facet on the interface between two convex pieces of a non-convex
+// domain: both sides are in the domain, so it is neither a neighbour nor a
+// boundary (it only splits a restricted cell into convex parts).
+constexpr int kInteriorFace = -3;
 
 // Axis-aligned box [lo, hi].
 template <int D>

@@ -26,6 +26,7 @@ class PowerCell2 {
 
   bool empty() const { return size_ == 0; }
   int size() const { return size_; }
+  int vertex_count() const { return size_; }  // same as size(), the name PowerCell3 uses
   const Vec2& vertex(int k) const { return vertex_[k]; }
   int edge_tag(int k) const { return tag_[k]; }
 

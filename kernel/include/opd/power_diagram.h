@@ -7,6 +7,13 @@
 // site can cut; then clip by the domain's half-spaces. Cells are computed in
 // parallel, and the result does not depend on the thread count, bit for bit.
 //
+// Non-convex domains (many convex pieces): the power cell is built in the
+// domain's bounding box, then restricted. If it meets no boundary face of the
+// domain (boundary index), it lies inside (kept whole) or outside (empty).
+// Otherwise it is clipped by every piece whose box overlaps it (piece index):
+// the restricted cell is the union of these convex parts, possibly
+// disconnected. Facets between two parts of one cell are tagged kInteriorFace.
+//
 // Sites with exactly equal positions: the heavier one keeps the cell; at equal
 // weight the lower index does, the others are empty.
 #pragma once
@@ -27,8 +34,9 @@ struct DiagramOptions {
   void check() const;              // throws std::invalid_argument
 };
 
-// A facet of a cell: an edge (2D) or a polygon (3D) shared with `neighbor`, or on
-// the domain boundary (neighbor == kDomainBoundary).
+// A facet of a cell: an edge (2D) or a polygon (3D) shared with `neighbor`, on
+// the domain boundary (neighbor == kDomainBoundary), or between two convex
+// pieces of the domain (neighbor == kInteriorFace: not a boundary, no neighbour).
 struct Facet {
   int neighbor;
   int first;      // 2D: the edge runs from vertex `first` to the next; 3D: its vertices are loop[first .. first+size)
@@ -36,6 +44,19 @@ struct Facet {
   double measure; // length / area
 };
 
+// One convex part of a restricted cell: ranges in the cell's arrays.
+template <int D>
+struct CellPart {
+  int first_vertex, vertex_count, first_facet, facet_count, first_loop;
+  double measure;
+  Vec<D> centroid;
+};
+
+// A cell is the union of `part_count` convex parts (1 on a convex domain, 0 if
+// empty). Its vertex and facet arrays are the parts' arrays one after the
+// other; `measure` and `centroid` are over all parts. Geometry (edge k's end
+// vertex, Facet::first, loop indices) is relative to a part: use part(p) to
+// walk a convex polygon / polyhedron. On a one-part cell part(0) is the cell.
 template <int D>
 struct CellView {
   bool empty;
@@ -46,6 +67,25 @@ struct CellView {
   int facet_count;
   const Facet* facet;   // 2D: facet k is edge k (vertex k to vertex k+1 mod count), counter-clockwise
   const int* loop;      // 3D: facet f's vertex indices are loop[facet[f].first + 0..size), counter-clockwise seen from outside
+  int part_count;
+  const CellPart<D>* parts;  // nullptr when part_count <= 1
+
+  // Part p (0 <= p < part_count) as a convex cell of its own.
+  CellView part(int p) const {
+    if (part_count <= 1) return *this;
+    const CellPart<D>& q = parts[p];
+    CellView v = *this;
+    v.measure = q.measure;
+    v.centroid = q.centroid;
+    v.vertex_count = q.vertex_count;
+    v.vertex = vertex + q.first_vertex;
+    v.facet_count = q.facet_count;
+    v.facet = facet + q.first_facet;
+    v.loop = loop + q.first_loop;
+    v.part_count = 1;
+    v.parts = nullptr;
+    return v;
+  }
 };
 
 template <int D>
@@ -74,11 +114,13 @@ class PowerDiagram {
     double measure;
     Vec<D> centroid;
     int block, first_vertex, vertex_count, first_facet, facet_count, first_loop;
+    int first_part, part_count;  // part records only for cells of >= 2 parts
   };
   struct Block {
     std::vector<Vec<D>> vertex;
     std::vector<Facet> facet;
     std::vector<int> loop;
+    std::vector<CellPart<D>> part;
   };
   std::vector<Info> info_;
   std::vector<int> order_;
