@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "opd/mesh_reader.h"
+#include "opd/polygon_reader.h"
 #include "opd/power_diagram.h"
 #include "oracle/brute_force_cells.h"
 
@@ -31,6 +33,29 @@ std::vector<oracle::OracleCell> run_oracle(const Config<D>& c, const Domain<D>& 
   const ConvexPiece<D>& piece = domain.pieces().front();
   std::vector<double> w(c.sites.cols(), 0.0);
   for (int i = 0; i < int(w.size()); ++i) w[i] = c.weights.size() ? c.weights[i] : 0.0;
+  if (domain.pieces().size() > 1) {  // restricted: every site in every piece, no index
+    if constexpr (D == 2) {
+      std::vector<Eigen::Vector2d> s;
+      for (int i = 0; i < c.sites.cols(); ++i) s.push_back(c.sites.col(i));
+      std::vector<oracle::OraclePiece2> pieces;
+      for (const ConvexPiece<2>& p : domain.pieces()) {
+        oracle::OraclePiece2 o{oracle::box_halfplanes_2d(p.box.lo, p.box.hi), p.box.lo, p.box.hi};
+        for (const auto& h : p.halfspaces) o.halfplanes.emplace_back(h.normal.x(), h.normal.y(), h.offset);
+        pieces.push_back(o);
+      }
+      return oracle::brute_force_restricted_cells_2d(s, w, pieces);
+    } else {
+      std::vector<Eigen::Vector3d> s;
+      for (int i = 0; i < c.sites.cols(); ++i) s.push_back(c.sites.col(i));
+      std::vector<oracle::OraclePiece3> pieces;
+      for (const ConvexPiece<3>& p : domain.pieces()) {
+        oracle::OraclePiece3 o{oracle::box_halfspaces_3d(p.box.lo, p.box.hi), p.box.lo, p.box.hi};
+        for (const auto& h : p.halfspaces) o.halfspaces.emplace_back(h.normal.x(), h.normal.y(), h.normal.z(), h.offset);
+        pieces.push_back(o);
+      }
+      return oracle::brute_force_restricted_cells_3d(s, w, pieces);
+    }
+  }
   if constexpr (D == 2) {
     std::vector<Eigen::Vector2d> s;
     for (int i = 0; i < c.sites.cols(); ++i) s.push_back(c.sites.col(i));
@@ -81,14 +106,17 @@ void compare_with_oracle(const Config<D>& c, const Domain<D>& domain, const std:
       CHECK(std::abs(cell.centroid[a] - o.centroid[a]) <=
             1e-9 * std::pow(mean_measure, 1.0 / D) * std::max(1.0, mean_measure / o.measure));
     const auto got = facets_of<D>(cell);
+    // On a non-convex domain the oracle's key -1 also holds the interfaces
+    // between pieces; only neighbour facets are comparable.
+    const bool neighbours_only = !domain.is_convex();
     for (const auto& [j, m] : o.facets) {
-      if (m < kTinyFacet * typical_facet) continue;
+      if (m < kTinyFacet * typical_facet || (neighbours_only && j < 0)) continue;
       CAPTURE(j);
       REQUIRE(got.count(j));
       CHECK(std::abs(got.at(j) - m) <= 1e-9 * std::max(m, typical_facet * 1e-3));
     }
     for (const auto& [j, m] : got) {
-      if (m < kTinyFacet * typical_facet) continue;
+      if (m < kTinyFacet * typical_facet || (neighbours_only && j < 0)) continue;
       CAPTURE(j);
       CHECK(o.facets.count(j));
     }
@@ -372,5 +400,121 @@ TEST_CASE("domain specs parse strictly") {
     parse_domain2("box:0,1,x,1");
   } catch (const std::invalid_argument& e) {
     CHECK(std::string(e.what()).find("\"x\" is not a finite number") != std::string::npos);
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Non-convex domains: restricted cells.
+
+namespace {
+
+std::string data(const std::string& name) { return std::string(OPD_TEST_DATA) + "/" + name; }
+
+// Sum over all cells of the facets on the domain boundary (each counted once).
+template <int D>
+double boundary_measure(const PowerDiagram<D>& diagram) {
+  double total = 0;
+  for (int i = 0; i < diagram.size(); ++i) {
+    const CellView<D> c = diagram.cell(i);
+    for (int f = 0; f < c.facet_count; ++f)
+      if (c.facet[f].neighbor == kDomainBoundary) total += c.facet[f].measure;
+  }
+  return total;
+}
+
+}  // namespace
+
+TEST_CASE("restricted cells on an L-shape and a square with two holes match the brute-force oracle") {
+  const Domain2 l_shape = polygon_file_domain(data("l_shape.polygon"));
+  const Domain2 holes = polygon_file_domain(data("square_two_holes.polygon"));
+  CHECK(l_shape.pieces().size() >= 2);
+  CHECK(std::abs(l_shape.measure() - 3) < 1e-14);
+  CHECK(std::abs(holes.measure() - 0.92) < 1e-14);
+  std::mt19937_64 rng(42);
+  for (int round = 0; round < 6; ++round) {
+    CAPTURE(round);
+    const bool weighted = round % 2 == 1;
+    const int n = 20 + 30 * (round / 2);
+    const Config<2> a = random_config<2>(rng, n, l_shape.bounding_box(), weighted ? 0.8 : 0.0, 0.05);
+    compare_with_oracle<2>(a, l_shape, "L-shape");
+    const Config<2> b = random_config<2>(rng, n, holes.bounding_box(), weighted ? 0.8 : 0.0, 0.05);
+    compare_with_oracle<2>(b, holes, "square with two holes");
+    PowerDiagram2 diagram;
+    diagram.compute(a.sites, a.weights, l_shape);
+    CHECK(std::abs(boundary_measure<2>(diagram) - 8) < 1e-12);
+    diagram.compute(b.sites, b.weights, holes);
+    const double perimeter = 4 + (0.2 + 2 * std::sqrt(0.1 * 0.1 + 0.2 * 0.2)) + 2 * (0.3 + 0.2);
+    CHECK(std::abs(boundary_measure<2>(diagram) - perimeter) < 1e-12);
+  }
+}
+
+TEST_CASE("restricted cells on triangle and non-convex tetrahedral meshes match the brute-force oracle") {
+  std::mt19937_64 rng(7);
+  const Domain2 triangles = mesh_file_domain2(data("square_two_holes.msh"));
+  CHECK(triangles.pieces().size() > 50);
+  for (int round = 0; round < 2; ++round) {
+    const Config<2> c = random_config<2>(rng, 40, triangles.bounding_box(), round ? 0.8 : 0.0);
+    compare_with_oracle<2>(c, triangles, "triangle mesh");
+  }
+  const Domain3 block = mesh_file_domain3(data("lblock.msh"));
+  CHECK(std::abs(block.measure() - 3) < 1e-12);  // [0,2]x[0,1]x[0,1] and [1,2]x[1,2]x[0,1]
+  for (int round = 0; round < 2; ++round) {
+    const Config<3> c = random_config<3>(rng, 30, block.bounding_box(), round ? 0.8 : 0.0);
+    compare_with_oracle<3>(c, block, "tetrahedral L-block");
+  }
+  // Cells wholly inside the domain keep one part; straddling ones may have more.
+  const Config<3> c = random_config<3>(rng, 200, block.bounding_box(), 0.0);
+  PowerDiagram3 diagram;
+  diagram.compute(c.sites, c.weights, block);
+  int multi = 0;
+  for (int i = 0; i < diagram.size(); ++i) multi += diagram.cell(i).part_count > 1;
+  CHECK(multi > 0);
+  CHECK(std::abs(diagram.total_measure() - 3) < 1e-12 * 3);
+}
+
+TEST_CASE("a convex region as many pieces gives the cells of the single piece") {
+  // The unit square as 2 triangles and as 8: the same measures and neighbours.
+  const Domain2 square = Domain2::box(Vec2(0, 0), Vec2(1, 1));
+  const std::vector<Vec2> p = {Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1), Vec2(0.5, 0.5)};
+  const Domain2 two = convex_polygons_domain(p, {{0, 1, 2}, {0, 2, 3}}, "two triangles");
+  const Domain2 four = convex_polygons_domain(p, {{0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}}, "four triangles");
+  std::mt19937_64 rng(3);
+  const Config<2> c = random_config<2>(rng, 50, square.pieces()[0].box, 0.5);
+  PowerDiagram2 a, b, d;
+  a.compute(c.sites, c.weights, square);
+  b.compute(c.sites, c.weights, two);
+  d.compute(c.sites, c.weights, four);
+  for (int i = 0; i < 50; ++i) {
+    CHECK(std::abs(a.cell(i).measure - b.cell(i).measure) < 1e-14);
+    CHECK(std::abs(a.cell(i).measure - d.cell(i).measure) < 1e-14);
+    auto fa = facets_of<2>(a.cell(i)), fd = facets_of<2>(d.cell(i));
+    fa.erase(kDomainBoundary);
+    fd.erase(kDomainBoundary);
+    fd.erase(kInteriorFace);
+    CHECK(fa.size() == fd.size());
+  }
+  CHECK(std::abs(boundary_measure<2>(d) - 4) < 1e-13);
+  // Interfaces between pieces are never boundary nor neighbours.
+  for (int i = 0; i < 50; ++i) {
+    const CellView<2> cell = d.cell(i);
+    double parts = 0;
+    for (int k = 0; k < cell.part_count; ++k) parts += cell.part(k).measure;
+    CHECK(std::abs(parts - cell.measure) < 1e-15);
+  }
+}
+
+TEST_CASE("1 and 2 threads give identical restricted diagrams") {
+  const Domain3 block = mesh_file_domain3(data("lblock.msh"));
+  std::mt19937_64 rng(9);
+  const Config<3> c = random_config<3>(rng, 300, block.bounding_box(), 0.5);
+  PowerDiagram3 one, two;
+  one.compute(c.sites, c.weights, block, DiagramOptions{1, 2.0});
+  two.compute(c.sites, c.weights, block, DiagramOptions{2, 2.0});
+  for (int i = 0; i < 300; ++i) {
+    const CellView<3> a = one.cell(i), b = two.cell(i);
+    REQUIRE(a.facet_count == b.facet_count);
+    CHECK(a.measure == b.measure);
+    CHECK(a.part_count == b.part_count);
+    for (int f = 0; f < a.facet_count; ++f) CHECK(a.facet[f].neighbor == b.facet[f].neighbor);
   }
 }

@@ -412,6 +412,41 @@ std::vector<OracleCell> brute_force_cells_3d(const std::vector<Eigen::Vector3d>&
   return cells;
 }
 
+namespace {
+
+void accumulate(std::vector<OracleCell>& total, const std::vector<OracleCell>& part) {
+  for (std::size_t i = 0; i < part.size(); ++i) {
+    const OracleCell& p = part[i];
+    if (p.empty) continue;
+    OracleCell& t = total[i];
+    const double measure = t.measure + p.measure;
+    if (measure > 0) t.centroid = (t.measure * t.centroid + p.measure * p.centroid) / measure;
+    t.measure = measure;
+    t.empty = false;
+    for (const auto& [j, m] : p.facets) t.facets[j] += m;
+  }
+}
+
+}  // namespace
+
+std::vector<OracleCell> brute_force_restricted_cells_2d(const std::vector<Eigen::Vector2d>& sites,
+                                                        const std::vector<double>& weights,
+                                                        const std::vector<OraclePiece2>& pieces) {
+  std::vector<OracleCell> cells(sites.size());
+  for (const OraclePiece2& piece : pieces)
+    accumulate(cells, brute_force_cells_2d(sites, weights, piece.halfplanes, piece.lo, piece.hi));
+  return cells;
+}
+
+std::vector<OracleCell> brute_force_restricted_cells_3d(const std::vector<Eigen::Vector3d>& sites,
+                                                        const std::vector<double>& weights,
+                                                        const std::vector<OraclePiece3>& pieces) {
+  std::vector<OracleCell> cells(sites.size());
+  for (const OraclePiece3& piece : pieces)
+    accumulate(cells, brute_force_cells_3d(sites, weights, piece.halfspaces, piece.lo, piece.hi));
+  return cells;
+}
+
 std::vector<Eigen::Vector3d> box_halfplanes_2d(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
   return {Eigen::Vector3d(-1, 0, -lo.x()), Eigen::Vector3d(1, 0, hi.x()),
           Eigen::Vector3d(0, -1, -lo.y()), Eigen::Vector3d(0, 1, hi.y())};

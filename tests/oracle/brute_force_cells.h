@@ -65,6 +65,27 @@ std::vector<OracleCell> brute_force_cells_3d(const std::vector<Eigen::Vector3d>&
                                              const std::vector<Eigen::Vector4d>& domain_halfspaces,
                                              Eigen::Vector3d bbox_lo, Eigen::Vector3d bbox_hi);
 
+// Restricted cells on a union of convex pieces (disjoint interiors), brute
+// force: the cell of every site is computed in every piece (no index, no
+// boundary shortcut) and the results are summed: measures, centroids (by
+// measure), neighbour facets. Key -1 collects the domain boundary and the
+// interfaces between pieces alike. Each piece is its half-planes / half-spaces
+// and a box containing it.
+struct OraclePiece2 {
+  std::vector<Eigen::Vector3d> halfplanes;
+  Eigen::Vector2d lo, hi;
+};
+struct OraclePiece3 {
+  std::vector<Eigen::Vector4d> halfspaces;
+  Eigen::Vector3d lo, hi;
+};
+std::vector<OracleCell> brute_force_restricted_cells_2d(const std::vector<Eigen::Vector2d>& sites,
+                                                        const std::vector<double>& weights,
+                                                        const std::vector<OraclePiece2>& pieces);
+std::vector<OracleCell> brute_force_restricted_cells_3d(const std::vector<Eigen::Vector3d>& sites,
+                                                        const std::vector<double>& weights,
+                                                        const std::vector<OraclePiece3>& pieces);
+
 // The four half-planes (a_x, a_y, b) of the box [lo, hi]: -x <= -lo.x, x <= hi.x, -y <= -lo.y, y <= hi.y.
 std::vector<Eigen::Vector3d> box_halfplanes_2d(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi);
 
