@@ -11,6 +11,8 @@
 #include "opd/builtin_fields.h"
 #include "opd/energy.h"
 #include "opd/formula_field.h"
+#include "opd/mesh_reader.h"
+#include "opd/polygon_reader.h"
 #include "opd/quadrature.h"
 
 using namespace opd;
@@ -275,6 +277,26 @@ TEST_CASE("gradient matches central finite differences (positions and weights, w
   check_gradient<3>(jittered<3>(3, -1, 1, 15), cube<3>(-1, 1), *cubic3, &smooth_rho, 8);
   const FormulaField smooth_density3("exp(0.5*x + 0.2*y - 0.3*z)");
   check_gradient<3>(jittered<3>(3, -1, 1, 17), cube<3>(-1, 1), *fig15, &smooth_density3, 10);
+}
+
+TEST_CASE("gradient matches central finite differences on non-convex domains") {
+  // Interfaces between the pieces of a restricted cell move with nothing: only
+  // facets between two sites carry the gradient.
+  const auto aniso = make_builtin_field("aniso100");
+  const auto sincos = make_builtin_field("sincos");
+  const auto fig15 = make_builtin_field("fig15");
+  const FormulaField smooth_rho("1 + 0.5*x^2 + y^2 + 0.3*z^2");
+  const std::string data = OPD_TEST_DATA;
+  const Domain2 l_shape = polygon_file_domain(data + "/l_shape.polygon");
+  check_gradient<2>(jittered<2>(5, -1, 1, 20), l_shape, *aniso, nullptr, 4);
+  check_gradient<2>(jittered<2>(5, -1, 1, 21), l_shape, *sincos, &smooth_rho, 10);
+  const Domain2 holes = polygon_file_domain(data + "/square_two_holes.polygon");
+  check_gradient<2>(jittered<2>(5, 0, 1, 22), holes, *sincos, nullptr, 10);
+  // The tetrahedral L-block [0,2]x[0,1]x[0,1] + [1,2]x[1,2]x[0,1].
+  const Domain3 block = mesh_file_domain3(data + "/lblock.msh");
+  Config<3> c = jittered<3>(3, 0, 2, 23);
+  for (int i = 0; i < c.sites.cols(); ++i) c.sites(2, i) *= 0.5;
+  check_gradient<3>(c, block, *fig15, nullptr, 4);
 }
 
 TEST_CASE("formula and built-in give the same energy for the paper's functions") {
