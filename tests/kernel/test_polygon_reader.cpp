@@ -1,0 +1,80 @@
+// Polygon files: the format, and every malformed input named by file and line.
+#include <doctest/doctest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#include "opd/polygon_reader.h"
+
+using namespace opd;
+
+namespace {
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = "/tmp/opd_test_" + std::to_string(::getpid()) + "_" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+// read_polygon_file(text) throws, its message starting with "FILE:LINE:" and containing `what`.
+void check_error(const std::string& text, int line, const std::string& what) {
+  const std::string path = write_temp("bad.polygon", text);
+  std::string message;
+  try {
+    read_polygon_file(path);
+  } catch (const std::invalid_argument& e) {
+    message = e.what();
+  }
+  CAPTURE(text);
+  CAPTURE(message);
+  CHECK(message.rfind(path + ":" + std::to_string(line) + ":", 0) == 0);
+  CHECK(message.find(what) != std::string::npos);
+  std::remove(path.c_str());
+}
+
+}  // namespace
+
+TEST_CASE("polygon files: loops, keywords, comments, closed loops, a convex loop is one piece") {
+  const std::string path = write_temp("ok.polygon",
+                                      "# square with a hole, blank-line separated\n"
+                                      "0,0\n4 0\n4 4\n0 4\n0 0\n"
+                                      "\n"
+                                      "1 1\n1 2\n2 2   # comment\n2 1\n");
+  const PolygonWithHoles p = read_polygon_file(path);
+  REQUIRE(p.loops.size() == 2);
+  CHECK(p.loops[0].size() == 4);  // the closing repeat is dropped
+  CHECK(p.lines[1][0] == 8);
+  const Domain2 d = polygon_domain(p, path);
+  CHECK(std::abs(d.measure() - 15) < 1e-13);
+  CHECK(d.contains(Vec2(0.5, 0.5)));
+  CHECK(!d.contains(Vec2(1.5, 1.5)));
+  CHECK(!d.contains(Vec2(5, 1)));
+  const std::string convex = write_temp("convex.polygon", "0 0\n1 0\n1 1\n0 1\n");
+  CHECK(polygon_file_domain(convex).is_convex());
+  CHECK(parse_domain2("polygon:" + convex).is_convex());
+  CHECK(domain_spec_dimension("polygon:" + path) == 2);
+  std::remove(path.c_str());
+  std::remove(convex.c_str());
+}
+
+TEST_CASE("malformed polygons: a clear error naming the file and the line") {
+  check_error("0 0\n1 0\nx 1\n", 3, "not a finite number");
+  check_error("0 0\n1 0\n1 1 1\n", 3, "expected a vertex");
+  check_error("0 0\n1 0\n\n0 1\n", 1, "needs at least 3");
+  check_error("0 0\n1 0\n1 0\n0 1\n", 3, "repeats the previous");
+  check_error("0 0\n1 0\n2 0\n", 1, "zero area");
+  // A bow tie: the edge from line 3 crosses the edge from line 1.
+  check_error("0 0\n2 2\n2 0\n0 1\n", 3, "self-intersecting");
+  // A figure eight touching itself at a vertex.
+  check_error("0 0\n2 0\n1 1\n2 2\n0 2\n1 1\n", 5, "self-intersecting");
+  check_error("0 0\n2 0\n2 2\n0 2\nhole\n3 3\n4 3\n4 4\n", 6, "outside the outer loop");
+  check_error("0 0\n2 0\n2 2\n0 2\nhole\n1 1\n3 1\n1 1.5\n", 6, "loops cross");
+  check_error("0 0\n4 0\n4 4\n0 4\nhole\n1 1\n3 1\n3 3\n1 3\nhole\n1.5 1.5\n2 1.5\n2 2\n", 11, "inside hole");
+  check_error("hole\n0 0\n", 1, "a hole before the outer loop");
+  check_error("# nothing\n", 1, "no vertex");
+  CHECK_THROWS_WITH_AS(read_polygon_file("/nonexistent/x.polygon"), doctest::Contains("cannot open"),
+                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(parse_domain2("polygon:"), doctest::Contains("no file name"), std::invalid_argument);
+}
