@@ -1,5 +1,6 @@
 #include "opd/energy.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -98,7 +99,7 @@ template <class Body>
 void EnergyEvaluator<D>::for_each_cell(const std::vector<int>& order, int threads, Body&& body) {
   const int n = int(order.size());
 #ifdef _OPENMP
-#pragma omp parallel num_threads(threads)
+#pragma omp parallel num_threads(threads) if (threads > 1)
   {
     Scratch& s = *scratch_[omp_get_thread_num()];
 #pragma omp for schedule(dynamic, 64)
@@ -132,7 +133,11 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
   result.weight_gradient.setZero(options.gradient ? n : 0);
 
 #ifdef _OPENMP
-  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  // No more threads than chunks of 64 cells: small diagrams (the optimizer's
+  // first batches) run on the calling thread instead of waking a team whose
+  // idle members spin between the many short regions of a local search.
+  const int threads = std::min(options.threads > 0 ? options.threads : omp_get_max_threads(),
+                               std::max(1, (n + 63) / 64));
 #else
   const int threads = 1;
 #endif

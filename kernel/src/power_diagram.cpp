@@ -59,6 +59,8 @@ struct Scratch {
 // Tag of the trial box's faces (never a site id, never kDomainBoundary), and
 // the trial box's half-size in bucket widths.
 constexpr int kTrialFace = -2;
+// Below this many sites the duplicate scan runs on one thread.
+constexpr int kParallelSlots = 20000;
 constexpr double kTrialBoxBuckets = 2.0;
 
 // Per-site data in the grid's slot order, so a cell's neighbours are read
@@ -280,12 +282,14 @@ bool may_cross_boundary(const CellOf<D>& cell, const Vec<D>& x, const Box<D>& bo
 // (its dominating twin imposes the same or a stronger constraint). Duplicates
 // share a grid bucket, so this is one scan of each bucket.
 template <int D>
-void fill_slots(const Eigen::VectorXd& weights, const Grid<D>& grid, int n, const SlotData& slots) {
+void fill_slots(const Eigen::VectorXd& weights, const Grid<D>& grid, int n, const SlotData& slots, int threads) {
   slots.weight.resize(n);
   slots.hidden.assign(n, 0);
   for (int k = 0; k < n; ++k) slots.weight[k] = weights.size() ? weights[grid.point_index(k)] : 0.0;
+  // A cheap scan: threads pay only for large inputs (an idle team spinning
+  // between regions costs more than the scan on small ones).
 #ifdef _OPENMP
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads) if (n >= kParallelSlots)
 #endif
   for (int k = 0; k < n; ++k) {
     const Vec<D> x = grid.point(k);
@@ -313,7 +317,15 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   const double w_max = weights.size() ? weights.maxCoeff() : 0.0;
   const Grid<D> grid(sites, options.points_per_bucket);
   const SlotData slots{slot_weight_, slot_hidden_};
-  fill_slots<D>(weights, grid, n, slots);
+#ifdef _OPENMP
+  // No more threads than blocks: a one-block diagram (n <= kBlock) runs on the
+  // calling thread, without waking (and then spinning) a team.
+  const int threads = std::min(options.threads > 0 ? options.threads : omp_get_max_threads(),
+                               std::max(1, (n + kBlock - 1) / kBlock));
+#else
+  const int threads = 1;
+#endif
+  fill_slots<D>(weights, grid, n, slots, threads);
 
   info_.resize(n);
   order_ = grid.bucket_order();
@@ -322,8 +334,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   if (int(block_.size()) < blocks) block_.resize(blocks);
 
 #ifdef _OPENMP
-  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
-#pragma omp parallel num_threads(threads)
+#pragma omp parallel num_threads(threads) if (threads > 1)
 #endif
   {
     Scratch<D> s;
