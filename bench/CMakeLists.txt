@@ -5,3 +5,5 @@ add_executable(bench_energy bench_energy.cpp bench_common.cpp)
 target_link_libraries(bench_energy PRIVATE opd::kernel opd_warnings)
 add_executable(bench_paper bench_paper.cpp bench_common.cpp)
 target_link_libraries(bench_paper PRIVATE opd::optimizer opd_warnings)
+# The Fig. 11 model's mesh (data/bracket.msh).
+target_compile_definitions(bench_paper PRIVATE OPD_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../data")

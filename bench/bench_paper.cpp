@@ -2,7 +2,7 @@
 // count from the figure captions), run with the default schedule. Prints per
 // row the energy after each stage, seconds per stage, the total, the paper's
 // total and the speed-up; the paper's own pipeline (--init paper) for
-// comparison with --compare-init; OVT for Figs 13 and 14.
+// comparison with --compare-init; OVT for Figs 13 and 14 (Fig. 15 with --3d).
 //
 // usage: bench_paper [--quick] [--3d] [--compare-init] [--seed S]
 #include <cstdio>
@@ -64,6 +64,16 @@ const std::vector<Case> kCases = {
     {"9b", 2, "cubic2", "paper_density", "box:-1,1,-1,1", 800, 78 + 59.7 + 43.3, 0},
     {"14", 2, "fig14", "", "box:-1,1,-1,1", 2000, 1028 + 23, 0},
     {"10", 3, "radial3", "", "ball:0,0,0,1,2", 500, 860 + 414 + 186, 0},
+    // Fig. 11: our own model (data/bracket.geo, an L bracket with two bolt
+    // holes, ~1500 tetrahedra) for the paper's unnamed one; cell aspect ratios
+    // 1, 2, 8 are Hessian ratios 1, 4, 64.
+    {"11a", 3, "aniso:1,1,1", "", "mesh:" OPD_DATA_DIR "/bracket.msh", 2000, 1731 + 3615 + 245, 0},
+    {"11b", 3, "aniso:4,1,1", "", "mesh:" OPD_DATA_DIR "/bracket.msh", 2000, 1731 + 3615 + 245, 0},
+    {"11c", 3, "aniso:64,1,1", "", "mesh:" OPD_DATA_DIR "/bracket.msh", 2000, 1731 + 3615 + 245, 0},
+    // Table 1's row 12(a) is garbled (no site count: 1694, 3521, 283 are read
+    // as the three times); 12(b) has 1000 sites.
+    {"12a", 3, "cubic3", "", "box:-1,1,-1,1,-1,1", 1000, 1694 + 3521 + 283, 0},
+    {"12b", 3, "cubic3", "paper_density3", "box:-1,1,-1,1,-1,1", 1000, 63 + 67 + 615, 0},
     {"15", 3, "fig15", "", "box:-1,1,-1,1,-1,1", 1000, 36 + 128.6, 0},
 };
 
@@ -156,6 +166,14 @@ int main(int argc, char** argv) {
       else
         run<3>(c, init, quick, seed);
     }
+  }
+  if (three) {
+    std::printf("\nOPD vs OVT (Fig. 15): OPD energy of the cells, L1 / L2 error of each method's own\n"
+                "approximant (OPD: best fits, OVT: tangent planes), per-cell measures as mean +- std.\n\n"
+                "| fig | method | n | OPD energy | L1 | L2 | Hessian variation | shape ratio | modified area |\n"
+                "|---|---|---|---|---|---|---|---|---|\n");
+    for (const Case& c : kCases)
+      if (!std::strcmp(c.figure, "15")) compare_with_ovt<3>(c, quick, seed);
   }
   if (!three) {
     std::printf("\nOPD vs OVT (Figs 13, 14): OPD energy of the cells, L1 / L2 error of each method's own\n"

@@ -608,3 +608,35 @@ TEST_CASE("oracle 3d: bad input throws") {
   CHECK_THROWS_AS(brute_force_cells_3d({V3(0.5, 0.5, 0.5)}, {0}, {}, V3(0, 0, 0), V3(1, -1, 1)),
                   std::invalid_argument);
 }
+
+TEST_CASE("oracle: restricted cells over pieces that tile a box are the box's cells") {
+  // [0,1]^2 as [0,0.4]x[0,1] + [0.4,1]x[0,1]; [0,1]^3 as two slabs.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<V2> s2;
+  std::vector<V3> s3;
+  std::vector<double> w;
+  for (int i = 0; i < 25; ++i) {
+    s2.emplace_back(u(rng), u(rng));
+    s3.emplace_back(u(rng), u(rng), u(rng));
+    w.push_back(0.01 * u(rng));
+  }
+  const auto whole2 = brute_force_cells_2d(s2, w, {}, V2(0, 0), V2(1, 1));
+  const auto split2 = opd::oracle::brute_force_restricted_cells_2d(
+      s2, w, {{box_halfplanes_2d(V2(0, 0), V2(0.4, 1)), V2(0, 0), V2(0.4, 1)},
+              {box_halfplanes_2d(V2(0.4, 0), V2(1, 1)), V2(0.4, 0), V2(1, 1)}});
+  const auto whole3 = brute_force_cells_3d(s3, w, {}, V3(0, 0, 0), V3(1, 1, 1));
+  const auto split3 = opd::oracle::brute_force_restricted_cells_3d(
+      s3, w, {{box_halfspaces_3d(V3(0, 0, 0), V3(1, 1, 0.3)), V3(0, 0, 0), V3(1, 1, 0.3)},
+              {box_halfspaces_3d(V3(0, 0, 0.3), V3(1, 1, 1)), V3(0, 0, 0.3), V3(1, 1, 1)}});
+  for (int i = 0; i < 25; ++i) {
+    CHECK(split2[i].measure == doctest::Approx(whole2[i].measure).epsilon(1e-13));
+    CHECK(split3[i].measure == doctest::Approx(whole3[i].measure).epsilon(1e-13));
+    CHECK((split2[i].centroid - whole2[i].centroid).norm() < 1e-13);
+    CHECK((split3[i].centroid - whole3[i].centroid).norm() < 1e-13);
+    for (const auto& [j, m] : whole2[i].facets)
+      if (j >= 0) CHECK(split2[i].facets.at(j) == doctest::Approx(m).epsilon(1e-12));
+    for (const auto& [j, m] : whole3[i].facets)
+      if (j >= 0) CHECK(split3[i].facets.at(j) == doctest::Approx(m).epsilon(1e-12));
+  }
+}
