@@ -8,7 +8,17 @@ SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 OPD = $(BUILD)/apps/opd
 EXAMPLE = $(BUILD)/example
 
-.PHONY: run test test-sanitize build deps bench clean
+# Installs the Debian packages of $(1) that are missing (apt-get, only when some are).
+install_missing = missing=""; for p in $(1); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "Installing missing packages:$$missing"; \
+	  $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+
+.PHONY: run test test-sanitize fuzz build deps deps-fuzz bench clean
 
 run: build
 	@mkdir -p $(EXAMPLE)
@@ -30,23 +40,43 @@ test-sanitize: deps
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
 	cd $(SANITIZE_BUILD) && ctest --output-on-failure -j $(JOBS)
 
+# libFuzzer harnesses (tests/fuzz) for the parsers a user reaches: formulas, sites CSV,
+# domain specs. clang with ASan+UBSan, in its own tree; each harness runs FUZZ_SECONDS
+# on the committed seeds (tests/fuzz/corpus/NAME, never written to). New inputs go to
+# build-fuzz/corpus/NAME, crashes to build-fuzz/artifacts/. Any finding fails.
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 30
+FUZZ_HARNESSES = formula sites_csv domain_spec
+FUZZ_PACKAGES = clang libclang-rt-14-dev
+deps-fuzz:
+	@$(call install_missing,$(FUZZ_PACKAGES))
+
+fuzz: deps deps-fuzz
+	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
+	  -DCMAKE_CXX_FLAGS=-O1 -DOPD_FUZZ=ON -DOPD_WITH_OPENMP=OFF \
+	  -DOPD_BUILD_TESTS=OFF -DOPD_BUILD_APPS=OFF -DOPD_BUILD_BENCH=OFF
+	cmake --build $(FUZZ_BUILD) -j $(JOBS)
+	@mkdir -p $(FUZZ_BUILD)/artifacts
+	@for h in $(FUZZ_HARNESSES); do \
+	  mkdir -p $(FUZZ_BUILD)/corpus/$$h; \
+	  echo "fuzz_$$h: $(FUZZ_SECONDS) s"; \
+	  $(FUZZ_BUILD)/tests/fuzz/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 \
+	    -print_final_stats=1 -artifact_prefix=$(FUZZ_BUILD)/artifacts/$$h- \
+	    $(FUZZ_BUILD)/corpus/$$h tests/fuzz/corpus/$$h 2>$(FUZZ_BUILD)/fuzz_$$h.log \
+	    || { tail -n 60 $(FUZZ_BUILD)/fuzz_$$h.log; exit 1; }; \
+	  grep -E "^(#[0-9]+.*DONE|stat::number_of_executed_units)" $(FUZZ_BUILD)/fuzz_$$h.log; \
+	done
+
 build: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
 	cmake --build $(BUILD) -j $(JOBS)
 
 deps:
-	@missing=""; for p in $(PACKAGES); do \
-	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "ok installed" || missing="$$missing $$p"; \
-	done; \
-	if [ -n "$$missing" ]; then \
-	  echo "Installing missing packages:$$missing"; \
-	  $(SUDO) apt-get update -qq && \
-	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
-	fi
+	@$(call install_missing,$(PACKAGES))
 
 # Bench targets print their tables; voro++ (Debian package) is compared when present.
 bench: build
 	$(BUILD)/bench/bench_cells
 
 clean:
-	rm -rf $(BUILD) $(SANITIZE_BUILD)
+	rm -rf $(BUILD) $(SANITIZE_BUILD) $(FUZZ_BUILD)

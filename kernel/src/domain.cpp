@@ -173,9 +173,13 @@ Domain2 disk_domain(const Vec2& center, double radius, int segments) {
   if (!center.allFinite()) throw std::invalid_argument("disk domain: non-finite centre");
   if (!(radius > 0) || !std::isfinite(radius))
     throw std::invalid_argument("disk domain: radius must be positive, got " + std::to_string(radius));
-  if (segments < 3 || segments > 1000000)
-    throw std::invalid_argument("disk domain: segments must be in [3, 1e6], got " +
-                                std::to_string(segments));
+  // Building the polygon costs O(segments^2) (convexity check, then clipping one cell
+  // by every edge), and every cell near the boundary tests every edge: 1024 (area
+  // within 7e-6 of the circle's, built in 10 ms) is plenty; 1e6, allowed before, hung
+  // (found by fuzz_domain_spec).
+  if (segments < 3 || segments > kMaxDiskSegments)
+    throw std::invalid_argument("disk domain: segments must be in [3, " + std::to_string(kMaxDiskSegments) +
+                                "], got " + std::to_string(segments));
   std::vector<Vec2> v;
   const double pi = std::acos(-1.0);
   for (int k = 0; k < segments; ++k) {
@@ -189,8 +193,13 @@ Domain3 ball_domain(const Vec3& center, double radius, int level) {
   if (!center.allFinite()) throw std::invalid_argument("ball domain: non-finite centre");
   if (!(radius > 0) || !std::isfinite(radius))
     throw std::invalid_argument("ball domain: radius must be positive, got " + std::to_string(radius));
-  if (level < 0 || level > 6)
-    throw std::invalid_argument("ball domain: level must be in [0, 6], got " + std::to_string(level));
+  // Level l has 20 * 4^l faces, costs O(faces^2) to build, and every cell near the
+  // boundary tests every face: level 3 (1280 faces, volume within 0.9% of the
+  // sphere's, 40 ms) is the finest; level 4 took 0.25 s, 6 (allowed before) 70 s
+  // (found by fuzz_domain_spec).
+  if (level < 0 || level > kMaxBallLevel)
+    throw std::invalid_argument("ball domain: level must be in [0, " + std::to_string(kMaxBallLevel) +
+                                "], got " + std::to_string(level));
   // Icosahedron: the 12 points (0, ±1, ±phi) cyclically; faces are the triples
   // at mutual distance 2 (the edge length).
   const double phi = 0.5 * (1 + std::sqrt(5.0));

@@ -106,7 +106,9 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Vec<D>& lo, co
       // The bisector is at distance `offset` from the site; the cell lies in the
       // ball of radius R around it, so an offset beyond R cannot cut.
       const double length = std::sqrt(d2);
-      const double offset = (d2 + w_i - w_j) / (2 * length);
+      // w_i - w_j first: weights far larger than d2 (all near 1e6, say) then differ
+      // exactly instead of rounding d2 away.
+      const double offset = (d2 + (w_i - w_j)) / (2 * length);
       if (offset > radius * (1 + 1e-10)) continue;
       const Vec<D> e = grid.point(slot) - x;
       if (cell.clip(e / length, offset, grid.point_index(slot))) {
@@ -236,6 +238,8 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
         info.vertex_count = info.facet_count = 0;
         info.measure = 0;
         info.centroid = sites.col(i);
+        info.degenerate = false;
+        if constexpr (D == 3) info.degenerate = s.cell.degenerate_clips() > 0;
         if (s.cell.empty()) continue;
         const Vec<D> x = sites.col(i);
         if constexpr (D == 2) {
@@ -293,6 +297,7 @@ CellView<D> PowerDiagram<D>::cell(int i) const {
   const Block& block = block_[info.block];
   CellView<D> view;
   view.empty = info.vertex_count == 0;
+  view.degenerate = info.degenerate;
   view.measure = info.measure;
   view.centroid = info.centroid;
   view.vertex_count = info.vertex_count;
@@ -307,6 +312,13 @@ template <int D>
 int PowerDiagram<D>::empty_count() const {
   int count = 0;
   for (const Info& info : info_) count += info.vertex_count == 0;
+  return count;
+}
+
+template <int D>
+int PowerDiagram<D>::degenerate_count() const {
+  int count = 0;
+  for (const Info& info : info_) count += info.degenerate;
   return count;
 }
 

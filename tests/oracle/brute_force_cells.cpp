@@ -366,7 +366,7 @@ std::vector<OracleCell> brute_force_cells_2d(const std::vector<Eigen::Vector2d>&
     for (std::size_t j : clipping_order(sites, dominated, i)) {
       if (poly.v.empty()) break;
       const P2 e = sites[j].cast<Real>() - xi;
-      const Real c = (e.squaredNorm() + static_cast<Real>(weights[i]) - static_cast<Real>(weights[j])) / 2;
+      const Real c = (e.squaredNorm() + (static_cast<Real>(weights[i]) - static_cast<Real>(weights[j]))) / 2;
       clip(poly, e, c, static_cast<int>(j));
     }
     cells[i] = measure_polygon(poly, xi);
@@ -404,7 +404,7 @@ std::vector<OracleCell> brute_force_cells_3d(const std::vector<Eigen::Vector3d>&
     for (std::size_t j : clipping_order(sites, dominated, i)) {
       if (poly.faces.empty()) break;
       const P3 e = sites[j].cast<Real>() - xi;
-      const Real c = (e.squaredNorm() + static_cast<Real>(weights[i]) - static_cast<Real>(weights[j])) / 2;
+      const Real c = (e.squaredNorm() + (static_cast<Real>(weights[i]) - static_cast<Real>(weights[j]))) / 2;
       clip(poly, e, c, static_cast<int>(j), merge_dist2);
     }
     cells[i] = measure_polyhedron(poly, xi);

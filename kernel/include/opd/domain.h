@@ -54,9 +54,13 @@ using Domain3 = Domain<3>;
 // Convex polygon from its vertices (either orientation). Throws if fewer than
 // three vertices, repeated or collinear vertices, or the loop is not convex.
 Domain2 convex_polygon_domain(const std::vector<Vec2>& vertices);
-// Regular polygon with `segments` vertices on the circle (the domain *is* that polygon).
+// Regular polygon with `segments` vertices on the circle (the domain *is* that polygon),
+// 3 <= segments <= kMaxDiskSegments.
+constexpr int kMaxDiskSegments = 1024;
 Domain2 disk_domain(const Vec2& center, double radius, int segments = 64);
-// Geodesic polyhedron: an icosahedron subdivided `level` times, vertices on the sphere.
+// Geodesic polyhedron: an icosahedron subdivided `level` times, vertices on the sphere,
+// 0 <= level <= kMaxBallLevel (20 * 4^level faces).
+constexpr int kMaxBallLevel = 3;
 Domain3 ball_domain(const Vec3& center, double radius, int level = 2);
 
 // Parses a domain spec: 2D `box:x0,x1,y0,y1`, `disk:cx,cy,r[,segments]`;

@@ -39,6 +39,10 @@ struct Facet {
 template <int D>
 struct CellView {
   bool empty;
+  // 3D only: some clip of this cell stayed topologically ambiguous even with a
+  // tolerance band (PowerCell3::degenerate_clips), so the cell may be wrong. The
+  // degenerate-geometry suite has never seen one; callers may treat it as an error.
+  bool degenerate;
   double measure;       // area / volume
   Vec<D> centroid;      // meaningless if empty
   int vertex_count;
@@ -60,6 +64,7 @@ class PowerDiagram {
   int size() const { return int(info_.size()); }
   CellView<D> cell(int i) const;
   int empty_count() const;
+  int degenerate_count() const;  // cells with CellView::degenerate set
   // The order in which cells were built (spatially coherent: neighbouring cells
   // are close in it). Iterating cells in this order is cache-friendly.
   const std::vector<int>& build_order() const { return order_; }
@@ -74,6 +79,7 @@ class PowerDiagram {
     double measure;
     Vec<D> centroid;
     int block, first_vertex, vertex_count, first_facet, facet_count, first_loop;
+    bool degenerate;
   };
   struct Block {
     std::vector<Vec<D>> vertex;

@@ -1,0 +1,45 @@
+// Inputs the fuzzers (tests/fuzz) found, each kept in tests/fuzz/corpus/ too. A
+// regression here is a bug a user could trigger from the command line.
+#include <doctest/doctest.h>
+
+#include <chrono>
+#include <stdexcept>
+#include <string>
+
+#include "opd/domain.h"
+
+using namespace opd;
+
+namespace {
+
+double seconds_to_parse(const std::string& spec) {
+  const auto start = std::chrono::steady_clock::now();
+  if (domain_spec_dimension(spec) == 2)
+    (void)parse_domain2(spec);
+  else
+    (void)parse_domain3(spec);
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::string message_of(const std::string& spec) {
+  try {
+    (void)seconds_to_parse(spec);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "no exception";
+}
+
+}  // namespace
+
+TEST_CASE("fuzz_domain_spec: fine disks and balls are refused instead of hanging") {
+  // Building them is quadratic in the face count: 1e6 segments hung, level 6 took 70 s.
+  CHECK(message_of("disk:0,0,1,1000000").find("segments must be in [3, 1024]") != std::string::npos);
+  CHECK(message_of("disk:0,0,1,1025").find("segments must be in [3, 1024]") != std::string::npos);
+  CHECK(message_of("ball:2,2,3,4,4").find("level must be in [0, 3]") != std::string::npos);
+  CHECK(message_of("ball:0,0,0,1,6").find("level must be in [0, 3]") != std::string::npos);
+  // The finest allowed ones stay quick (generous bounds: sanitizer builds run this too).
+  CHECK(seconds_to_parse("disk:0,0,1,1024") < 5.0);
+  CHECK(seconds_to_parse("ball:0,0,0,1,3") < 5.0);
+  CHECK(parse_domain3("ball:0,0,0,1,3").measure() == doctest::Approx(4.1527408170930551).epsilon(1e-12));
+}
