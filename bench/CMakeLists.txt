@@ -5,3 +5,6 @@ add_executable(bench_energy bench_energy.cpp bench_common.cpp)
 target_link_libraries(bench_energy PRIVATE opd::kernel opd_warnings)
 add_executable(bench_paper bench_paper.cpp bench_common.cpp)
 target_link_libraries(bench_paper PRIVATE opd::optimizer opd_warnings)
+# Soak: the optimizer on a few hundred random problems, each result checked (README "Robustness").
+add_executable(bench_soak bench_soak.cpp)
+target_link_libraries(bench_soak PRIVATE opd::optimizer opd_warnings)

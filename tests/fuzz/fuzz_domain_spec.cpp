@@ -3,7 +3,9 @@
 // Any text either names a domain or throws std::invalid_argument. A parsed domain must
 // be usable: finite positive measure, and the power diagram of a few sites in it must
 // partition it (measures summing to the domain's).
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -36,6 +38,20 @@ void check_domain(const opd::Domain<D>& domain, const std::string& spec) {
     fail("cell measures do not sum to the domain's", spec);
 }
 
+// Fine disks and balls are legitimately slow to build (quadratic in the face count),
+// and far slower under this instrumentation (ball level 3: 40 ms in Release, over
+// 10 s here). Their parsing is the same as for coarse ones; their cost is bounded by
+// the caps that tests/kernel/test_parser_regressions.cpp times. So skip building
+// them: `disk` with more than 256 segments, `ball` above level 1.
+bool expensive(const std::string& spec) {
+  const bool disk = spec.rfind("disk:", 0) == 0, ball = spec.rfind("ball:", 0) == 0;
+  if (!disk && !ball) return false;
+  const std::size_t commas = std::count(spec.begin(), spec.end(), ',');
+  if (commas != (disk ? 3u : 4u)) return false;
+  const double last = std::strtod(spec.c_str() + spec.rfind(',') + 1, nullptr);
+  return !(last <= (disk ? 256 : 1));  // NaN counts as expensive too
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -59,6 +75,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   if (dimension != 2 && dimension != 3) fail("dimension neither 2 nor 3", spec);
+  if (expensive(spec)) return 0;
   try {
     if (dimension == 2) {
       check_domain<2>(opd::parse_domain2(spec), spec);
