@@ -7,3 +7,6 @@ add_executable(bench_paper bench_paper.cpp bench_common.cpp)
 target_link_libraries(bench_paper PRIVATE opd::optimizer opd_warnings)
 # The Fig. 11 model's mesh (data/bracket.msh).
 target_compile_definitions(bench_paper PRIVATE OPD_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../data")
+# Soak: the optimizer on a few hundred random problems, each result checked (README "Robustness").
+add_executable(bench_soak bench_soak.cpp)
+target_link_libraries(bench_soak PRIVATE opd::optimizer opd_warnings)
