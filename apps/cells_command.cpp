@@ -78,12 +78,13 @@ Action add_cells_command(CLI::App& app) {
                   "Output CSV (site,empty,measure,cx,cy[,cz],neighbors); default standard output");
   cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
   return [cmd, o] {
-    if (!*cmd) return;
+    if (!*cmd) return 0;
     const SitesFile sites = read_sites_csv(o->sites);
     require_same_dimension(sites, o->domain);
     with_domain(o->domain, [&](const auto& domain) {
       run_cells<std::decay_t<decltype(domain)>::dimension>(*o, sites, domain);
     });
+    return 0;
   };
 }
 

@@ -14,11 +14,14 @@
 
 namespace opd::app {
 
-using Action = std::function<void()>;
+// The action returns the exit status (0 also when its command was not the one run).
+using Action = std::function<int()>;
 
 Action add_cells_command(CLI::App& app);
 Action add_energy_command(CLI::App& app);
 Action add_mesh_command(CLI::App& app);
+Action add_metrics_command(CLI::App& app);
+Action add_presets_command(CLI::App& app);
 
 // Parses a domain spec and calls run(domain) with a Domain2 or a Domain3;
 // the body gets D as std::decay_t<decltype(domain)>::dimension.

@@ -69,12 +69,13 @@ Action add_energy_command(CLI::App& app) {
   cmd->add_option("--gradient", o->gradient, "Write dE/dx, dE/dw to this CSV (site,gx,gy[,gz],gw)");
   cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
   return [cmd, o] {
-    if (!*cmd) return;
+    if (!*cmd) return 0;
     const SitesFile sites = read_sites_csv(o->sites);
     require_same_dimension(sites, o->domain);
     with_domain(o->domain, [&](const auto& domain) {
       run_energy<std::decay_t<decltype(domain)>::dimension>(*o, sites, domain);
     });
+    return 0;
   };
 }
 

@@ -1,19 +1,48 @@
-// The `opd` command line. Usage errors exit 2, runtime failures exit 1.
+// The `opd` command line. Usage errors exit 2 (a one-line message and the
+// usage of the command concerned); runtime failures exit 1; an interrupted
+// `opd mesh` writes its best result, then exits 128 + the signal.
+#include <cstring>
 #include <exception>
 #include <iostream>
+#include <map>
+#include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "commands.h"
 
+namespace {
+
+const std::map<std::string, std::string>& synopses() {
+  static const std::map<std::string, std::string> s = {
+      {"mesh",
+       "opd mesh [--preset NAME] [--f EXPR] [--rho EXPR] [--domain SPEC] [-n N] [--seed S] "
+       "[--method opd|ovt|cvt] [--quadrature DEG] [--threads T] [--quiet] [-o DIR] ..."},
+      {"cells", "opd cells --sites FILE --domain SPEC [-o FILE] [--threads T]"},
+      {"energy", "opd energy --sites FILE --f EXPR [--rho EXPR] --domain SPEC [--quadrature DEG] [--gradient FILE]"},
+      {"metrics", "opd metrics --sites FILE --f EXPR [--rho EXPR] --domain SPEC [--bins B] [-o FILE]"},
+      {"presets", "opd presets"},
+  };
+  return s;
+}
+
+// The subcommand named on the command line (the first argument that is one).
+std::string command_of(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (synopses().count(argv[i])) return argv[i];
+  return "";
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"opd: optimal power diagrams, anisotropic polygonal and polyhedral meshes"};
   app.set_version_flag("--version", std::string("opd ") + OPD_VERSION);
   app.require_subcommand(1);
-  std::vector<opd::app::Action> actions{opd::app::add_cells_command(app),
-                                         opd::app::add_energy_command(app),
-                                         opd::app::add_mesh_command(app)};
+  std::vector<opd::app::Action> actions{opd::app::add_mesh_command(app), opd::app::add_cells_command(app),
+                                         opd::app::add_energy_command(app), opd::app::add_metrics_command(app),
+                                         opd::app::add_presets_command(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -23,11 +52,18 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);  // prints the message and the usage hint
+    const std::string command = command_of(argc, argv);
+    std::cerr << "opd" << (command.empty() ? "" : " " + command) << ": " << e.what() << '\n';
+    if (command.empty()) {
+      std::cerr << "usage: opd mesh|cells|energy|metrics|presets [OPTIONS]  (opd --help for more)\n";
+    } else {
+      std::cerr << "usage: " << synopses().at(command) << "\n       (opd " << command << " --help for all options)\n";
+    }
     return 2;
   }
   try {
-    for (const auto& action : actions) action();
+    for (const auto& action : actions)
+      if (const int status = action()) return status;
   } catch (const std::exception& e) {
     std::cerr << "opd: " << e.what() << '\n';
     return 1;

@@ -1,10 +1,12 @@
 // `opd mesh`: an optimal power diagram (or the OVT / CVT baseline) of n sites,
-// written as DIR/sites.csv and DIR/report.json.
+// written to DIR: sites.csv, report.json, the cells (VTU, OBJ, OFF) and pictures.
 #include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstring>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 #include <sys/stat.h>
 
@@ -12,21 +14,27 @@
 
 #include "atomic_file.h"
 #include "commands.h"
+#include "interrupt.h"
+#include "mesh_analysis.h"
+#include "mesh_files.h"
 #include "opd/builtin_fields.h"
 #include "opd/energy.h"
 #include "opd/field_factory.h"
 #include "opd/mesher.h"
 #include "opd/ovt.h"
 #include "opd/site_operations.h"
+#include "presets.h"
+#include "progress.h"
 
 namespace opd::app {
 namespace {
 
 struct MeshCommandOptions {
   std::string f = "aniso100", rho, domain = "box:-1,1,-1,1", method = "opd", init = "paper", output = "opd-out";
+  std::string preset;
   int n = 1000, threads = 0, quadrature = EnergyOptions{}.quadrature_degree;
   unsigned long long seed = 1;
-  bool quiet = false;
+  bool quiet = false, svg_sites = false;
   std::string split = "long";
   MesherOptions mesher;
 };
@@ -53,8 +61,35 @@ void write_sites(const std::string& path, const Points<D>& sites, const Eigen::V
   file.commit();
 }
 
+// The OVT / CVT baselines: Lloyd iterations of the metric of f (CVT: of |x|^2),
+// rewritten as the equivalent power diagram.
 template <int D>
-void run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
+void run_baseline(const MeshCommandOptions& o, const Domain<D>& domain, const ScalarField& f, MeshResult<D>& r,
+                  nlohmann::ordered_json& report, double seconds) {
+  const std::unique_ptr<ScalarField> paraboloid = make_builtin_field(D == 2 ? "x2y2" : "aniso:1,1,1");
+  const ScalarField& g = o.method == "ovt" ? f : *paraboloid;
+  Random random(o.seed);
+  Points<D> x(D, o.n);
+  for (int i = 0; i < o.n; ++i) x.col(i) = random_point<D>(domain, random);
+  PowerDiagram<D> probe;
+  probe.compute(x, Eigen::VectorXd(), domain);
+  if (o.method == "ovt" && !is_convex_on<D>(probe, g))
+    throw std::runtime_error("--method ovt needs a convex f, and \"" + o.f + "\" is not convex on the domain");
+  LloydOptions lloyd;
+  lloyd.iterations = o.mesher.lloyd_iterations;
+  lloyd.threads = o.threads;
+  const int iterations = ovt_lloyd<D>(x, domain, g, lloyd);
+  ovt_power_diagram<D>(x, g, r.sites, r.weights);
+  PowerDiagram<D> diagram;
+  diagram.compute(r.sites, r.weights, domain);
+  report["ovt_energy"] = ovt_energy<D>(diagram, x, g);
+  report["lloyd_iterations"] = iterations;
+  fit_power_diagram_in_box<D>(r.sites, r.weights, domain.bounding_box());
+  r.stages.push_back(MeshStage{"lloyd", seconds, 0, 0, 0});
+}
+
+template <int D>
+int run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   const std::unique_ptr<ScalarField> f = make_field(o.f);
   const std::unique_ptr<ScalarField> rho = o.rho.empty() ? nullptr : make_field(o.rho);
   MesherOptions m = o.mesher;
@@ -68,56 +103,42 @@ void run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   make_directory(o.output);
   const auto start = std::chrono::steady_clock::now();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  if (!o.quiet)
-    m.progress = [](const MeshProgress& p) {
-      std::cerr << "opd mesh: " << p.stage << " " << p.iteration << ", " << p.n_sites << " sites, E = " << p.energy
-                << ", " << p.elapsed << " s\n";
-      return true;
-    };
+
+  InterruptGuard interrupts;
+  ProgressDisplay progress(ProgressDisplay::choose(o.quiet), m);
+  m.progress = [&progress](const MeshProgress& p) { return progress.update(p); };
 
   nlohmann::ordered_json report;
   MeshResult<D> r;
   if (o.method == "opd") {
     r = optimal_power_diagram<D>(domain, *f, rho.get(), m);
-  } else if (o.method == "ovt" || o.method == "cvt") {
-    const std::unique_ptr<ScalarField> paraboloid = make_builtin_field(D == 2 ? "x2y2" : "aniso:1,1,1");
-    const ScalarField& g = o.method == "ovt" ? *f : *paraboloid;
-    Random random(o.seed);
-    Points<D> x(D, o.n);
-    for (int i = 0; i < o.n; ++i) x.col(i) = random_point<D>(domain, random);
-    PowerDiagram<D> probe;
-    probe.compute(x, Eigen::VectorXd(), domain);
-    if (o.method == "ovt" && !is_convex_on<D>(probe, g))
-      throw std::runtime_error("--method ovt needs a convex f, and \"" + o.f + "\" is not convex on the domain");
-    LloydOptions lloyd;
-    lloyd.iterations = m.lloyd_iterations;
-    lloyd.threads = o.threads;
-    const int iterations = ovt_lloyd<D>(x, domain, g, lloyd);
-    ovt_power_diagram<D>(x, g, r.sites, r.weights);
-    PowerDiagram<D> diagram;
-    diagram.compute(r.sites, r.weights, domain);
-    report["ovt_energy"] = ovt_energy<D>(diagram, x, g);
-    report["lloyd_iterations"] = iterations;
-    fit_power_diagram_in_box<D>(r.sites, r.weights, domain.bounding_box());
-    r.stages.push_back(MeshStage{"lloyd", seconds(), 0, 0, 0});
+    progress.finish();
   } else {
-    throw std::invalid_argument("unknown method \"" + o.method + "\" (known: opd, ovt, cvt)");
+    run_baseline<D>(o, domain, *f, r, report, seconds());
   }
-  // The reported energy is always a fresh OPD evaluation of the written sites.
-  EnergyOptions e;
-  e.quadrature_degree = o.quadrature;
-  e.threads = o.threads;
-  const EnergyResult<D> final_energy = opd_energy<D>(r.sites, r.weights, domain, *f, rho.get(), e);
-  if (r.stages.size() && o.method != "opd") r.stages.back().energy = final_energy.energy;
+  // Everything reported is a fresh evaluation of the written sites.
+  const MeshAnalysis<D> mesh = analyze_mesh<D>(r.sites, r.weights, domain, *f, rho.get(), o.quadrature, o.threads);
+  if (!r.stages.empty() && o.method != "opd") r.stages.back().energy = mesh.energy.energy;
+
   write_sites<D>(o.output + "/sites.csv", r.sites, r.weights);
+  std::ostringstream caption;
+  caption.precision(4);
+  caption << (o.preset.empty() ? "" : o.preset + ": ") << "f = " << o.f << (o.rho.empty() ? "" : ", rho = " + o.rho)
+          << ", " << o.n << " sites, " << o.method << ", E = " << mesh.energy.energy;
+  std::vector<std::string> files = {"sites.csv"};
+  for (const std::string& name :
+       write_mesh_files<D>(o.output, mesh, r.sites, domain, MeshFilesOptions{caption.str(), o.svg_sites}))
+    files.push_back(name);
+  files.push_back("report.json");
 
   report["dim"] = D;
-  report["n_sites"] = o.n;
-  report["n_empty"] = final_energy.n_empty;
-  report["energy"] = final_energy.energy;
+  report["n_sites"] = int(r.sites.cols());  // fewer than n if cancelled early
+  report["n_empty"] = mesh.energy.n_empty;
+  report["energy"] = mesh.energy.energy;
   report["f"] = o.f;
   report["rho"] = o.rho.empty() ? "1" : o.rho;
   report["domain"] = o.domain;
+  if (!o.preset.empty()) report["preset"] = o.preset;
   report["seed"] = o.seed;
   report["method"] = o.method;
   if (o.method == "opd") report["init"] = init_name(r.init_used);
@@ -131,12 +152,24 @@ void run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   report["total_seconds"] = seconds();
   report["threads"] = o.threads;
   report["version"] = OPD_VERSION;
+  nlohmann::ordered_json metrics = mesh.json();
+  for (const char* key : {"energy", "n_cells", "n_empty"}) metrics.erase(key);
+  report["metrics"] = metrics;
+  report["files"] = files;
   AtomicFile json(o.output + "/report.json");
   json.stream() << report.dump(2) << '\n';
   json.commit();
-  if (!o.quiet)
-    std::cerr << "opd mesh: E = " << final_energy.energy << ", " << final_energy.n_empty << " empty cells, "
-              << seconds() << " s; wrote " << o.output << "/sites.csv and " << o.output << "/report.json\n";
+
+  if (!o.quiet) {
+    std::cerr << "opd mesh: E = " << mesh.energy.energy << ", " << mesh.energy.n_empty << " empty cells, "
+              << seconds() << " s" << (r.cancelled ? " (cancelled: the best result so far)" : "") << '\n';
+    std::cout << "wrote " << o.output << "/: " << (D == 2 ? "mesh.svg (cells by error), fitted.svg (the fit)"
+                                                       : "cutaway.svg, exterior.svg (cells by error)")
+              << ", histograms.svg, cells.vtu / cells.obj / cells.off (the cells), sites.csv, report.json\n";
+  }
+  // Interrupted: the files are whole; the exit status still says it was a signal.
+  const int signal = interrupt_signal();
+  return r.cancelled && signal ? 128 + signal : 0;
 }
 
 }  // namespace
@@ -144,6 +177,10 @@ void run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
 Action add_mesh_command(CLI::App& app) {
   auto o = std::make_shared<MeshCommandOptions>();
   CLI::App* cmd = app.add_subcommand("mesh", "Optimal power diagram of n sites for a target function f");
+  std::vector<std::string> preset_names;
+  for (const Preset& p : presets()) preset_names.push_back(p.name);
+  cmd->add_option("--preset", o->preset, "One of the paper's figures (see `opd presets`); other options override it")
+      ->check(CLI::IsMember(preset_names));
   cmd->add_option("--f", o->f, "Target function: formula in x, y, z or a built-in name")->capture_default_str();
   cmd->add_option("--rho", o->rho, "Density (formula or built-in); default 1");
   cmd->add_option("--domain", o->domain, "box:... | disk:... | ball:...")->capture_default_str();
@@ -162,13 +199,25 @@ Action add_mesh_command(CLI::App& app) {
   cmd->add_option("--weight-iterations", o->mesher.weight_iterations, "MCM cap, positions+weights")->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_option("--max-rejections", o->mesher.max_rejections, "MCM stops after this many rejections")->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--lbfgs-iterations", o->mesher.local.max_iterations, "L-BFGS iterations per local search")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("-o,--output", o->output, "Output directory")->capture_default_str();
-  cmd->add_flag("--quiet", o->quiet, "No progress on stderr");
-  return [cmd, o] {
-    if (!*cmd) return;
+  cmd->add_option("-o,--output", o->output, "Output directory (default opd-out, or opd-PRESET)");
+  cmd->add_flag("--svg-sites", o->svg_sites, "Draw the sites in mesh.svg");
+  cmd->add_flag("--quiet", o->quiet, "No progress on stderr, no summary");
+  return [cmd, o]() -> int {
+    if (!*cmd) return 0;
+    if (!o->preset.empty()) {
+      const Preset& p = find_preset(o->preset);
+      // A preset fills in what the command line left out.
+      if (!cmd->count("--f")) o->f = p.f;
+      if (!cmd->count("--rho")) o->rho = p.rho;
+      if (!cmd->count("--domain")) o->domain = p.domain;
+      if (!cmd->count("-n")) o->n = p.n;
+      if (!cmd->count("--output")) o->output = "opd-" + p.name;
+    }
+    int status = 0;
     with_domain(o->domain, [&](const auto& domain) {
-      run_mesh<std::decay_t<decltype(domain)>::dimension>(*o, domain);
+      status = run_mesh<std::decay_t<decltype(domain)>::dimension>(*o, domain);
     });
+    return status;
   };
 }
 

@@ -1,0 +1,37 @@
+// Everything the commands report about a finished mesh: its cells, the OPD
+// energy and fits, the paper's quality measures with their histograms and the
+// L1 / L2 errors of the fitted function. Shared by `opd mesh` and `opd metrics`.
+#pragma once
+
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cell_fields.h"
+#include "opd/energy.h"
+#include "opd/metrics.h"
+#include "svg_histograms.h"
+
+namespace opd::app {
+
+template <int D>
+struct MeshAnalysis {
+  PowerDiagram<D> diagram;
+  EnergyResult<D> energy;  // no gradient
+  CellMetrics metrics;
+  ApproximationErrors errors;
+  std::vector<NamedSummary> summaries;  // hessian_variation, shape_ratio, modified_area
+
+  // Per-cell data for the VTU file: error, area / volume and the three measures.
+  std::vector<CellField> cell_fields() const;
+  // {"energy", "n_cells", "n_empty", "l1_error", "l2_error", "histogram_bins",
+  //  "hessian_variation": {count, min, max, mean, stddev, lo, hi, histogram}, ...}
+  nlohmann::ordered_json json() const;
+};
+
+template <int D>
+MeshAnalysis<D> analyze_mesh(const Points<D>& sites, const Eigen::VectorXd& weights, const Domain<D>& domain,
+                             const ScalarField& f, const ScalarField* rho, int quadrature, int threads,
+                             int bins = 20);
+
+}  // namespace opd::app

@@ -1,0 +1,73 @@
+// `opd metrics`: the paper's quality measures of given weighted sites (Hessian
+// variation, shape ratio, modified area: summaries and histograms), the OPD
+// energy and the L1 / L2 errors of the fit, as JSON.
+#include <iostream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "atomic_file.h"
+#include "commands.h"
+#include "mesh_analysis.h"
+#include "opd/field_factory.h"
+#include "sites_csv.h"
+
+namespace opd::app {
+namespace {
+
+struct MetricsCommandOptions {
+  std::string sites, f, rho, domain, output;
+  int quadrature = EnergyOptions{}.quadrature_degree, threads = 0, bins = 20;
+};
+
+template <int D>
+void run_metrics(const MetricsCommandOptions& o, const SitesFile& file, const Domain<D>& domain) {
+  const std::unique_ptr<ScalarField> f = make_field(o.f);
+  const std::unique_ptr<ScalarField> rho = o.rho.empty() ? nullptr : make_field(o.rho);
+  const Points<D> sites = file.positions;
+  const MeshAnalysis<D> mesh =
+      analyze_mesh<D>(sites, file.weights, domain, *f, rho.get(), o.quadrature, o.threads, o.bins);
+  nlohmann::ordered_json out;
+  out["dim"] = D;
+  out["f"] = o.f;
+  out["rho"] = o.rho.empty() ? "1" : o.rho;
+  out["domain"] = o.domain;
+  out["quadrature"] = o.quadrature;
+  out["histogram_bins"] = o.bins;
+  out.update(mesh.json());
+  if (o.output.empty()) {
+    std::cout << out.dump(2) << '\n';
+  } else {
+    AtomicFile json(o.output);
+    json.stream() << out.dump(2) << '\n';
+    json.commit();
+  }
+}
+
+}  // namespace
+
+Action add_metrics_command(CLI::App& app) {
+  auto o = std::make_shared<MetricsCommandOptions>();
+  CLI::App* cmd = app.add_subcommand("metrics", "Quality measures and histograms of given weighted sites (JSON)");
+  cmd->add_option("--sites", o->sites, "Sites CSV, header x,y[,w] or x,y,z[,w]")->required();
+  cmd->add_option("--f", o->f, "Target function: a formula in x, y, z or a built-in name")->required();
+  cmd->add_option("--rho", o->rho, "Density (formula or built-in); default 1");
+  cmd->add_option("--domain", o->domain,
+                  "box:x0,x1,y0,y1[,z0,z1] | disk:cx,cy,r[,segments] | ball:cx,cy,cz,r[,level]")
+      ->required();
+  cmd->add_option("--quadrature", o->quadrature, "Quadrature degree of the cell rule")->check(CLI::PositiveNumber);
+  cmd->add_option("--bins", o->bins, "Histogram bins")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("-o,--output", o->output, "Write the JSON to this file (default: standard output)");
+  cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  return [cmd, o]() -> int {
+    if (!*cmd) return 0;
+    const SitesFile sites = read_sites_csv(o->sites);
+    require_same_dimension(sites, o->domain);
+    with_domain(o->domain, [&](const auto& domain) {
+      run_metrics<std::decay_t<decltype(domain)>::dimension>(*o, sites, domain);
+    });
+    return 0;
+  };
+}
+
+}  // namespace opd::app

@@ -1,0 +1,104 @@
+#include "vtu_writer.h"
+
+#include <cstdint>
+#include <limits>
+#include <ostream>
+
+#include "atomic_file.h"
+
+namespace opd::app {
+namespace {
+
+constexpr int kVtkPolygon = 7, kVtkPolyhedron = 42;
+
+template <class Range, class Write>
+void data_array(std::ostream& s, const char* type, const std::string& name, int components, const Range& values,
+                Write write) {
+  s << "        <DataArray type=\"" << type << "\" Name=\"" << name << "\"";
+  if (components > 1) s << " NumberOfComponents=\"" << components << "\"";
+  s << " format=\"ascii\">\n";
+  int column = 0;
+  for (const auto& v : values) {
+    s << (column == 0 ? "          " : " ");
+    write(s, v);
+    if (++column == 12) {
+      s << '\n';
+      column = 0;
+    }
+  }
+  if (column) s << '\n';
+  s << "        </DataArray>\n";
+}
+
+}  // namespace
+
+template <int D>
+void write_vtu(const std::string& path, const PowerDiagram<D>& diagram, const std::vector<CellField>& fields) {
+  std::vector<int> cells;  // written site ids
+  for (int i = 0; i < diagram.size(); ++i)
+    if (!diagram.cell(i).empty) cells.push_back(i);
+
+  std::vector<double> points;  // x, y, z per point
+  std::vector<std::int64_t> connectivity, offsets, faces, face_offsets;
+  std::vector<int> types;
+  for (int i : cells) {
+    const CellView<D> c = diagram.cell(i);
+    const std::int64_t base = std::int64_t(points.size() / 3);
+    for (int v = 0; v < c.vertex_count; ++v) {
+      points.push_back(c.vertex[v][0]);
+      points.push_back(c.vertex[v][1]);
+      points.push_back(D == 3 ? c.vertex[v][D - 1] : 0.0);
+      connectivity.push_back(base + v);
+    }
+    offsets.push_back(std::int64_t(connectivity.size()));
+    types.push_back(D == 2 ? kVtkPolygon : kVtkPolyhedron);
+    if constexpr (D == 3) {
+      faces.push_back(c.facet_count);
+      for (int f = 0; f < c.facet_count; ++f) {
+        faces.push_back(c.facet[f].size);
+        for (int k = 0; k < c.facet[f].size; ++k) faces.push_back(base + c.loop[c.facet[f].first + k]);
+      }
+      face_offsets.push_back(std::int64_t(faces.size()));  // VTK: one past the cell's last entry
+    }
+  }
+
+  AtomicFile file(path);
+  std::ostream& s = file.stream();
+  s.precision(std::numeric_limits<double>::max_digits10);
+  auto integer = [](std::ostream& o, std::int64_t v) { o << v; };
+  auto real = [](std::ostream& o, double v) { o << v; };
+  s << "<?xml version=\"1.0\"?>\n"
+    << "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+    << "  <UnstructuredGrid>\n"
+    << "    <Piece NumberOfPoints=\"" << points.size() / 3 << "\" NumberOfCells=\"" << cells.size() << "\">\n"
+    << "      <Points>\n";
+  data_array(s, "Float64", "Points", 3, points, real);
+  s << "      </Points>\n      <Cells>\n";
+  data_array(s, "Int64", "connectivity", 1, connectivity, integer);
+  data_array(s, "Int64", "offsets", 1, offsets, integer);
+  data_array(s, "UInt8", "types", 1, types, integer);
+  if (D == 3) {
+    data_array(s, "Int64", "faces", 1, faces, integer);
+    data_array(s, "Int64", "faceoffsets", 1, face_offsets, integer);
+  }
+  s << "      </Cells>\n      <CellData Scalars=\"site_id\">\n";
+  data_array(s, "Int32", "site_id", 1, cells, integer);
+  std::vector<double> values(cells.size());
+  for (const CellField& field : fields) {
+    for (std::size_t k = 0; k < cells.size(); ++k) values[k] = field.values[cells[k]];
+    // VTK's ASCII reader takes nan but not "-nan"; metrics of degenerate cells may be NaN.
+    data_array(s, "Float64", field.name, 1, values, [](std::ostream& o, double v) {
+      if (v != v)
+        o << "nan";
+      else
+        o << v;
+    });
+  }
+  s << "      </CellData>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
+  file.commit();
+}
+
+template void write_vtu<2>(const std::string&, const PowerDiagram<2>&, const std::vector<CellField>&);
+template void write_vtu<3>(const std::string&, const PowerDiagram<3>&, const std::vector<CellField>&);
+
+}  // namespace opd::app
