@@ -2,7 +2,7 @@
 # Runs the opd binary on small inputs and checks its outputs and error paths.
 # Usage: test_cli.sh PATH/TO/opd
 set -u
-opd="$1"
+opd="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 failures=0 passes=0
@@ -108,6 +108,139 @@ expect 1 "position" -- "$opd" mesh -n 10 --f "x^^2" --quiet -o "$work/bad"
 printf 'x' > "$work/file"
 expect 1 "not a directory" -- "$opd" mesh -n 10 --quiet -o "$work/file"
 expect 1 "cannot create" -- "$opd" mesh -n 10 --quiet -o "$work/no/such/dir"
+
+
+# --- Mesh files read back: own readers (Python standard library) and the real clients.
+here=$(cd "$(dirname "$0")" && pwd)
+python=python3
+# The Debian clients (python3-meshio, python3-vtk9) live in the system interpreter.
+[ -x /usr/bin/python3 ] && python=/usr/bin/python3
+check_files() {  # DIR DOMAIN_MEASURE DIM
+  if "$python" "$here/check_mesh_files.py" "$1" "$2" > "$work/check" 2>&1; then pass; else fail "mesh files of $1: $(cat "$work/check")"; fi
+  local cells
+  cells=$(sed -n 's/.*: \([0-9]*\) cells, total measure.*/\1/p' "$work/check")
+  if "$python" "$here/check_vtu_clients.py" "$1/cells.vtu" "$3" "$cells" "$2" > "$work/clients" 2>&1; then pass; else fail "clients on $1: $(cat "$work/clients")"; fi
+  grep -E "^(SKIP|NOTE)" "$work/clients" | sed "s|^|  $1: |"
+}
+quick="--position-iterations 1 --weight-iterations 1 --threads 1"
+expect 0 "" -- "$opd" mesh -n 60 --f aniso100 $quick --svg-sites -o "$work/m2" --quiet
+check_files "$work/m2" 4 2
+grep -q "<circle" "$work/m2/mesh.svg" && pass || fail "--svg-sites draws the sites"
+# A regular 32-gon of radius 1: area 16 sin(pi/16).
+expect 0 "" -- "$opd" mesh -n 40 --f sincos --domain disk:0,0,1,32 $quick -o "$work/disk" --quiet
+check_files "$work/disk" "$(awk 'BEGIN { printf "%.17g", 16 * sin(atan2(0, -1) / 16) }')" 2
+expect 0 "" -- "$opd" mesh -n 40 --f fig15 --domain box:0,2,-1,1,0,0.5 --position-iterations 1 --weight-iterations 0 --threads 1 -o "$work/m3" --quiet
+check_files "$work/m3" 2 3
+expect 0 "" -- "$opd" mesh -n 30 --method ovt --f aniso100 --threads 1 -o "$work/ovt2" --quiet
+check_files "$work/ovt2" 4 2
+
+# --- Progress: one line per stage when stderr is not a terminal, nothing with --quiet.
+expect 0 "positions+weights *done" -- "$opd" mesh -n 30 $quick -o "$work/progress"
+[ "$(grep -c "done:" "$work/err")" = 3 ] && pass || fail "one line per stage: $(cat "$work/err")"
+grep -q "mesh.svg" "$work/out" && pass || fail "mesh says where it wrote what: $(cat "$work/out")"
+expect 0 "" -- "$opd" mesh -n 30 $quick -o "$work/progress" --quiet
+[ ! -s "$work/err" ] && [ ! -s "$work/out" ] && pass || fail "--quiet prints nothing: $(cat "$work/err")"
+if command -v script > /dev/null; then
+  # On a terminal: a live line, rewritten in place with carriage returns, with a time estimate.
+  script -qec "'$opd' mesh -n 40 $quick -o '$work/live'" /dev/null > "$work/tty" 2>&1
+  grep -q $'\r' "$work/tty" && grep -q "left" "$work/tty" && pass || fail "live progress on a terminal: $(tr '\r' '\n' < "$work/tty" | head -5)"
+else
+  echo "  skipped the terminal progress check: no 'script' command (bsdutils)"
+fi
+
+# --- Ctrl-C and SIGTERM: the best result so far, whole files, cancelled: true, exit 128 + signal.
+for sig in INT TERM; do
+  "$opd" mesh -n 3000 --threads 1 -o "$work/cancel$sig" > /dev/null 2> "$work/cancel.err" &
+  pid=$!
+  for _ in $(seq 50); do grep -q "iteration\|done:" "$work/cancel.err" 2>/dev/null && break; sleep 0.1; done
+  sleep 0.5
+  kill -"$sig" "$pid"
+  wait "$pid"; got=$?
+  want=$([ $sig = INT ] && echo 130 || echo 143)
+  [ "$got" = "$want" ] && pass || fail "SIG$sig: exit $got, expected $want: $(tail -2 "$work/cancel.err")"
+  grep -q '"cancelled": true' "$work/cancel$sig/report.json" 2>/dev/null && pass || fail "SIG$sig: report.json says cancelled"
+  n_written=$(awk -F': ' '/"n_sites"/ { gsub(",", "", $2); print $2 }' "$work/cancel$sig/report.json")
+  check_files "$work/cancel$sig" 4 2
+  ls "$work/cancel$sig" | grep -q tmp && fail "SIG$sig left a temporary file" || pass
+  [ -n "$n_written" ] && [ "$n_written" -le 3000 ] && pass || fail "SIG$sig: n_sites $n_written"
+done
+
+# --- opd metrics. On the 3x3 lattice with f = x^2 + y^2 (built-in: exact Hessian 2I), each
+# square of side h = 1/3 has shape ratio sqrt(2 (2 h^2)) / (h^2 * 2)^(1/2) = sqrt(2),
+# modified area (det 2I)^(1/4) h^2 = sqrt(2) h^2 and Hessian variation 0.
+expect 0 "" -- "$opd" metrics --sites "$work/grid.csv" --f x2y2 --domain box:0,1,0,1
+cp "$work/out" "$work/metrics.json"
+"$python" - "$work/metrics.json" <<'PY' && pass || fail "metrics JSON: $(cat "$work/metrics.json")"
+import json, math, sys
+m = json.load(open(sys.argv[1]))
+h = 1 / 3
+ok = m["n_cells"] == 9 and m["n_empty"] == 0
+for key, value in (("shape_ratio", math.sqrt(2)), ("modified_area", math.sqrt(2) * h * h), ("hessian_variation", 0)):
+    s = m[key]
+    ok &= s["count"] == 9 and sum(s["histogram"]) == 9
+    ok &= abs(s["min"] - value) < 1e-9 and abs(s["max"] - value) < 1e-9
+# Per square of side h, f - P* for x^2 is (x-c)^2 - h^2/12: integral h^2 * h^4/180; two axes, nine cells.
+energy = 9 * 2 * h ** 6 / 180
+ok &= abs(m["energy"] - energy) < 1e-15 and abs(m["l2_error"] ** 2 - energy) < 1e-14
+sys.exit(0 if ok else 1)
+PY
+expect 0 "" -- "$opd" metrics --sites "$work/m3/sites.csv" --f fig15 --domain box:0,2,-1,1,0,0.5 --bins 7 -o "$work/m3.json"
+grep -q '"histogram_bins": 7' "$work/m3.json" && pass || fail "metrics -o"
+expect 1 "bad.csv:3: column y" -- "$opd" metrics --sites "$work/bad.csv" --f x --domain box:0,1,0,1
+expect 1 "cannot read sites file" -- "$opd" metrics --sites "$work/missing.csv" --f x --domain box:0,1,0,1
+expect 1 "position" -- "$opd" metrics --sites "$work/grid.csv" --f "sin(x" --domain box:0,1,0,1
+expect 2 "usage: opd metrics" -- "$opd" metrics --sites "$work/grid.csv" --domain box:0,1,0,1
+expect 1 "cannot write" -- "$opd" metrics --sites "$work/grid.csv" --f x --domain box:0,1,0,1 -o "$work/no/such/m.json"
+
+# --- Presets: each of the paper's figures (captions and Table 1, typed here from the paper).
+expect 0 "" -- "$opd" presets
+while read -r name f rho domain n; do
+  awk -v name="$name" -v f="$f" -v rho="$rho" -v domain="$domain" -v n="$n" \
+    '$1 == name && $2 == f && $3 == rho && $4 == domain && $5 == n { found = 1 } END { exit !found }' "$work/out" \
+    && pass || fail "preset $name: $(grep "^$name " "$work/out")"
+done <<'TABLE'
+fig1a x2y2 1 box:-1,1,-1,1 50
+fig1b x4y4 1 box:-1,1,-1,1 200
+fig1c xy 1 box:-1,1,-1,1 800
+fig7 quartic_shift 1 box:-10,10,-10,10 2000
+fig8 sincos 1 disk:0,0,1 500
+fig9a cubic2 1 box:-1,1,-1,1 800
+fig9b cubic2 paper_density box:-1,1,-1,1 800
+fig13 aniso100 1 box:-1,1,-1,1 1000
+fig14 fig14 1 box:-1,1,-1,1 2000
+fig10 radial3 1 ball:0,0,0,1 500
+fig12a cubic3 1 box:-1,1,-1,1,-1,1 1000
+fig12b cubic3 paper_density3 box:-1,1,-1,1,-1,1 1000
+fig15 fig15 1 box:-1,1,-1,1,-1,1 1000
+TABLE
+# Every 2D preset makes its picture (few sites here: the real counts take minutes).
+for preset in $(awk 'NR > 1 && ($4 ~ /^disk/ || ($4 ~ /^box/ && split($4, a, ",") == 4)) { print $1 }' "$work/out"); do
+  (cd "$work" && "$opd" mesh --preset "$preset" -n 24 --batches 4 --position-iterations 1 --weight-iterations 0 --threads 1 --quiet) \
+    && [ -s "$work/opd-$preset/mesh.svg" ] && grep -q "\"preset\": \"$preset\"" "$work/opd-$preset/report.json" \
+    && pass || fail "preset $preset"
+done
+# Explicit options override the preset; 3D presets run too.
+expect 0 "" -- "$opd" mesh --preset fig10 -n 16 --position-iterations 1 --weight-iterations 0 --threads 1 -o "$work/fig10" --quiet
+grep -q '"domain": "ball:0,0,0,1"' "$work/fig10/report.json" && grep -q '"n_sites": 16' "$work/fig10/report.json" \
+  && grep -q '"f": "radial3"' "$work/fig10/report.json" && [ -s "$work/fig10/cutaway.svg" ] && [ -s "$work/fig10/exterior.svg" ] \
+  && pass || fail "preset fig10 with -n 16"
+expect 2 "usage: opd mesh" -- "$opd" mesh --preset fig99 -o "$work/bad"
+
+# --- Errors: usage errors exit 2 with one line and the command's usage; runtime errors exit 1.
+expect 2 "usage: opd mesh" -- "$opd" mesh --no-such-option
+[ "$(grep -c "^opd mesh:" "$work/err")" = 1 ] && pass || fail "one-line message: $(cat "$work/err")"
+expect 2 "usage: opd mesh" -- "$opd" mesh -n ten -o "$work/bad"
+expect 2 "usage: opd mesh" -- "$opd" mesh -n 0 -o "$work/bad"
+expect 2 "usage: opd mesh" -- "$opd" mesh --quadrature x -o "$work/bad"
+expect 2 "usage: opd cells" -- "$opd" cells --domain box:0,1,0,1
+expect 2 "usage:" -- "$opd" frobnicate
+expect 1 "position 4" -- "$opd" mesh -n 10 --f "x^2+*y" --quiet -o "$work/bad"
+expect 1 "nan" -- "$opd" mesh -n 10 --f "sqrt(x)" --quiet -o "$work/bad"
+expect 1 "cannot create" -- "$opd" mesh -n 10 --quiet -o /proc/opd-cannot-write-here
+expect 0 "" -- "$opd" --version
+grep -q "^opd [0-9]*\.[0-9]*\.[0-9]*$" "$work/out" && pass || fail "--version: $(cat "$work/out")"
+expect 0 "" -- "$opd" mesh --help
+grep -q "\-\-preset" "$work/out" && pass || fail "mesh --help lists --preset"
 
 echo "$passes passed, $failures failed"
 [ "$failures" = 0 ]
