@@ -11,13 +11,11 @@ EXAMPLE = $(BUILD)/example
 
 .PHONY: run test test-sanitize build deps bench clean
 
+# The default mesh: 100x^2+y^2 on [-1,1]^2, 1000 sites (about a minute on 2 cores).
 run: build
-	@mkdir -p $(EXAMPLE)
-	@awk 'BEGIN { srand(1); print "x,y,w"; h = 1 / sqrt(5000); \
-	  for (i = 0; i < 5000; i++) { r = h * (0.25 + 0.25 * rand()); \
-	    printf "%.17g,%.17g,%.17g\n", rand(), rand(), r * r } }' > $(EXAMPLE)/sites.csv
-	$(OPD) cells --sites $(EXAMPLE)/sites.csv --domain box:0,1,0,1 -o $(EXAMPLE)/cells.csv
-	@echo "cells written to $(EXAMPLE)/cells.csv"
+	$(OPD) mesh -o $(EXAMPLE)
+	@echo "picture: $(EXAMPLE)/mesh.svg (cells coloured by error; open it in a web browser)"
+	@echo "also: $(EXAMPLE)/fitted.svg (the fitted function), $(EXAMPLE)/cells.vtu (ParaView), $(EXAMPLE)/report.json"
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

@@ -1,5 +1,5 @@
 add_executable(opd
-  main.cpp
+  main.cpp commands.cpp
   cells_command.cpp energy_command.cpp mesh_command.cpp metrics_command.cpp presets_command.cpp
   presets.cpp progress.cpp interrupt.cpp mesh_analysis.cpp mesh_files.cpp
   vtu_writer.cpp obj_off_writer.cpp colormap.cpp svg_canvas.cpp svg_mesh.cpp svg_cutaway.cpp svg_histograms.cpp

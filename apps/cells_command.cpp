@@ -76,7 +76,7 @@ Action add_cells_command(CLI::App& app) {
       ->required();
   cmd->add_option("-o,--output", o->output,
                   "Output CSV (site,empty,measure,cx,cy[,cz],neighbors); default standard output");
-  cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(at_least(0));
   return [cmd, o] {
     if (!*cmd) return 0;
     const SitesFile sites = read_sites_csv(o->sites);

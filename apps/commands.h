@@ -33,6 +33,11 @@ void with_domain(const std::string& spec, Run&& run) {
     run(parse_domain3(spec));
 }
 
+// A CLI11 check for a number option: value >= minimum, with a message a user
+// reads ("-n: 0 is less than 1"), unlike CLI11's range checks, which print the
+// largest double in full.
+CLI::Validator at_least(double minimum);
+
 // Throws if the sites file and the domain spec disagree on the dimension.
 void require_same_dimension(const SitesFile& sites, const std::string& spec);
 

@@ -65,9 +65,9 @@ Action add_energy_command(CLI::App& app) {
                   "box:x0,x1,y0,y1[,z0,z1] | disk:cx,cy,r[,segments] | ball:cx,cy,cz,r[,level]")
       ->required();
   cmd->add_option("--quadrature", o->quadrature, "Quadrature degree of the cell rule")
-      ->check(CLI::PositiveNumber);
+      ->check(at_least(1));
   cmd->add_option("--gradient", o->gradient, "Write dE/dx, dE/dw to this CSV (site,gx,gy[,gz],gw)");
-  cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(at_least(0));
   return [cmd, o] {
     if (!*cmd) return 0;
     const SitesFile sites = read_sites_csv(o->sites);

@@ -43,6 +43,12 @@ int main(int argc, char** argv) {
   std::vector<opd::app::Action> actions{opd::app::add_mesh_command(app), opd::app::add_cells_command(app),
                                          opd::app::add_energy_command(app), opd::app::add_metrics_command(app),
                                          opd::app::add_presets_command(app)};
+  // CLI11 would call an unknown command a missing one.
+  if (argc > 1 && argv[1][0] != '-' && !synopses().count(argv[1])) {
+    std::cerr << "opd: unknown command \"" << argv[1] << "\"\n"
+              << "usage: opd mesh|cells|energy|metrics|presets [OPTIONS]  (opd --help for more)\n";
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

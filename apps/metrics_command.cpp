@@ -55,10 +55,10 @@ Action add_metrics_command(CLI::App& app) {
   cmd->add_option("--domain", o->domain,
                   "box:x0,x1,y0,y1[,z0,z1] | disk:cx,cy,r[,segments] | ball:cx,cy,cz,r[,level]")
       ->required();
-  cmd->add_option("--quadrature", o->quadrature, "Quadrature degree of the cell rule")->check(CLI::PositiveNumber);
-  cmd->add_option("--bins", o->bins, "Histogram bins")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--quadrature", o->quadrature, "Quadrature degree of the cell rule")->check(at_least(1));
+  cmd->add_option("--bins", o->bins, "Histogram bins")->check(at_least(1))->capture_default_str();
   cmd->add_option("-o,--output", o->output, "Write the JSON to this file (default: standard output)");
-  cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(at_least(0));
   return [cmd, o]() -> int {
     if (!*cmd) return 0;
     const SitesFile sites = read_sites_csv(o->sites);

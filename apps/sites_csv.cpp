@@ -1,8 +1,5 @@
 #include "sites_csv.h"
 
-#include "commands.h"
-#include "opd/domain.h"
-
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -82,13 +79,6 @@ SitesFile read_sites_csv(const std::string& path) {
     if (file.has_weights) file.weights[i] = values[i * columns + file.dim];
   }
   return file;
-}
-
-void require_same_dimension(const SitesFile& sites, const std::string& spec) {
-  const int dim = domain_spec_dimension(spec);
-  if (dim != sites.dim)
-    throw std::runtime_error("the sites are " + std::to_string(sites.dim) + "D but domain \"" + spec + "\" is " +
-                             std::to_string(dim) + "D");
 }
 
 }  // namespace opd::app

@@ -69,10 +69,15 @@ void svg_colour_bar(std::ostream& s, double x, double y, double height, const Co
     << "\" fill=\"url(#" << id << ")\" stroke=\"#333\" stroke-width=\"0.5\"/>\n";
   std::vector<double> ticks;
   if (scale.log && scale.lo > 0 && scale.hi > scale.lo) {
-    const int first = int(std::ceil(std::log10(scale.lo) - 1e-9)), last = int(std::floor(std::log10(scale.hi) + 1e-9));
+    // The ends, and the decades between them that are not too close to an end.
+    ticks.push_back(scale.lo);
+    const int first = int(std::ceil(std::log10(scale.lo))), last = int(std::floor(std::log10(scale.hi)));
     const int step = std::max(1, (last - first + 1) / 8);
-    for (int e = first; e <= last; e += step) ticks.push_back(std::pow(10.0, e));
-    if (ticks.size() < 2) ticks = {scale.lo, scale.hi};
+    for (int e = first; e <= last; e += step) {
+      const double t = std::pow(10.0, e), u = scale(t);
+      if (u > 0.08 && u < 0.92) ticks.push_back(t);
+    }
+    ticks.push_back(scale.hi);
   } else {
     for (int k = 0; k <= 4; ++k) ticks.push_back(scale.lo + (scale.hi - scale.lo) * k / 4);
   }

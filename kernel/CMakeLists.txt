@@ -4,6 +4,7 @@ if(NOT OPD_WITH_MUPARSER)
 endif()
 add_library(opd_kernel ${OPD_KERNEL_SOURCES})
 add_library(opd::kernel ALIAS opd_kernel)
+set_target_properties(opd_kernel PROPERTIES EXPORT_NAME kernel)
 target_include_directories(opd_kernel PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)

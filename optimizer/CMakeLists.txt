@@ -6,10 +6,13 @@ else()
   add_library(opd_optimizer INTERFACE)
 endif()
 add_library(opd::optimizer ALIAS opd_optimizer)
+set_target_properties(opd_optimizer PROPERTIES EXPORT_NAME optimizer)
 if(OPD_OPTIMIZER_SOURCES)
   target_include_directories(opd_optimizer PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-  target_link_libraries(opd_optimizer PUBLIC opd::kernel opd_lbfgspp)
+  # LBFGSpp is header-only and only local_search.cpp includes it: no user of the
+  # library needs it, so it is not part of the installed interface.
+  target_link_libraries(opd_optimizer PUBLIC opd::kernel PRIVATE $<BUILD_INTERFACE:opd_lbfgspp>)
 else()
   target_include_directories(opd_optimizer INTERFACE
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)

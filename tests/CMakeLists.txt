@@ -14,3 +14,12 @@ doctest_discover_tests(opd_tests PROPERTIES ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
 if(OPD_BUILD_APPS)
   add_subdirectory(apps)
 endif()
+
+# Vendoring: a consumer project built against opd by add_subdirectory and by
+# find_package after `cmake --install` of this build. Not in the sanitizer tree:
+# it tests the build system, and its installed libraries would need the
+# sanitizer runtime.
+if(OPD_INSTALL AND NOT OPD_SANITIZE)
+  add_test(NAME consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(consumer PROPERTIES ENVIRONMENT OMP_WAIT_POLICY=PASSIVE TIMEOUT 900)
+endif()

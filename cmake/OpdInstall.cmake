@@ -1,0 +1,27 @@
+# `cmake --install` puts the two libraries, their public headers and a package
+# config under the prefix, so that another project can write
+#   find_package(opd 0.1 REQUIRED)
+#   target_link_libraries(app PRIVATE opd::kernel opd::optimizer)
+# (tests/consumer builds such a project, and one that uses add_subdirectory).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+set(OPD_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/opd)
+
+install(TARGETS opd_kernel opd_optimizer EXPORT opdTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/kernel/include/opd ${PROJECT_SOURCE_DIR}/optimizer/include/opd
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+if(TARGET opd)
+  install(TARGETS opd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+install(EXPORT opdTargets NAMESPACE opd:: DESTINATION ${OPD_INSTALL_CMAKEDIR})
+
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/opdConfig.cmake.in
+                              ${PROJECT_BINARY_DIR}/opdConfig.cmake INSTALL_DESTINATION ${OPD_INSTALL_CMAKEDIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/opdConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/opdConfig.cmake ${PROJECT_BINARY_DIR}/opdConfigVersion.cmake
+        DESTINATION ${OPD_INSTALL_CMAKEDIR})
