@@ -229,11 +229,13 @@ expect 2 "usage: opd mesh" -- "$opd" mesh --preset fig99 -o "$work/bad"
 # --- Errors: usage errors exit 2 with one line and the command's usage; runtime errors exit 1.
 expect 2 "usage: opd mesh" -- "$opd" mesh --no-such-option
 [ "$(grep -c "^opd mesh:" "$work/err")" = 1 ] && pass || fail "one-line message: $(cat "$work/err")"
-expect 2 "usage: opd mesh" -- "$opd" mesh -n ten -o "$work/bad"
-expect 2 "usage: opd mesh" -- "$opd" mesh -n 0 -o "$work/bad"
+expect 2 '"ten" is not a number' -- "$opd" mesh -n ten -o "$work/bad"
+grep -q "usage: opd mesh" "$work/err" && pass || fail "bad number: usage of opd mesh"
+expect 2 "0 is less than 1" -- "$opd" mesh -n 0 -o "$work/bad"
+grep -q "usage: opd mesh" "$work/err" && pass || fail "n < 1: usage of opd mesh"
 expect 2 "usage: opd mesh" -- "$opd" mesh --quadrature x -o "$work/bad"
 expect 2 "usage: opd cells" -- "$opd" cells --domain box:0,1,0,1
-expect 2 "usage:" -- "$opd" frobnicate
+expect 2 'unknown command "frobnicate"' -- "$opd" frobnicate
 expect 1 "position 4" -- "$opd" mesh -n 10 --f "x^2+*y" --quiet -o "$work/bad"
 expect 1 "nan" -- "$opd" mesh -n 10 --f "sqrt(x)" --quiet -o "$work/bad"
 expect 1 "cannot create" -- "$opd" mesh -n 10 --quiet -o /proc/opd-cannot-write-here
