@@ -1,5 +1,6 @@
 // `opd mesh`: an optimal power diagram (or the OVT / CVT baseline) of n sites,
 // written to DIR: sites.csv, report.json, the cells (VTU, OBJ, OFF) and pictures.
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -47,6 +48,13 @@ void make_directory(const std::string& dir) {
   }
   if (mkdir(dir.c_str(), 0777) != 0)
     throw std::runtime_error("cannot create output directory \"" + dir + "\": " + std::strerror(errno));
+}
+
+// A built-in's formula (what a reader of a picture's caption wants), or the text as given.
+std::string readable(const std::string& field) {
+  const std::vector<std::string> names = builtin_field_names();
+  const bool builtin = std::find(names.begin(), names.end(), field) != names.end() || field.rfind("aniso:", 0) == 0;
+  return builtin ? builtin_formula(field) : field;
 }
 
 template <int D>
@@ -123,7 +131,8 @@ int run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   write_sites<D>(o.output + "/sites.csv", r.sites, r.weights);
   std::ostringstream caption;
   caption.precision(4);
-  caption << (o.preset.empty() ? "" : o.preset + ": ") << "f = " << o.f << (o.rho.empty() ? "" : ", rho = " + o.rho)
+  caption << (o.preset.empty() ? "" : o.preset + ": ") << "f = " << readable(o.f)
+          << (o.rho.empty() ? "" : ", rho = " + readable(o.rho))
           << ", " << o.n << " sites, " << o.method << ", E = " << mesh.energy.energy;
   std::vector<std::string> files = {"sites.csv"};
   for (const std::string& name :

@@ -69,8 +69,10 @@ def with_meshio():
     print("meshio %s: %d cells, total measure %.15g" % (meshio.__version__, count, total))
     if count != n_cells or not close(total, domain_measure):
         failures.append("meshio: %d cells, total %r (expected %d, %r)" % (count, total, n_cells, domain_measure))
-    if site_ids != sorted(set(site_ids)):
-        failures.append("meshio: site ids not unique and increasing")
+    # meshio regroups cells into blocks by type (polyhedra: by point count), so
+    # the ids come block by block: they must be unique, one per cell.
+    if site_data and (len(set(site_ids)) != len(site_ids) or len(site_ids) != count):
+        failures.append("meshio: site ids not one per cell, unique")
 
 
 def with_vtk():
