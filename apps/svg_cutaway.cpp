@@ -83,16 +83,24 @@ void write_solid_svg(const std::string& path, const PowerDiagram<3>& diagram, co
     return a.depth != b.depth ? a.depth < b.depth : (a.cell != b.cell ? a.cell < b.cell : a.facet < b.facet);
   });
 
-  // Screen extent of the bounding box's corners.
+  // Screen extent of the whole mesh (every cell, drawn or not: the cutaway and
+  // the exterior view share one frame), or of the box if there is no cell.
   double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo, y_lo = x_lo, y_hi = -x_lo;
-  for (int corner = 0; corner < 8; ++corner) {
-    const Vec3 p(corner & 1 ? box.hi[0] : box.lo[0], corner & 2 ? box.hi[1] : box.lo[1],
-                 corner & 4 ? box.hi[2] : box.lo[2]);
+  auto extend = [&](const Vec3& p) {
     x_lo = std::min(x_lo, p.dot(view.right));
     x_hi = std::max(x_hi, p.dot(view.right));
     y_lo = std::min(y_lo, p.dot(view.up));
     y_hi = std::max(y_hi, p.dot(view.up));
+  };
+  for (int i = 0; i < n; ++i) {
+    const CellView<3> c = diagram.cell(i);
+    if (!c.empty)
+      for (int v = 0; v < c.vertex_count; ++v) extend(c.vertex[v]);
   }
+  if (!(x_hi > x_lo) || !(y_hi > y_lo))
+    for (int corner = 0; corner < 8; ++corner)
+      extend(Vec3(corner & 1 ? box.hi[0] : box.lo[0], corner & 2 ? box.hi[1] : box.lo[1],
+                  corner & 4 ? box.hi[2] : box.lo[2]));
   const double margin = 16, side = 600, bar_space = 130, caption_space = 28;
   const double pixels = side / std::max(x_hi - x_lo, y_hi - y_lo);
   const double width = (x_hi - x_lo) * pixels, height = (y_hi - y_lo) * pixels;
