@@ -14,11 +14,14 @@
 
 namespace opd::app {
 
-using Action = std::function<void()>;
+// The action returns the exit status (0 also when its command was not the one run).
+using Action = std::function<int()>;
 
 Action add_cells_command(CLI::App& app);
 Action add_energy_command(CLI::App& app);
 Action add_mesh_command(CLI::App& app);
+Action add_metrics_command(CLI::App& app);
+Action add_presets_command(CLI::App& app);
 
 // Parses a domain spec and calls run(domain) with a Domain2 or a Domain3;
 // the body gets D as std::decay_t<decltype(domain)>::dimension.
@@ -29,6 +32,11 @@ void with_domain(const std::string& spec, Run&& run) {
   else
     run(parse_domain3(spec));
 }
+
+// A CLI11 check for a number option: value >= minimum, with a message a user
+// reads ("-n: 0 is less than 1"), unlike CLI11's range checks, which print the
+// largest double in full.
+CLI::Validator at_least(double minimum);
 
 // Throws if the sites file and the domain spec disagree on the dimension.
 void require_same_dimension(const SitesFile& sites, const std::string& spec);
