@@ -150,13 +150,16 @@ int run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   if (!o.preset.empty()) report["preset"] = o.preset;
   report["seed"] = o.seed;
   report["method"] = o.method;
-  if (o.method == "opd") report["init"] = init_name(r.init_used);
+  if (o.method == "opd") {
+    report["init"] = init_name(r.init_used);
+    report["frame_stretch"] = r.frame_stretch;
+  }
   report["quadrature"] = o.quadrature;
   report["cancelled"] = r.cancelled;
   nlohmann::ordered_json stages = nlohmann::json::array();
   for (const MeshStage& s : r.stages)
     stages.push_back({{"name", s.name}, {"seconds", s.seconds}, {"energy", s.energy},
-                      {"accepted", s.accepted}, {"rejected", s.rejected}});
+                      {"accepted", s.accepted}, {"rejected", s.rejected}, {"evaluations", s.evaluations}});
   report["stages"] = stages;
   report["total_seconds"] = seconds();
   report["threads"] = o.threads;
@@ -208,6 +211,12 @@ Action add_mesh_command(CLI::App& app) {
   cmd->add_option("--weight-iterations", o->mesher.weight_iterations, "MCM cap, positions+weights")->check(at_least(0))->capture_default_str();
   cmd->add_option("--max-rejections", o->mesher.max_rejections, "MCM stops after this many rejections")->check(at_least(1))->capture_default_str();
   cmd->add_option("--lbfgs-iterations", o->mesher.local.max_iterations, "L-BFGS iterations per local search")->check(at_least(1))->capture_default_str();
+  cmd->add_option("--batch-lbfgs-iterations", o->mesher.batch_lbfgs_iterations,
+                  "L-BFGS iterations after intermediate batches (0: as --lbfgs-iterations)")->check(at_least(0))->capture_default_str();
+  cmd->add_option("--mcm-lbfgs-iterations", o->mesher.mcm_lbfgs_iterations,
+                  "L-BFGS iterations after MCM perturbations (0: as --lbfgs-iterations)")->check(at_least(0))->capture_default_str();
+  cmd->add_flag("--frame,!--no-frame", o->mesher.metric_frame,
+                "Optimize in the mean metric frame of f (default) or in the domain's coordinates");
   cmd->add_option("-o,--output", o->output, "Output directory (default opd-out, or opd-PRESET)");
   cmd->add_flag("--svg-sites", o->svg_sites, "Draw the sites in mesh.svg");
   cmd->add_flag("--quiet", o->quiet, "No progress on stderr, no summary");

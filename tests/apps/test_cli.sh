@@ -244,5 +244,11 @@ grep -q "^opd [0-9]*\.[0-9]*\.[0-9]*$" "$work/out" && pass || fail "--version: $
 expect 0 "" -- "$opd" mesh --help
 grep -q "\-\-preset" "$work/out" && pass || fail "mesh --help lists --preset"
 
+# The mean metric frame: 10:1 for 100x^2+y^2 (H = diag(200, 2)), none with --no-frame.
+expect 0 "" -- "$opd" mesh --f aniso100 -n 40 --position-iterations 1 --weight-iterations 1 --quiet -o "$work/framed"
+grep -q '"frame_stretch": 9.99999' "$work/framed/report.json" && pass || fail "frame_stretch of aniso100"
+expect 0 "" -- "$opd" mesh --f aniso100 -n 40 --position-iterations 1 --weight-iterations 1 --no-frame --quiet -o "$work/unframed"
+grep -q '"frame_stretch": 1.0' "$work/unframed/report.json" && pass || fail "--no-frame"
+
 echo "$passes passed, $failures failed"
 [ "$failures" = 0 ]
