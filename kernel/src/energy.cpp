@@ -49,6 +49,8 @@ EnergyEvaluator<D>& EnergyEvaluator<D>::operator=(EnergyEvaluator&&) noexcept = 
 
 namespace {
 
+constexpr int kCellsPerThread = 1024;
+
 template <int D>
 Vec<D> point_of(const QuadraturePoints& p, int q) {
   if constexpr (D == 2)
@@ -133,10 +135,13 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
   result.weight_gradient.setZero(options.gradient ? n : 0);
 
 #ifdef _OPENMP
-  // No more threads than chunks of 64 cells: small diagrams (the optimizer's
-  // first batches) run on the calling thread instead of waking a team whose
-  // idle members spin between the many short regions of a local search.
-  const int threads = std::min(options.threads > 0 ? options.threads : omp_get_max_threads(),
+  // No more threads than chunks of 64 cells, and by default (threads == 0) one
+  // per kCellsPerThread cells: the optimizer's many short evaluations of small
+  // diagrams run on the calling thread instead of waking a team whose members
+  // spin, or wait for a busy core, at every region (30x slower on a loaded
+  // 2-core machine for 100 sites). Results do not depend on the count.
+  const int threads = std::min(options.threads > 0 ? options.threads
+                                                   : std::min(omp_get_max_threads(), std::max(1, n / kCellsPerThread)),
                                std::max(1, (n + 63) / 64));
 #else
   const int threads = 1;

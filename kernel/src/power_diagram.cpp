@@ -61,6 +61,8 @@ struct Scratch {
 constexpr int kTrialFace = -2;
 // Below this many sites the duplicate scan runs on one thread.
 constexpr int kParallelSlots = 20000;
+// Default threading: one thread per this many sites.
+constexpr int kSitesPerThread = 1024;
 constexpr double kTrialBoxBuckets = 2.0;
 
 // Per-site data in the grid's slot order, so a cell's neighbours are read
@@ -318,9 +320,11 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   const Grid<D> grid(sites, options.points_per_bucket);
   const SlotData slots{slot_weight_, slot_hidden_};
 #ifdef _OPENMP
-  // No more threads than blocks: a one-block diagram (n <= kBlock) runs on the
-  // calling thread, without waking (and then spinning) a team.
-  const int threads = std::min(options.threads > 0 ? options.threads : omp_get_max_threads(),
+  // No more threads than blocks, and by default (threads == 0) one per
+  // kSitesPerThread sites: small diagrams, which the optimizer computes by the
+  // thousand, run on the calling thread without waking (and spinning) a team.
+  const int threads = std::min(options.threads > 0 ? options.threads
+                                                   : std::min(omp_get_max_threads(), std::max(1, n / kSitesPerThread)),
                                std::max(1, (n + kBlock - 1) / kBlock));
 #else
   const int threads = 1;
