@@ -412,6 +412,17 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
       }
     }
   }
+  if (convex) return;
+  // A restricted cell is clipped by its neighbours before the domain's pieces,
+  // so a bisector that coincides with the domain boundary keeps the tag of a
+  // neighbour whose own cell is empty (it lies outside). That facet is boundary
+  // (the convex path, which starts from the domain, tags it so).
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+#endif
+  for (int b = 0; b < blocks; ++b)
+    for (Facet& facet : block_[b].facet)
+      if (facet.neighbor >= 0 && info_[facet.neighbor].vertex_count == 0) facet.neighbor = kDomainBoundary;
 }
 
 template <int D>

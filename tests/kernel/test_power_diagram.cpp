@@ -448,6 +448,22 @@ TEST_CASE("restricted cells on an L-shape and a square with two holes match the 
   }
 }
 
+TEST_CASE("restricted cells on lattices whose bisectors run along the pieces' interfaces") {
+  // Sites on a regular lattice: bisectors pass through the reflex corner and
+  // along the interfaces of the pieces (degenerate on purpose).
+  const Domain2 l_shape = polygon_file_domain(data("l_shape.polygon"));
+  Config<2> a{Points<2>(2, 64), Eigen::VectorXd::Zero(64)};
+  for (int i = 0; i < 64; ++i) a.sites.col(i) = Vec2(-0.875 + 0.25 * (i % 8), -0.875 + 0.25 * (i / 8));
+  compare_with_oracle<2>(a, l_shape, "lattice on the L-shape");
+  Config<2> b{Points<2>(2, 25), Eigen::VectorXd::Zero(25)};
+  for (int i = 0; i < 25; ++i) b.sites.col(i) = Vec2(-1 + 0.5 * (i % 5), -1 + 0.5 * (i / 5));  // on the corner
+  compare_with_oracle<2>(b, l_shape, "lattice through the reflex corner");
+  const Domain3 block = mesh_file_domain3(data("lblock.msh"));
+  Config<3> c{Points<3>(3, 32), Eigen::VectorXd::Zero(32)};
+  for (int i = 0; i < 32; ++i) c.sites.col(i) = Vec3(0.25 + 0.5 * (i % 4), 0.25 + 0.5 * ((i / 4) % 4), 0.25 + 0.5 * (i / 16));
+  compare_with_oracle<3>(c, block, "lattice in the tetrahedral L-block");
+}
+
 TEST_CASE("restricted cells on triangle and non-convex tetrahedral meshes match the brute-force oracle") {
   std::mt19937_64 rng(7);
   const Domain2 triangles = mesh_file_domain2(data("square_two_holes.msh"));
