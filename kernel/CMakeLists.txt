@@ -12,6 +12,10 @@ target_link_libraries(opd_kernel PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:
 # Clip and orientation signs must not depend on whether the compiler fuses a*b+c
 # into an FMA (see DESIGN.md: voro++ with -march=native produced overlapping cells).
 target_compile_options(opd_kernel PRIVATE -ffp-contract=off)
+# We parallelize over cells; Eigen's own OpenMP GEMM would nest inside that and
+# spin-wait on its partner thread (measured: 68% of a loaded run in LBFGSpp's
+# small subspace products).
+target_compile_definitions(opd_kernel PRIVATE EIGEN_DONT_PARALLELIZE)
 if(OPD_WITH_OPENMP)
   target_link_libraries(opd_kernel PUBLIC OpenMP::OpenMP_CXX)
 endif()

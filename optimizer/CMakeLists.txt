@@ -2,6 +2,8 @@ file(GLOB OPD_OPTIMIZER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sr
 if(OPD_OPTIMIZER_SOURCES)
   add_library(opd_optimizer ${OPD_OPTIMIZER_SOURCES})
   target_link_libraries(opd_optimizer PRIVATE $<BUILD_INTERFACE:opd_warnings>)
+  # LBFGSpp's products are small: Eigen's OpenMP GEMM only spin-waits (see kernel/).
+  target_compile_definitions(opd_optimizer PRIVATE EIGEN_DONT_PARALLELIZE)
 else()
   add_library(opd_optimizer INTERFACE)
 endif()
