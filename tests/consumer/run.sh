@@ -10,8 +10,8 @@ trap 'rm -rf "$work"' EXIT
 jobs=$(nproc)
 
 echo "== add_subdirectory"
-# Debug (-O0): this compiles opd's libraries again, and only the build is under test.
-cmake -S "$here" -B "$work/vendored" -DOPD_SOURCE_DIR="$source_dir" -DCMAKE_BUILD_TYPE=Debug > "$work/log" 2>&1 \
+# -O0 without debug information: this compiles opd's libraries again, and only the build is under test.
+cmake -S "$here" -B "$work/vendored" -DOPD_SOURCE_DIR="$source_dir" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O0 > "$work/log" 2>&1 \
   || { cat "$work/log"; exit 1; }
 cmake --build "$work/vendored" -j "$jobs" > "$work/log" 2>&1 || { cat "$work/log"; exit 1; }
 "$work/vendored/consumer"
