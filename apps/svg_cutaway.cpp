@@ -26,7 +26,7 @@ struct View {
 
 struct Face {
   double depth;  // along `toward`: larger is nearer
-  int cell, facet;
+  int cell, part, facet;  // facet of part `part` of the cell (geometry is per part)
   double shade;
 };
 
@@ -58,29 +58,34 @@ void write_solid_svg(const std::string& path, const PowerDiagram<3>& diagram, co
   std::vector<Face> faces;
   for (int i = 0; i < n; ++i) {
     if (!drawn[i]) continue;
-    const CellView<3> c = diagram.cell(i);
-    for (int f = 0; f < c.facet_count; ++f) {
-      const Facet& facet = c.facet[f];
-      if (facet.neighbor != kDomainBoundary && facet.neighbor >= 0 && facet.neighbor < n && drawn[facet.neighbor])
-        continue;  // inside the drawn set
-      // Newell's normal of the (counter-clockwise from outside) loop: outward.
-      Vec3 normal = Vec3::Zero(), centre = Vec3::Zero();
-      for (int k = 0; k < facet.size; ++k) {
-        const Vec3& p = c.vertex[c.loop[facet.first + k]];
-        const Vec3& q = c.vertex[c.loop[facet.first + (k + 1) % facet.size]];
-        normal += p.cross(q);
-        centre += p;
+    const CellView<3> cell = diagram.cell(i);
+    for (int part = 0; part < cell.part_count; ++part) {
+      const CellView<3> c = cell.part(part);
+      for (int f = 0; f < c.facet_count; ++f) {
+        const Facet& facet = c.facet[f];
+        if (facet.neighbor == kInteriorFace) continue;  // between two parts of this cell
+        if (facet.neighbor >= 0 && facet.neighbor < n && drawn[facet.neighbor]) continue;  // inside the drawn set
+        // Newell's normal of the (counter-clockwise from outside) loop: outward.
+        Vec3 normal = Vec3::Zero(), centre = Vec3::Zero();
+        for (int k = 0; k < facet.size; ++k) {
+          const Vec3& p = c.vertex[c.loop[facet.first + k]];
+          const Vec3& q = c.vertex[c.loop[facet.first + (k + 1) % facet.size]];
+          normal += p.cross(q);
+          centre += p;
+        }
+        const double length = normal.norm();
+        if (!(length > 0)) continue;
+        normal /= length;
+        if (normal.dot(view.toward) <= 0) continue;  // turned away
+        centre /= facet.size;
+        faces.push_back(Face{centre.dot(view.toward), i, part, f, 0.3 + 0.7 * std::max(0.0, normal.dot(light))});
       }
-      const double length = normal.norm();
-      if (!(length > 0)) continue;
-      normal /= length;
-      if (normal.dot(view.toward) <= 0) continue;  // turned away
-      centre /= facet.size;
-      faces.push_back(Face{centre.dot(view.toward), i, f, 0.3 + 0.7 * std::max(0.0, normal.dot(light))});
     }
   }
   std::sort(faces.begin(), faces.end(), [](const Face& a, const Face& b) {
-    return a.depth != b.depth ? a.depth < b.depth : (a.cell != b.cell ? a.cell < b.cell : a.facet < b.facet);
+    if (a.depth != b.depth) return a.depth < b.depth;
+    if (a.cell != b.cell) return a.cell < b.cell;
+    return a.part != b.part ? a.part < b.part : a.facet < b.facet;
   });
 
   // Screen extent of the whole mesh (every cell, drawn or not: the cutaway and
@@ -112,7 +117,7 @@ void write_solid_svg(const std::string& path, const PowerDiagram<3>& diagram, co
   svg_begin(s, 2 * margin + width + bar_space, 2 * margin + height + caption_space);
   s << "<g stroke=\"#1a1a1a\" stroke-width=\"0.3\" stroke-linejoin=\"round\">\n";
   for (const Face& face : faces) {
-    const CellView<3> c = diagram.cell(face.cell);
+    const CellView<3> c = diagram.cell(face.cell).part(face.part);
     const Facet& facet = c.facet[face.facet];
     s << "<polygon points=\"";
     for (int k = 0; k < facet.size; ++k) {

@@ -30,10 +30,23 @@ struct Frame {
   double svg_height() const { return 2 * kMargin + height + kCaption; }
 };
 
+// The cell's outline as a polygon, or as a path of its convex parts (non-convex
+// domains): `fill` is the rest of the element's attributes.
 void polygon_points(std::ostream& s, const Frame& frame, const CellView<2>& c) {
-  s << "<polygon points=\"";
-  for (int v = 0; v < c.vertex_count; ++v)
-    s << (v ? " " : "") << px(frame.x(c.vertex[v][0])) << ',' << px(frame.y(c.vertex[v][1]));
+  if (c.part_count <= 1) {
+    s << "<polygon points=\"";
+    for (int v = 0; v < c.vertex_count; ++v)
+      s << (v ? " " : "") << px(frame.x(c.vertex[v][0])) << ',' << px(frame.y(c.vertex[v][1]));
+    s << '"';
+    return;
+  }
+  s << "<path d=\"";
+  for (int p = 0; p < c.part_count; ++p) {
+    const CellView<2> part = c.part(p);
+    for (int v = 0; v < part.vertex_count; ++v)
+      s << (v ? " L" : "M") << px(frame.x(part.vertex[v][0])) << ',' << px(frame.y(part.vertex[v][1]));
+    s << " Z";
+  }
   s << '"';
 }
 

@@ -1,5 +1,6 @@
 #include "vtu_writer.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <ostream>
@@ -34,31 +35,36 @@ void data_array(std::ostream& s, const char* type, const std::string& name, int 
 
 template <int D>
 void write_vtu(const std::string& path, const PowerDiagram<D>& diagram, const std::vector<CellField>& fields) {
-  std::vector<int> cells;  // written site ids
-  for (int i = 0; i < diagram.size(); ++i)
-    if (!diagram.cell(i).empty) cells.push_back(i);
-
+  std::vector<int> cells, parts;  // per written VTK cell: its site and its part
+  std::vector<double> part_measure;
   std::vector<double> points;  // x, y, z per point
   std::vector<std::int64_t> connectivity, offsets, faces, face_offsets;
   std::vector<int> types;
-  for (int i : cells) {
-    const CellView<D> c = diagram.cell(i);
-    const std::int64_t base = std::int64_t(points.size() / 3);
-    for (int v = 0; v < c.vertex_count; ++v) {
-      points.push_back(c.vertex[v][0]);
-      points.push_back(c.vertex[v][1]);
-      points.push_back(D == 3 ? c.vertex[v][D - 1] : 0.0);
-      connectivity.push_back(base + v);
-    }
-    offsets.push_back(std::int64_t(connectivity.size()));
-    types.push_back(D == 2 ? kVtkPolygon : kVtkPolyhedron);
-    if constexpr (D == 3) {
-      faces.push_back(c.facet_count);
-      for (int f = 0; f < c.facet_count; ++f) {
-        faces.push_back(c.facet[f].size);
-        for (int k = 0; k < c.facet[f].size; ++k) faces.push_back(base + c.loop[c.facet[f].first + k]);
+  for (int i = 0; i < diagram.size(); ++i) {
+    const CellView<D> cell = diagram.cell(i);
+    if (cell.empty) continue;
+    for (int p = 0; p < std::max(cell.part_count, 1); ++p) {
+      const CellView<D> c = cell.part(p);
+      cells.push_back(i);
+      parts.push_back(p);
+      part_measure.push_back(c.measure);
+      const std::int64_t base = std::int64_t(points.size() / 3);
+      for (int v = 0; v < c.vertex_count; ++v) {
+        points.push_back(c.vertex[v][0]);
+        points.push_back(c.vertex[v][1]);
+        points.push_back(D == 3 ? c.vertex[v][D - 1] : 0.0);
+        connectivity.push_back(base + v);
       }
-      face_offsets.push_back(std::int64_t(faces.size()));  // VTK: one past the cell's last entry
+      offsets.push_back(std::int64_t(connectivity.size()));
+      types.push_back(D == 2 ? kVtkPolygon : kVtkPolyhedron);
+      if constexpr (D == 3) {
+        faces.push_back(c.facet_count);
+        for (int f = 0; f < c.facet_count; ++f) {
+          faces.push_back(c.facet[f].size);
+          for (int k = 0; k < c.facet[f].size; ++k) faces.push_back(base + c.loop[c.facet[f].first + k]);
+        }
+        face_offsets.push_back(std::int64_t(faces.size()));  // VTK: one past the cell's last entry
+      }
     }
   }
 
@@ -83,6 +89,8 @@ void write_vtu(const std::string& path, const PowerDiagram<D>& diagram, const st
   }
   s << "      </Cells>\n      <CellData Scalars=\"site_id\">\n";
   data_array(s, "Int32", "site_id", 1, cells, integer);
+  data_array(s, "Int32", "part", 1, parts, integer);
+  data_array(s, "Float64", D == 2 ? "part_area" : "part_volume", 1, part_measure, real);
   std::vector<double> values(cells.size());
   for (const CellField& field : fields) {
     for (std::size_t k = 0; k < cells.size(); ++k) values[k] = field.values[cells[k]];

@@ -8,6 +8,11 @@
 // shared vertices of two cells agree only to rounding; merging them would need a
 // tolerance and could change a cell's shape). Empty cells are left out; the
 // `site_id` cell array maps every written cell back to its site.
+//
+// On a non-convex domain a cell may have several convex parts, possibly
+// disconnected; each part is a VTK cell of its own (a VTK polygon has one
+// loop), with the site's `site_id` and values, its `part` index and its own
+// measure `part_area` / `part_volume` (`area` / `volume` is the whole cell's).
 #pragma once
 
 #include <string>

@@ -366,7 +366,7 @@ std::vector<OracleCell> brute_force_cells_2d(const std::vector<Eigen::Vector2d>&
     for (std::size_t j : clipping_order(sites, dominated, i)) {
       if (poly.v.empty()) break;
       const P2 e = sites[j].cast<Real>() - xi;
-      const Real c = (e.squaredNorm() + static_cast<Real>(weights[i]) - static_cast<Real>(weights[j])) / 2;
+      const Real c = (e.squaredNorm() + (static_cast<Real>(weights[i]) - static_cast<Real>(weights[j]))) / 2;
       clip(poly, e, c, static_cast<int>(j));
     }
     cells[i] = measure_polygon(poly, xi);
@@ -404,11 +404,46 @@ std::vector<OracleCell> brute_force_cells_3d(const std::vector<Eigen::Vector3d>&
     for (std::size_t j : clipping_order(sites, dominated, i)) {
       if (poly.faces.empty()) break;
       const P3 e = sites[j].cast<Real>() - xi;
-      const Real c = (e.squaredNorm() + static_cast<Real>(weights[i]) - static_cast<Real>(weights[j])) / 2;
+      const Real c = (e.squaredNorm() + (static_cast<Real>(weights[i]) - static_cast<Real>(weights[j]))) / 2;
       clip(poly, e, c, static_cast<int>(j), merge_dist2);
     }
     cells[i] = measure_polyhedron(poly, xi);
   }
+  return cells;
+}
+
+namespace {
+
+void accumulate(std::vector<OracleCell>& total, const std::vector<OracleCell>& part) {
+  for (std::size_t i = 0; i < part.size(); ++i) {
+    const OracleCell& p = part[i];
+    if (p.empty) continue;
+    OracleCell& t = total[i];
+    const double measure = t.measure + p.measure;
+    if (measure > 0) t.centroid = (t.measure * t.centroid + p.measure * p.centroid) / measure;
+    t.measure = measure;
+    t.empty = false;
+    for (const auto& [j, m] : p.facets) t.facets[j] += m;
+  }
+}
+
+}  // namespace
+
+std::vector<OracleCell> brute_force_restricted_cells_2d(const std::vector<Eigen::Vector2d>& sites,
+                                                        const std::vector<double>& weights,
+                                                        const std::vector<OraclePiece2>& pieces) {
+  std::vector<OracleCell> cells(sites.size());
+  for (const OraclePiece2& piece : pieces)
+    accumulate(cells, brute_force_cells_2d(sites, weights, piece.halfplanes, piece.lo, piece.hi));
+  return cells;
+}
+
+std::vector<OracleCell> brute_force_restricted_cells_3d(const std::vector<Eigen::Vector3d>& sites,
+                                                        const std::vector<double>& weights,
+                                                        const std::vector<OraclePiece3>& pieces) {
+  std::vector<OracleCell> cells(sites.size());
+  for (const OraclePiece3& piece : pieces)
+    accumulate(cells, brute_force_cells_3d(sites, weights, piece.halfspaces, piece.lo, piece.hi));
   return cells;
 }
 
