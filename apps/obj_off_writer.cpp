@@ -17,8 +17,8 @@ void write_point(std::ostream& s, const Vec<D>& p) {
     s << 0;
 }
 
-// Calls face(corner, size) for each face of cell c, corner(k) being the cell vertex
-// index of the face's k-th corner.
+// Calls face(corner, size) for each face of the convex part c, corner(k) being
+// the part's vertex index of the face's k-th corner.
 template <int D, class Face>
 void for_each_face(const CellView<D>& c, Face face) {
   if constexpr (D == 2) {
@@ -49,11 +49,15 @@ void write_obj(const std::string& path, const PowerDiagram<D>& diagram) {
       write_point<D>(s, c.vertex[v]);
       s << '\n';
     }
-    for_each_face<D>(c, [&](auto corner, int size) {
-      s << 'f';
-      for (int k = 0; k < size; ++k) s << ' ' << base + corner(k);
-      s << '\n';
-    });
+    for (int p = 0; p < c.part_count; ++p) {
+      const CellView<D> part = c.part(p);
+      const long part_base = base + (part.vertex - c.vertex);
+      for_each_face<D>(part, [&](auto corner, int size) {
+        s << 'f';
+        for (int k = 0; k < size; ++k) s << ' ' << part_base + corner(k);
+        s << '\n';
+      });
+    }
     base += c.vertex_count;
   }
   file.commit();
@@ -66,7 +70,7 @@ void write_off(const std::string& path, const PowerDiagram<D>& diagram) {
     const CellView<D> c = diagram.cell(i);
     if (c.empty) continue;
     vertices += c.vertex_count;
-    faces += D == 2 ? 1 : c.facet_count;
+    faces += D == 2 ? c.part_count : c.facet_count;
   }
   AtomicFile file(path);
   std::ostream& s = file.stream();
@@ -84,11 +88,15 @@ void write_off(const std::string& path, const PowerDiagram<D>& diagram) {
   for (int i = 0; i < diagram.size(); ++i) {
     const CellView<D> c = diagram.cell(i);
     if (c.empty) continue;
-    for_each_face<D>(c, [&](auto corner, int size) {
-      s << size;
-      for (int k = 0; k < size; ++k) s << ' ' << base + corner(k);
-      s << '\n';
-    });
+    for (int p = 0; p < c.part_count; ++p) {
+      const CellView<D> part = c.part(p);
+      const long part_base = base + (part.vertex - c.vertex);
+      for_each_face<D>(part, [&](auto corner, int size) {
+        s << size;
+        for (int k = 0; k < size; ++k) s << ' ' << part_base + corner(k);
+        s << '\n';
+      });
+    }
     base += c.vertex_count;
   }
   file.commit();

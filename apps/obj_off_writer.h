@@ -2,7 +2,8 @@
 //
 // Both are polygon soups: 2D cells are one face each (z = 0, counter-clockwise);
 // 3D cells are closed surfaces of their facets (outward, counter-clockwise seen
-// from outside), so a facet shared by two cells is written once per cell. As in
+// from outside), so a facet shared by two cells is written once per cell; a
+// cell of several convex parts (non-convex domains) has the faces of each. As in
 // the VTU file, each cell has its own vertices and empty cells are left out. In
 // OBJ every cell is a group `g site_<id>`, so the site of a face is known; OFF has
 // no names, its faces come in site order (the same order as in the VTU file).

@@ -167,27 +167,40 @@ def main():
     check(rows[0] == ("x,y,w" if dim == 2 else "x,y,z,w"), "sites.csv header")
     check(len([r for r in rows[1:] if r]) == n_sites, "sites.csv rows")
 
+    # A VTK cell per convex part of a cell (several on non-convex domains).
     points, n_cells, arrays = read_vtu(directory + "/cells.vtu")
-    check(n_cells == n_cells_expected, "vtu: %d cells, report says %d non-empty" % (n_cells, n_cells_expected))
     cells, face_count = vtu_cells(points, n_cells, arrays, dim)
     ids = [c[0] for c in cells]
-    check(ids == sorted(set(ids)) and all(0 <= i < n_sites for i in ids), "vtu: site ids unique, in range")
-    measures = arrays["area" if dim == 2 else "volume"]
-    for (site, measure, is_closed), stated in zip(cells, measures):
+    sites = sorted(set(ids))
+    check(len(sites) == n_cells_expected, "vtu: %d sites' cells, report says %d non-empty" % (len(sites), n_cells_expected))
+    check(ids == sorted(ids) and all(0 <= i < n_sites for i in ids), "vtu: site ids in order, in range")
+    parts = arrays["part"]
+    check(all(parts[k] == (parts[k - 1] + 1 if k and ids[k] == ids[k - 1] else 0) for k in range(n_cells)),
+          "vtu: parts of a site numbered 0, 1, ...")
+    part_measures = arrays["part_area" if dim == 2 else "part_volume"]
+    cell_measures = arrays["area" if dim == 2 else "volume"]
+    per_site, site_measure, site_error = {}, {}, {}
+    for k, ((site, measure, is_closed), stated) in enumerate(zip(cells, part_measures)):
         check(measure > 0, "vtu: cell of site %d has measure %g (faces not outward?)" % (site, measure))
         check(close(measure, stated), "vtu: site %d measure %r, its cell data says %r" % (site, measure, stated))
         check(is_closed, "vtu: polyhedron of site %d is not closed" % site)
+        per_site[site] = per_site.get(site, 0.0) + measure
+        site_measure[site] = cell_measures[k]
+        site_error[site] = arrays["error"][k]
+    for site in sites:
+        check(close(per_site[site], site_measure[site]), "vtu: parts of site %d add up to %r, not %r" %
+              (site, per_site[site], site_measure[site]))
     total = sum(c[1] for c in cells)
     check(close(total, domain_measure), "vtu: total measure %r, domain %r" % (total, domain_measure))
-    errors = arrays["error"]
-    check(close(sum(errors), report["energy"], 1e-9), "vtu: sum of error %r != energy %r" % (sum(errors), report["energy"]))
+    errors = sum(site_error.values())
+    check(close(errors, report["energy"], 1e-9), "vtu: sum of error %r != energy %r" % (errors, report["energy"]))
     for name in ("hessian_variation", "shape_ratio", "modified_area"):
         check(len(arrays.get(name, [])) == n_cells, "vtu: cell data " + name)
 
     vertices, groups = read_obj(directory + "/cells.obj")
-    check([g[0] for g in groups] == ids, "obj: groups are the VTU's site ids")
+    check([g[0] for g in groups] == sites, "obj: groups are the VTU's site ids")
     if dim == 2:
-        obj_total = sum(polygon_area([vertices[i] for i in g[1][0]]) for g in groups)
+        obj_total = sum(polygon_area([vertices[i] for i in f]) for g in groups for f in g[1])
     else:
         obj_total = sum(polyhedron_volume([[vertices[i] for i in f] for f in g[1]]) for g in groups)
     check(close(obj_total, domain_measure), "obj: total measure %r" % obj_total)
@@ -207,8 +220,9 @@ def main():
         root = ET.parse(directory + "/" + name).getroot()
         check(root.tag.endswith("svg"), name + ": not SVG")
         polygons = root.findall(".//{http://www.w3.org/2000/svg}polygon")
-        if name == "mesh.svg":
-            check(len(polygons) == n_cells, "mesh.svg: %d polygons for %d cells" % (len(polygons), n_cells))
+        if name == "mesh.svg":  # multi-part cells are paths
+            shapes = len(polygons) + len(root.findall(".//{http://www.w3.org/2000/svg}path"))
+            check(shapes == len(sites), "mesh.svg: %d shapes for %d cells" % (shapes, len(sites)))
         elif name != "histograms.svg":
             check(len(polygons) > 0, name + ": no polygons")
         if name != "histograms.svg":
@@ -218,6 +232,7 @@ def main():
         print("FAIL:", directory, f)
     print("%s: %d cells, total measure %.15g (domain %.15g), %d problems" %
           (directory, n_cells, total, domain_measure, len(failures)))
+    print("%d sites with a cell, %d with several parts" % (len(sites), n_cells - len(sites)))
     sys.exit(1 if failures else 0)
 
 

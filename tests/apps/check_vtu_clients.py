@@ -70,9 +70,9 @@ def with_meshio():
     if count != n_cells or not close(total, domain_measure):
         failures.append("meshio: %d cells, total %r (expected %d, %r)" % (count, total, n_cells, domain_measure))
     # meshio regroups cells into blocks by type (polyhedra: by point count), so
-    # the ids come block by block: they must be unique, one per cell.
-    if site_data and (len(set(site_ids)) != len(site_ids) or len(site_ids) != count):
-        failures.append("meshio: site ids not one per cell, unique")
+    # the ids come block by block: one per cell (a site's parts share one).
+    if site_data and len(site_ids) != count:
+        failures.append("meshio: not one site id per cell")
 
 
 def with_vtk():
@@ -111,8 +111,8 @@ def with_vtk():
     if grid.GetNumberOfCells() != n_cells or not close(total, domain_measure) or negative:
         failures.append("vtk: %d cells, total %r, %d inward (expected %d, %r)" %
                         (grid.GetNumberOfCells(), total, negative, n_cells, domain_measure))
-    if site_ids != sorted(set(site_ids)):
-        failures.append("vtk: site ids not unique and increasing")
+    if site_ids != sorted(site_ids):
+        failures.append("vtk: site ids not in order")
 
 
 with_meshio()

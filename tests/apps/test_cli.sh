@@ -131,6 +131,16 @@ expect 0 "" -- "$opd" mesh -n 40 --f sincos --domain disk:0,0,1,32 $quick -o "$w
 check_files "$work/disk" "$(awk 'BEGIN { printf "%.17g", 16 * sin(atan2(0, -1) / 16) }')" 2
 expect 0 "" -- "$opd" mesh -n 40 --f fig15 --domain box:0,2,-1,1,0,0.5 --position-iterations 1 --weight-iterations 0 --threads 1 -o "$work/m3" --quiet
 check_files "$work/m3" 2 3
+# Non-convex domains: cells of several convex parts. Areas from the files' own comments:
+# the L-shape is [-1,1]^2 less a quadrant (3); the square less its two holes (0.92); the
+# L-block is [0,2]x[0,1]^2 plus [1,2]x[1,2]x[0,1] (3).
+data="$here/../data"
+expect 0 "" -- "$opd" mesh -n 40 --f cubic2 --domain "polygon:$data/l_shape.polygon" $quick -o "$work/lshape" --quiet
+check_files "$work/lshape" 3 2
+expect 0 "" -- "$opd" mesh -n 40 --f x2y2 --domain "polygon:$data/square_two_holes.polygon" $quick -o "$work/holes" --quiet
+check_files "$work/holes" 0.92 2
+expect 0 "" -- "$opd" mesh -n 30 --f fig15 --domain "mesh:$data/lblock.mesh" --position-iterations 1 --weight-iterations 0 --threads 1 -o "$work/lblock" --quiet
+check_files "$work/lblock" 3 3
 expect 0 "" -- "$opd" mesh -n 30 --method ovt --f aniso100 --threads 1 -o "$work/ovt2" --quiet
 check_files "$work/ovt2" 4 2
 
