@@ -276,6 +276,9 @@ int main(int argc, char** argv) {
     } else if (verbose) {
       std::printf("ok   seed %llu (%s) %.2f s\n", seed + k, description.c_str(), seconds);
     }
+    if ((k + 1) % 25 == 0 && k + 1 < runs)
+      std::printf("... %d runs, %d failures, %.0f s\n", k + 1, failures,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     std::fflush(stdout);
   }
   rusage usage{};

@@ -57,7 +57,12 @@ Domain<D> Domain<D>::box(const Vec<D>& lo, const Vec<D>& hi) {
       throw std::invalid_argument("box domain: empty or inverted along axis " + std::to_string(a) +
                                   " (" + std::to_string(lo[a]) + " >= " + std::to_string(hi[a]) +
                                   ")");
-  ConvexPiece<D> piece{Box<D>{lo, hi}, {}, Box<D>{lo, hi}.measure()};
+  const double measure = Box<D>{lo, hi}.measure();
+  // Found by fuzz_domain_spec: box:0,1e300,0,1e300 had measure inf, box:0,1e-300,0,1e-300 zero.
+  if (!(measure > 0) || !std::isfinite(measure))
+    throw std::invalid_argument("box domain: its measure " + std::to_string(measure) +
+                                " is not a positive finite number (extents too large or too small)");
+  ConvexPiece<D> piece{Box<D>{lo, hi}, {}, measure};
   return make_domain<D>(piece, "box");
 }
 
@@ -107,6 +112,16 @@ Domain<D> Domain<D>::convex(const std::vector<HalfSpace<D>>& halfspaces) {
 
       if ((lo.array() <= -0.5 * big).any() || (hi.array() >= 0.5 * big).any())
         throw std::invalid_argument("convex domain: the half-spaces do not bound a region");
+      // Half-spaces hold absolute offsets: a region of size s at distance c from the
+      // origin is cut out with rounding eps * c, i.e. a relative error eps * c / s in
+      // every cell clipped by it (4e-6 for ball:1e11,0,0,1, found by fuzz_domain_spec).
+      // Keep it near 1e-10.
+      const double distance = std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
+      if (!((hi - lo).maxCoeff() >= 1e-6 * distance))
+        throw std::invalid_argument("convex domain: the region (size " + std::to_string((hi - lo).maxCoeff()) +
+                                    ") is too small for its distance from the origin (" +
+                                    std::to_string(distance) +
+                                    "); need size >= 1e-6 * distance: translate it towards the origin");
       const Vec<D> margin = Vec<D>::Constant(0.01 * (hi - lo).maxCoeff());
       box = Box<D>{lo - margin, hi + margin};
     } else {

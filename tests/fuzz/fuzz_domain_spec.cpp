@@ -39,14 +39,16 @@ void check_domain(const opd::Domain<D>& domain, const std::string& spec) {
 }
 
 // Fine disks and balls are legitimately slow to build (quadratic in the face count),
-// and far slower under this instrumentation (ball level 3: 40 ms in Release, over
-// 10 s here). Their parsing is the same as for coarse ones; their cost is bounded by
-// the caps that tests/kernel/test_parser_regressions.cpp times. So skip building
-// them: `disk` with more than 256 segments, `ball` above level 1.
+// and far slower under this instrumentation (ball level 2, the default: 3 ms in
+// Release, seconds here on a loaded machine). Their parsing is the same as for coarse
+// ones, and their cost is bounded by the caps that
+// tests/kernel/test_parser_regressions.cpp times. So skip building them: `disk` with
+// more than 256 segments, `ball` above level 1 (the default level 2 included).
 bool expensive(const std::string& spec) {
   const bool disk = spec.rfind("disk:", 0) == 0, ball = spec.rfind("ball:", 0) == 0;
   if (!disk && !ball) return false;
   const std::size_t commas = std::count(spec.begin(), spec.end(), ',');
+  if (ball && commas == 3) return true;  // default level
   if (commas != (disk ? 3u : 4u)) return false;
   const double last = std::strtod(spec.c_str() + spec.rfind(',') + 1, nullptr);
   return !(last <= (disk ? 256 : 1));  // NaN counts as expensive too

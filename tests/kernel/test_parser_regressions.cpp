@@ -43,3 +43,20 @@ TEST_CASE("fuzz_domain_spec: fine disks and balls are refused instead of hanging
   CHECK(seconds_to_parse("ball:0,0,0,1,3") < 5.0);
   CHECK(parse_domain3("ball:0,0,0,1,3").measure() == doctest::Approx(4.1527408170930551).epsilon(1e-12));
 }
+
+TEST_CASE("fuzz_domain_spec: domains whose measure or precision is lost are refused") {
+  // A box whose measure overflows or underflows.
+  CHECK(message_of("box:0,1e300,0,1e300").find("not a positive finite number") != std::string::npos);
+  CHECK(message_of("box:0,1e-300,0,1e-300").find("not a positive finite number") != std::string::npos);
+  CHECK(message_of("box:0,1e200,0,1e200,0,1e200").find("not a positive finite number") != std::string::npos);
+  // A ball of radius 1 centred at 1e11: its cells summed to the domain's measure only
+  // within 4e-6. Now refused with the remedy; 1e6 away still works to ~1e-11.
+  CHECK(message_of("ball:099999999999,101,1,01,0").find("too small for its distance from the origin") !=
+        std::string::npos);
+  CHECK(message_of("disk:1e8,0,1").find("too small for its distance from the origin") != std::string::npos);
+  CHECK_THROWS_AS(parse_domain2("disk:1e11,0,1"), std::invalid_argument);
+  CHECK(parse_domain3("ball:1e6,0,0,1,0").measure() > 2.5);
+  CHECK(parse_domain2("disk:1e6,0,1").measure() > 3.1);
+  // Boxes keep full precision anywhere (no absolute half-spaces).
+  CHECK(parse_domain2("box:1e15,1000000000000001,0,1").measure() == 1.0);
+}
