@@ -57,6 +57,12 @@ Domain<D> Domain<D>::box(const Vec<D>& lo, const Vec<D>& hi) {
       throw std::invalid_argument("box domain: empty or inverted along axis " + std::to_string(a) +
                                   " (" + std::to_string(lo[a]) + " >= " + std::to_string(hi[a]) +
                                   ")");
+  // As flat as convex() allows at most: box:0,1e-300,0,1e300 (measure 1) broke the
+  // cells' rounding tolerances, which are relative to the cell size (fuzz_domain_spec).
+  const Vec<D> extent = hi - lo;
+  if (!(extent.minCoeff() >= 1e-12 * extent.maxCoeff()))
+    throw std::invalid_argument("box domain: too flat (extents " + std::to_string(extent.minCoeff()) + " and " +
+                                std::to_string(extent.maxCoeff()) + "; need a ratio of at least 1e-12)");
   const double measure = Box<D>{lo, hi}.measure();
   // Found by fuzz_domain_spec: box:0,1e300,0,1e300 had measure inf, box:0,1e-300,0,1e-300 zero.
   if (!(measure > 0) || !std::isfinite(measure))

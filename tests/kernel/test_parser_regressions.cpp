@@ -49,6 +49,9 @@ TEST_CASE("fuzz_domain_spec: domains whose measure or precision is lost are refu
   CHECK(message_of("box:0,1e300,0,1e300").find("not a positive finite number") != std::string::npos);
   CHECK(message_of("box:0,1e-300,0,1e-300").find("not a positive finite number") != std::string::npos);
   CHECK(message_of("box:0,1e200,0,1e200,0,1e200").find("not a positive finite number") != std::string::npos);
+  // A box of measure 1 but extents 1e-300 and 1e300.
+  CHECK(message_of("box:0,1e-300,00,1e300").find("too flat") != std::string::npos);
+  CHECK(parse_domain2("box:0,1e-6,0,1e5").measure() == doctest::Approx(0.1));
   // A ball of radius 1 centred at 1e11: its cells summed to the domain's measure only
   // within 4e-6. Now refused with the remedy; 1e6 away still works to ~1e-11.
   CHECK(message_of("ball:099999999999,101,1,01,0").find("too small for its distance from the origin") !=
