@@ -2,9 +2,9 @@
 // count from the figure captions), run with the default schedule. Prints per
 // row the energy after each stage, seconds per stage, the total, the paper's
 // total and the speed-up; the paper's own pipeline (--init paper) for
-// comparison with --compare-init; OVT for Figs 13 and 14.
+// comparison with --compare-init; OVT for Figs 13 and 14 (Fig. 15 with --3d).
 //
-// usage: bench_paper [--quick] [--3d] [--compare-init] [--seed S]
+// usage: bench_paper [--quick] [--3d] [--compare-init] [--no-frame] [--only FIG] [--seed S]
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -64,6 +64,16 @@ const std::vector<Case> kCases = {
     {"9b", 2, "cubic2", "paper_density", "box:-1,1,-1,1", 800, 78 + 59.7 + 43.3, 0},
     {"14", 2, "fig14", "", "box:-1,1,-1,1", 2000, 1028 + 23, 0},
     {"10", 3, "radial3", "", "ball:0,0,0,1,2", 500, 860 + 414 + 186, 0},
+    // Fig. 11: our own model (data/bracket.geo, an L bracket with two bolt
+    // holes, ~1500 tetrahedra) for the paper's unnamed one; cell aspect ratios
+    // 1, 2, 8 are Hessian ratios 1, 4, 64.
+    {"11a", 3, "aniso:1,1,1", "", "mesh:" OPD_DATA_DIR "/bracket.msh", 2000, 1731 + 3615 + 245, 0},
+    {"11b", 3, "aniso:4,1,1", "", "mesh:" OPD_DATA_DIR "/bracket.msh", 2000, 1731 + 3615 + 245, 0},
+    {"11c", 3, "aniso:64,1,1", "", "mesh:" OPD_DATA_DIR "/bracket.msh", 2000, 1731 + 3615 + 245, 0},
+    // Table 1's row 12(a) is garbled (no site count: 1694, 3521, 283 are read
+    // as the three times); 12(b) has 1000 sites.
+    {"12a", 3, "cubic3", "", "box:-1,1,-1,1,-1,1", 1000, 1694 + 3521 + 283, 0},
+    {"12b", 3, "cubic3", "paper_density3", "box:-1,1,-1,1,-1,1", 1000, 63 + 67 + 615, 0},
     {"15", 3, "fig15", "", "box:-1,1,-1,1,-1,1", 1000, 36 + 128.6, 0},
 };
 
@@ -75,7 +85,7 @@ template <>
 Domain3 domain_of<3>(const std::string& spec) { return parse_domain3(spec); }
 
 template <int D>
-void run(const Case& c, Init init, bool quick, unsigned long long seed) {
+void run(const Case& c, Init init, bool quick, bool frame, unsigned long long seed) {
   const Domain<D> domain = domain_of<D>(c.domain);
   const std::unique_ptr<ScalarField> f = make_builtin_field(c.f);
   const std::unique_ptr<ScalarField> rho = *c.rho ? make_builtin_field(c.rho) : nullptr;
@@ -83,10 +93,12 @@ void run(const Case& c, Init init, bool quick, unsigned long long seed) {
   o.n_sites = quick ? std::max(20, c.n / 10) : c.n;
   o.init = init;
   o.seed = seed;
+  o.metric_frame = frame;
   if (quick) o.position_iterations = 3, o.weight_iterations = 1;
   const MeshResult<D> r = optimal_power_diagram<D>(domain, *f, rho.get(), o);
   std::printf("| %s | %s%s%s | %s | %d | %s", c.figure, builtin_formula(c.f).c_str(), *c.rho ? ", rho " : "",
               *c.rho ? c.rho : "", c.domain, o.n_sites, init_name(r.init_used));
+  if (r.frame_stretch > 1) std::printf(", frame %.2g:1", r.frame_stretch);
   for (const MeshStage& s : r.stages) std::printf(" | %.4g (%.1f s)", s.energy, s.seconds);
   std::printf(" | %.1f | ", r.total_seconds);
   if (c.paper_seconds > 0 && !quick)
@@ -134,30 +146,41 @@ void compare_with_ovt(const Case& c, bool quick, unsigned long long seed) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false, three = false, compare = false;
+  bool quick = false, three = false, compare = false, frame = true;
+  const char* only = nullptr;
   unsigned long long seed = 1;
   for (int k = 1; k < argc; ++k) {
     if (!std::strcmp(argv[k], "--quick")) quick = true;
     else if (!std::strcmp(argv[k], "--3d")) three = true;
     else if (!std::strcmp(argv[k], "--compare-init")) compare = true;
+    else if (!std::strcmp(argv[k], "--no-frame")) frame = false;
+    else if (!std::strcmp(argv[k], "--only") && k + 1 < argc) only = argv[++k];
     else if (!std::strcmp(argv[k], "--seed") && k + 1 < argc) seed = std::strtoull(argv[++k], nullptr, 10);
     else {
-      std::fprintf(stderr, "usage: bench_paper [--quick] [--3d] [--compare-init] [--seed S]\n");
+      std::fprintf(stderr, "usage: bench_paper [--quick] [--3d] [--compare-init] [--no-frame] [--only FIG] [--seed S]\n");
       return 2;
     }
   }
   std::printf("| fig | f | domain | n | init | E after init (s) | E after positions (s) | E after positions+weights (s) | total s | paper s | speed-up | paper E | empty |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : kCases) {
-    if ((c.dim == 3) != three) continue;
+    if ((c.dim == 3) != three || (only && std::strcmp(c.figure, only))) continue;
     for (Init init : compare ? std::vector<Init>{Init::paper, Init::metric} : std::vector<Init>{Init::paper}) {
       if (c.dim == 2)
-        run<2>(c, init, quick, seed);
+        run<2>(c, init, quick, frame, seed);
       else
-        run<3>(c, init, quick, seed);
+        run<3>(c, init, quick, frame, seed);
     }
   }
-  if (!three) {
+  if (three && !only) {
+    std::printf("\nOPD vs OVT (Fig. 15): OPD energy of the cells, L1 / L2 error of each method's own\n"
+                "approximant (OPD: best fits, OVT: tangent planes), per-cell measures as mean +- std.\n\n"
+                "| fig | method | n | OPD energy | L1 | L2 | Hessian variation | shape ratio | modified area |\n"
+                "|---|---|---|---|---|---|---|---|---|\n");
+    for (const Case& c : kCases)
+      if (!std::strcmp(c.figure, "15")) compare_with_ovt<3>(c, quick, seed);
+  }
+  if (!three && !only) {
     std::printf("\nOPD vs OVT (Figs 13, 14): OPD energy of the cells, L1 / L2 error of each method's own\n"
                 "approximant (OPD: best fits, OVT: tangent planes), per-cell measures as mean +- std.\n\n"
                 "| fig | method | n | OPD energy | L1 | L2 | Hessian variation | shape ratio | modified area |\n"

@@ -4,8 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 
+#include "opd/metric_frame.h"
 #include "opd/ovt.h"
 #include "opd/site_operations.h"
 
@@ -17,7 +19,9 @@ void MesherOptions::check() const {
   if (!(lambda >= 0) || !(beta >= 0)) throw std::invalid_argument("mesher: lambda and beta must be >= 0");
   if (!(global_fraction >= 0 && global_fraction < 0.5))
     throw std::invalid_argument("mesher: global_fraction must be in [0, 0.5)");
-  if (max_rejections < 1 || position_iterations < 0 || weight_iterations < 0 || mcm_lbfgs_iterations < 0)
+  if (!(max_frame_stretch >= 1)) throw std::invalid_argument("mesher: max_frame_stretch must be >= 1");
+  if (max_rejections < 1 || position_iterations < 0 || weight_iterations < 0 || mcm_lbfgs_iterations < 0 ||
+      batch_lbfgs_iterations < 0)
     throw std::invalid_argument("mesher: bad MCM limits");
   local.check();
 }
@@ -85,15 +89,18 @@ class Mesher {
     const double t0 = elapsed();
     out.stages.push_back(MeshStage{name, 0, 0, 0, 0});
     current_stage_ = name;
+    const long evaluations_before = evaluations_;
     try {
       body();
     } catch (const Cancelled&) {
       out.stages.back().seconds = elapsed() - t0;
       out.stages.back().energy = energy_value_;
+      out.stages.back().evaluations = int(evaluations_ - evaluations_before);
       throw;
     }
     out.stages.back().seconds = elapsed() - t0;
     out.stages.back().energy = energy_value_;
+    out.stages.back().evaluations = int(evaluations_ - evaluations_before);
   }
 
   void report(int iteration) {
@@ -105,6 +112,7 @@ class Mesher {
   // Diagram, per-cell errors and shapes of (sites, weights).
   void analyze(const Points<D>& sites, const Eigen::VectorXd& weights) {
     diagram_.compute(sites, weights, domain_, DiagramOptions{o_.local.energy.threads, 2.0});
+    ++evaluations_;
     EnergyOptions e = o_.local.energy;
     e.gradient = false;
     evaluator_.evaluate(diagram_, sites, f_, rho_, e, energy_);
@@ -127,7 +135,9 @@ class Mesher {
     LocalSearchOptions local = o_.local;
     local.optimize_weights = with_weights;
     if (iterations > 0) local.max_iterations = iterations;
-    return local_search<D>(sites, weights, domain_, f_, rho_, local);
+    const LocalSearchResult r = local_search<D>(sites, weights, domain_, f_, rho_, local);
+    evaluations_ += r.evaluations;
+    return r;
   }
 
   // Sites whose cells are empty are dead weight the user paid for: move each
@@ -174,6 +184,7 @@ class Mesher {
     Points<D> x(D, n);
     for (int i = 0; i < n; ++i) x.col(i) = random_point<D>(domain_, random_);
     diagram_.compute(x, Eigen::VectorXd(), domain_, DiagramOptions{o_.local.energy.threads, 2.0});
+    ++evaluations_;
     if (!is_convex_on<D>(diagram_, f_)) return false;
     LloydOptions lloyd;
     lloyd.iterations = o_.lloyd_iterations;
@@ -212,7 +223,8 @@ class Mesher {
         shapes_[old + k] = shapes_[host];
       }
       perturb_positions<D>(sites_, shapes_, o_.lambda, domain_.bounding_box(), random_);
-      energy_value_ = search(sites_, weights_, false).energy;
+      const bool last = sites_.cols() == n;
+      energy_value_ = search(sites_, weights_, false, last ? 0 : o_.batch_lbfgs_iterations).energy;
       report(round);
     }
   }
@@ -269,6 +281,7 @@ class Mesher {
   Points<D> sites_;
   Eigen::VectorXd weights_;
   double energy_value_ = 0;
+  long evaluations_ = 0;  // diagrams computed (Lloyd steps of the metric initialization not counted)
   PowerDiagram<D> diagram_;
   EnergyEvaluator<D> evaluator_;
   EnergyResult<D> energy_;
@@ -277,11 +290,33 @@ class Mesher {
 
 }  // namespace
 
+// Below this aspect ratio the mean optimal cell counts as round: the frame
+// would only add rounding.
+constexpr double kRoundEnough = 1.05;
+
 template <int D>
 MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
                                     const MesherOptions& options) {
   options.check();
-  return Mesher<D>(domain, f, rho, options).run();
+  if (!options.metric_frame) return Mesher<D>(domain, f, rho, options).run();
+  const auto start = std::chrono::steady_clock::now();
+  const MetricFrame<D> frame = mean_metric_frame<D>(domain, f, rho, options.max_frame_stretch);
+  const std::optional<Domain<D>> framed = frame.stretch > kRoundEnough ? domain_in_frame<D>(domain, frame) : std::nullopt;
+  if (!framed) return Mesher<D>(domain, f, rho, options).run();
+  const FieldInFrame<D> f_framed(f, frame);
+  const std::optional<FieldInFrame<D>> rho_framed = rho ? std::optional<FieldInFrame<D>>(std::in_place, *rho, frame) : std::nullopt;
+  MeshResult<D> result = Mesher<D>(*framed, f_framed, rho ? &*rho_framed : nullptr, options).run();
+  diagram_from_frame<D>(frame, result.sites, result.weights);
+  fit_power_diagram_in_box<D>(result.sites, result.weights, domain.bounding_box());
+  // The same diagram up to rounding: report what the returned sites give.
+  EnergyOptions e = options.local.energy;
+  e.gradient = false;
+  const EnergyResult<D> fresh = opd_energy<D>(result.sites, result.weights, domain, f, rho, e);
+  result.energy = fresh.energy;
+  result.n_empty = fresh.n_empty;
+  result.frame_stretch = frame.stretch;
+  result.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
 }
 
 template MeshResult<2> optimal_power_diagram<2>(const Domain<2>&, const ScalarField&, const ScalarField*,
