@@ -46,7 +46,7 @@ test-sanitize: deps
 # build-fuzz/corpus/NAME, crashes to build-fuzz/artifacts/. Any finding fails.
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 30
-FUZZ_HARNESSES = formula sites_csv domain_spec
+FUZZ_HARNESSES = formula sites_csv domain_spec polygon_reader mesh_reader
 FUZZ_PACKAGES = clang libclang-rt-14-dev
 deps-fuzz:
 	@$(call install_missing,$(FUZZ_PACKAGES))

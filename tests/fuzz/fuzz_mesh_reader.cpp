@@ -1,0 +1,91 @@
+// libFuzzer harness: the mesh readers (mesh_reader.h): Gmsh .msh, Medit .mesh and
+// TetGen .node/.ele, through mesh_file_dimension and mesh_file_domain2/3.
+//
+// The first byte picks the format (0: .msh, 1: .mesh, 2: .node + .ele, the rest of the
+// input split at the first "@@" into the two files). Any bytes either give a domain
+// or throw std::invalid_argument naming the file. A domain must have a positive
+// finite measure and be partitioned by the power diagram of a few sites.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
+#include "opd/mesh_reader.h"
+#include "opd/power_diagram.h"
+
+namespace {
+
+[[noreturn]] void fail(const char* what) {
+  std::fprintf(stderr, "fuzz_mesh_reader: %s\n", what);
+  std::abort();
+}
+
+const std::string& base_path() {
+  static const std::string path = "/tmp/opd-fuzz-mesh-" + std::to_string(getpid());
+  return path;
+}
+
+void write(const std::string& path, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) fail("cannot write a scratch file");
+  if (!text.empty() && std::fwrite(text.data(), 1, text.size(), f) != text.size()) fail("short write");
+  std::fclose(f);
+}
+
+struct RemoveAtExit {
+  ~RemoveAtExit() {
+    for (const char* ext : {".msh", ".mesh", ".node", ".ele"}) std::remove((base_path() + ext).c_str());
+  }
+} remove_at_exit;
+
+template <int D>
+void check_domain(const opd::Domain<D>& domain) {
+  const double measure = domain.measure();
+  if (!(measure > 0) || !std::isfinite(measure)) fail("non-finite or non-positive measure");
+  const opd::Box<D>& box = domain.bounding_box();
+  opd::Points<D> sites(D, 3);
+  for (int k = 0; k < 3; ++k)
+    for (int a = 0; a < D; ++a) sites(a, k) = box.lo[a] + (box.hi[a] - box.lo[a]) * (0.2 + 0.3 * ((k + a) % 3));
+  opd::PowerDiagram<D> diagram;
+  diagram.compute(sites, Eigen::VectorXd(), domain, opd::DiagramOptions{1, 2.0});
+  if (!(std::abs(diagram.total_measure() - measure) <= 1e-9 * measure)) fail("cell measures do not sum to the domain's");
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size < 1 || size > 8192) return 0;
+  const std::string text(reinterpret_cast<const char*>(data) + 1, size - 1);
+  std::string path;
+  switch (data[0] % 3) {
+    case 0:
+      path = base_path() + ".msh";
+      write(path, text);
+      break;
+    case 1:
+      path = base_path() + ".mesh";
+      write(path, text);
+      break;
+    default: {
+      const std::size_t split = text.find("@@");
+      write(base_path() + ".node", text.substr(0, split));
+      write(base_path() + ".ele", split == std::string::npos ? "" : text.substr(split + 2));
+      path = base_path() + ".node";
+    }
+  }
+  try {
+    if (opd::mesh_file_dimension(path) == 2) {
+      check_domain<2>(opd::mesh_file_domain2(path));
+    } else {
+      check_domain<3>(opd::mesh_file_domain3(path));
+    }
+  } catch (const std::invalid_argument& e) {
+    if (std::string(e.what()).rfind(base_path(), 0) != 0) fail("message without the file name");
+  }
+  return 0;
+}
