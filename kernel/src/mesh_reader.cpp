@@ -147,8 +147,10 @@ SimplexMesh read_gmsh(const std::string& path) {
         const long parametric = t.integer("a node block's parametric flag");
         const long in_block = t.integer("a node block's node count");
         if (in_block < 0) t.fail("negative node count in a block");
-        std::vector<long> tags(in_block);
-        for (long k = 0; k < in_block; ++k) tags[k] = t.integer("a node tag");
+        // Grown as tags are read, not sized from the announced count: a count of 1e9
+        // in a 100-byte file allocated 33 GB (fuzz_mesh_reader).
+        std::vector<long> tags;
+        for (long k = 0; k < in_block; ++k) tags.push_back(t.integer("a node tag"));
         for (long k = 0; k < in_block; ++k) {
           const int line = t.line();
           Vec3 p;

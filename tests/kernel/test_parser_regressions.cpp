@@ -2,11 +2,16 @@
 // regression here is a bug a user could trigger from the command line.
 #include <doctest/doctest.h>
 
+#include <unistd.h>
+
 #include <chrono>
+#include <cstdio>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 
 #include "opd/domain.h"
+#include "opd/mesh_reader.h"
 
 using namespace opd;
 
@@ -62,4 +67,14 @@ TEST_CASE("fuzz_domain_spec: domains whose measure or precision is lost are refu
   CHECK(parse_domain2("disk:1e6,0,1").measure() > 3.1);
   // Boxes keep full precision anywhere (no absolute half-spaces).
   CHECK(parse_domain2("box:1e15,1000000000000001,0,1").measure() == 1.0);
+}
+
+TEST_CASE("fuzz_mesh_reader: a huge announced node count fails on the missing nodes, allocating nothing") {
+  // A 100-byte .msh announcing 1444444444 nodes in a block sized a vector of that
+  // many tags up front (33 GB: out of memory).
+  const std::string path = "/tmp/opd_test_" + std::to_string(::getpid()) + "_huge_count.msh";
+  std::ofstream(path) << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 4 1 4\n"
+                         "2 1 0 41444444444 0\n\n3\n4\n0 0 0\n1 0 0\n1\n$EndlElements\n";
+  CHECK_THROWS_AS(read_mesh_file(path), std::invalid_argument);
+  std::remove(path.c_str());
 }
