@@ -9,9 +9,10 @@
 using namespace opd;
 
 // bench_soak --seed 65 --runs 1: the metric (OVT) initialization in a thin triangle
-// leaves 77 of 198 cells empty; the three revival rounds at the end do not bring them
-// back (paper and random initializations give none). Open: optimizer/src/mesher.cpp.
-TEST_CASE("soak seed 65: metric initialization in a thin triangle leaves no empty cell" * doctest::skip()) {
+// left 77 of 198 cells empty, and the three revival rounds at the end did not bring
+// them back (paper and random initializations gave none). Passes since the mesher runs
+// in the mean metric frame of f (main, 3b43e82).
+TEST_CASE("soak seed 65: metric initialization in a thin triangle leaves no empty cell") {
   const Domain2 triangle = convex_polygon_domain({Vec2(-0.82061479528166026, 0.74916067976040113),
                                                   Vec2(-0.93731848905351778, 0.83904837751285766),
                                                   Vec2(-0.7555100106384145, -0.25415026212550179)});
@@ -31,5 +32,33 @@ TEST_CASE("soak seed 65: metric initialization in a thin triangle leaves no empt
   CHECK(result.n_empty == 0);
   PowerDiagram2 diagram;
   diagram.compute(result.sites, result.weights, triangle);
+  CHECK(diagram.empty_count() == 0);
+}
+
+// bench_soak --seed 250 --runs 1: the same in a thin pentagon with f = 4 x^4 (convex,
+// so the metric initialization runs): 2 of 55 cells stay empty (6 with these options),
+// also after 3b43e82. Open: optimizer/src/mesher.cpp.
+TEST_CASE("soak seed 250: metric initialization in a thin pentagon leaves no empty cell" * doctest::skip()) {
+  const Domain2 pentagon = convex_polygon_domain({Vec2(-0.23303007533427206, -0.49071901571592225),
+                                                  Vec2(-1.6840011420218446, -1.0061121770702541),
+                                                  Vec2(0.2303806828276731, -1.1405107096434679),
+                                                  Vec2(0.56315068727270856, -0.98126951965839004),
+                                                  Vec2(0.61749981217416727, -0.90940165843612097)});
+  const auto f = make_field("(4.01235)*x^4");
+  const auto rho = make_field("1+(0.729033)*sin((0.924478)*x+y)");
+  MesherOptions o;
+  o.seed = 250;
+  o.n_sites = 55;
+  o.init = Init::metric;
+  o.position_iterations = 0;
+  o.weight_iterations = 0;
+  o.max_rejections = 1;
+  o.local.max_iterations = 12;
+  o.mcm_lbfgs_iterations = 6;
+  o.lloyd_iterations = 5;
+  const MeshResult<2> result = optimal_power_diagram<2>(pentagon, *f, rho.get(), o);
+  CHECK(result.n_empty == 0);
+  PowerDiagram2 diagram;
+  diagram.compute(result.sites, result.weights, pentagon);
   CHECK(diagram.empty_count() == 0);
 }
