@@ -25,10 +25,16 @@ namespace {
   std::abort();
 }
 
-const std::string& base_path() {
-  static const std::string path = "/tmp/opd-fuzz-mesh-" + std::to_string(getpid());
-  return path;
-}
+// The scratch files' common name, removed at exit (one object owns the name and the
+// removal, so the name cannot be destroyed first).
+struct ScratchFiles {
+  std::string base = "/tmp/opd-fuzz-mesh-" + std::to_string(getpid());
+  ~ScratchFiles() {
+    for (const char* ext : {".msh", ".mesh", ".node", ".ele"}) std::remove((base + ext).c_str());
+  }
+} scratch;
+
+const std::string& base_path() { return scratch.base; }
 
 void write(const std::string& path, const std::string& text) {
   std::FILE* f = std::fopen(path.c_str(), "wb");
@@ -36,12 +42,6 @@ void write(const std::string& path, const std::string& text) {
   if (!text.empty() && std::fwrite(text.data(), 1, text.size(), f) != text.size()) fail("short write");
   std::fclose(f);
 }
-
-struct RemoveAtExit {
-  ~RemoveAtExit() {
-    for (const char* ext : {".msh", ".mesh", ".node", ".ele"}) std::remove((base_path() + ext).c_str());
-  }
-} remove_at_exit;
 
 template <int D>
 void check_domain(const opd::Domain<D>& domain) {

@@ -24,20 +24,17 @@ namespace {
   std::abort();
 }
 
-std::string scratch_path() {
-  static const std::string path = "/tmp/opd-fuzz-polygon-" + std::to_string(getpid()) + ".polygon";
-  return path;
-}
-
-struct RemoveAtExit {
-  ~RemoveAtExit() { std::remove(scratch_path().c_str()); }
-} remove_at_exit;
+// The scratch file, removed at exit (one object owns the name and the removal).
+struct ScratchFile {
+  std::string path = "/tmp/opd-fuzz-polygon-" + std::to_string(getpid()) + ".polygon";
+  ~ScratchFile() { std::remove(path.c_str()); }
+} scratch;
 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size > 4096) return 0;  // triangulation is quadratic; long inputs only slow the search
-  const std::string path = scratch_path();
+  const std::string& path = scratch.path;
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) fail("cannot write the scratch file");
   if (size && std::fwrite(data, 1, size, f) != size) fail("short write");

@@ -21,25 +21,24 @@ namespace {
   std::abort();
 }
 
-const std::string& scratch_path() {
-  static const std::string path = [] {
+// The scratch file, removed at exit. One object owns both the name and the removal,
+// so the name cannot be destroyed before the removal uses it.
+struct ScratchFile {
+  std::string path;
+  ScratchFile() {
     char name[] = "/tmp/opd-fuzz-sites-XXXXXX";
     const int fd = mkstemp(name);
     if (fd < 0) fail("mkstemp failed");
     close(fd);
-    return std::string(name);
-  }();
-  return path;
-}
-
-struct RemoveAtExit {
-  ~RemoveAtExit() { std::remove(scratch_path().c_str()); }
-} remove_at_exit;
+    path = name;
+  }
+  ~ScratchFile() { std::remove(path.c_str()); }
+} scratch;
 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string& path = scratch_path();
+  const std::string& path = scratch.path;
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) fail("cannot write the scratch file");
   if (size && std::fwrite(data, 1, size, f) != size) fail("short write");
