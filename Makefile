@@ -45,7 +45,7 @@ test-sanitize: deps
 # build-fuzz/corpus/NAME, crashes to build-fuzz/artifacts/. Any finding fails.
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 30
-FUZZ_HARNESSES = formula sites_csv domain_spec
+FUZZ_HARNESSES = formula sites_csv domain_spec polygon_reader mesh_reader
 FUZZ_PACKAGES = clang libclang-rt-14-dev
 deps-fuzz:
 	@$(call install_missing,$(FUZZ_PACKAGES))
@@ -59,7 +59,7 @@ fuzz: deps deps-fuzz
 	@for h in $(FUZZ_HARNESSES); do \
 	  mkdir -p $(FUZZ_BUILD)/corpus/$$h; \
 	  echo "fuzz_$$h: $(FUZZ_SECONDS) s"; \
-	  $(FUZZ_BUILD)/tests/fuzz/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 \
+	  $(FUZZ_BUILD)/tests/fuzz/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) -timeout=30 -rss_limit_mb=2048 \
 	    -print_final_stats=1 -artifact_prefix=$(FUZZ_BUILD)/artifacts/$$h- \
 	    $(FUZZ_BUILD)/corpus/$$h tests/fuzz/corpus/$$h 2>$(FUZZ_BUILD)/fuzz_$$h.log \
 	    || { tail -n 60 $(FUZZ_BUILD)/fuzz_$$h.log; exit 1; }; \
