@@ -58,7 +58,7 @@ endif()
 if(OPD_BUILD_APPS)
   add_subdirectory(apps)
 endif()
-if(OPD_INSTALL)
+if(OPD_INSTALL AND TARGET opd_optimizer)  # not in the kernel-only fuzz tree
   include(OpdInstall)
 endif()
 if(OPD_BUILD_TESTS)
