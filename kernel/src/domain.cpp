@@ -210,6 +210,21 @@ Domain<D> Domain<D>::convex(const std::vector<HalfSpace<D>>& halfspaces) {
   throw std::logic_error("unreachable");
 }
 
+namespace {
+
+// The same precision rule as Domain::convex's (size >= 1e-6 * distance from the
+// origin), checked before any clipping: a tiny region far away is first cut out of
+// a box 1e6 times its offsets, where the 3D clipper's own tolerances break down
+// (fuzz_domain_spec: ball:99100000,9999101,1,01,1 failed an assertion there).
+void require_size_for_distance(const char* what, double size, double distance) {
+  if (!(size >= 1e-6 * distance))
+    throw std::invalid_argument(std::string(what) + ": the region (size " + std::to_string(size) +
+                                ") is too small for its distance from the origin (" + std::to_string(distance) +
+                                "); need size >= 1e-6 * distance: translate it towards the origin");
+}
+
+}  // namespace
+
 Domain2 convex_polygon_domain(const std::vector<Vec2>& vertices) {
   const int n = int(vertices.size());
   if (n < 3)
@@ -396,6 +411,7 @@ Domain2 disk_domain(const Vec2& center, double radius, int segments) {
   if (!center.allFinite()) throw std::invalid_argument("disk domain: non-finite centre");
   if (!(radius > 0) || !std::isfinite(radius))
     throw std::invalid_argument("disk domain: radius must be positive, got " + std::to_string(radius));
+  require_size_for_distance("disk domain", 2 * radius, center.cwiseAbs().maxCoeff() + radius);
   // Building the polygon costs O(segments^2) (convexity check, then clipping one cell
   // by every edge), and every cell near the boundary tests every edge: 1024 (area
   // within 7e-6 of the circle's, built in 10 ms) is plenty; 1e6, allowed before, hung
@@ -416,6 +432,7 @@ Domain3 ball_domain(const Vec3& center, double radius, int level) {
   if (!center.allFinite()) throw std::invalid_argument("ball domain: non-finite centre");
   if (!(radius > 0) || !std::isfinite(radius))
     throw std::invalid_argument("ball domain: radius must be positive, got " + std::to_string(radius));
+  require_size_for_distance("ball domain", 2 * radius, center.cwiseAbs().maxCoeff() + radius);
   // Level l has 20 * 4^l faces, costs O(faces^2) to build, and every cell near the
   // boundary tests every face: level 3 (1280 faces, volume within 0.9% of the
   // sphere's, 40 ms) is the finest; level 4 took 0.25 s, 6 (allowed before) 70 s

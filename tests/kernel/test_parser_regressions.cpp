@@ -63,6 +63,10 @@ TEST_CASE("fuzz_domain_spec: domains whose measure or precision is lost are refu
         std::string::npos);
   CHECK(message_of("disk:1e8,0,1").find("too small for its distance from the origin") != std::string::npos);
   CHECK_THROWS_AS(parse_domain2("disk:1e11,0,1"), std::invalid_argument);
+  // 1e8 away at level 1: refused before any clipping (the clipper's assertion
+  // "dual triangulation is not closed" fired on the way to the check above).
+  CHECK(message_of("ball:99100000,9999101,1,01,1").find("too small for its distance from the origin") !=
+        std::string::npos);
   CHECK(parse_domain3("ball:1e6,0,0,1,0").measure() > 2.5);
   CHECK(parse_domain2("disk:1e6,0,1").measure() > 3.1);
   // Boxes keep full precision anywhere (no absolute half-spaces).
