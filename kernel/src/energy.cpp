@@ -1,4 +1,5 @@
 #include "opd/energy.h"
+#include "opd/thread_count.h"
 
 #include <algorithm>
 #include <cmath>
@@ -48,8 +49,6 @@ template <int D>
 EnergyEvaluator<D>& EnergyEvaluator<D>::operator=(EnergyEvaluator&&) noexcept = default;
 
 namespace {
-
-constexpr int kCellsPerThread = 1024;
 
 template <int D>
 Vec<D> point_of(const QuadraturePoints& p, int q) {
@@ -134,18 +133,9 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
   result.position_gradient.setZero(D, options.gradient ? n : 0);
   result.weight_gradient.setZero(options.gradient ? n : 0);
 
-#ifdef _OPENMP
-  // No more threads than chunks of 64 cells, and by default (threads == 0) one
-  // per kCellsPerThread cells: the optimizer's many short evaluations of small
-  // diagrams run on the calling thread instead of waking a team whose members
-  // spin, or wait for a busy core, at every region (30x slower on a loaded
-  // 2-core machine for 100 sites). Results do not depend on the count.
-  const int threads = std::min(options.threads > 0 ? options.threads
-                                                   : std::min(omp_get_max_threads(), std::max(1, n / kCellsPerThread)),
-                               std::max(1, (n + 63) / 64));
-#else
-  const int threads = 1;
-#endif
+  // No more threads than chunks of 64 cells; by default few enough that each
+  // has work worth waking it for. Results do not depend on the count.
+  const int threads = thread_count<D>(options.threads, n, (n + 63) / 64);
   while (int(scratch_.size()) < threads) scratch_.push_back(std::make_unique<Scratch>());
   for (auto& s : scratch_) s->bad_cell = std::numeric_limits<int>::max();
 

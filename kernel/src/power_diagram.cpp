@@ -1,4 +1,5 @@
 #include "opd/power_diagram.h"
+#include "opd/thread_count.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -61,8 +62,6 @@ struct Scratch {
 constexpr int kTrialFace = -2;
 // Below this many sites the duplicate scan runs on one thread.
 constexpr int kParallelSlots = 20000;
-// Default threading: one thread per this many sites.
-constexpr int kSitesPerThread = 1024;
 constexpr double kTrialBoxBuckets = 2.0;
 
 // Per-site data in the grid's slot order, so a cell's neighbours are read
@@ -71,6 +70,25 @@ struct SlotData {
   std::vector<double>& weight;
   std::vector<std::uint8_t>& hidden;  // hidden by an exact duplicate (see fill_slots)
 };
+
+// Sorts (squared distance, slot) pairs nearest first. A ring gather holds a
+// few dozen: an insertion sort on the distance alone does that in a fraction
+// of std::sort on pairs (which was 18% of an optimizer profile). Equal
+// distances keep their gather order, which is deterministic.
+void sort_nearest_first(std::vector<std::pair<double, int>>& candidates) {
+  const std::size_t n = candidates.size();
+  if (n > 48) {
+    std::sort(candidates.begin(), candidates.end());
+    return;
+  }
+  std::pair<double, int>* c = candidates.data();
+  for (std::size_t k = 1; k < n; ++k) {
+    const std::pair<double, int> moving = c[k];
+    std::size_t at = k;
+    for (; at > 0 && c[at - 1].first > moving.first; --at) c[at] = c[at - 1];
+    c[at] = moving;
+  }
+}
 
 // Clips the box [lo, hi] (local coordinates) by the bisectors of every site
 // that can cut it, found ring by ring in the grid.
@@ -103,7 +121,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Vec<D>& lo, co
     };
     grid.for_each_in_ring(x, center, ring, reach2, gather);
     if (ring == 0) grid.for_each_in_ring(x, center, ++ring, reach2, gather);  // sort rings 0 and 1 together
-    std::sort(s.candidates.begin(), s.candidates.end());
+    sort_nearest_first(s.candidates);
     for (const auto& [d2, slot] : s.candidates) {
       if (d2 > reach2) break;
       const double w_j = slots.weight[slot];
@@ -321,16 +339,9 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   const double w_max = weights.size() ? weights.maxCoeff() : 0.0;
   const Grid<D> grid(sites, options.points_per_bucket);
   const SlotData slots{slot_weight_, slot_hidden_};
-#ifdef _OPENMP
-  // No more threads than blocks, and by default (threads == 0) one per
-  // kSitesPerThread sites: small diagrams, which the optimizer computes by the
-  // thousand, run on the calling thread without waking (and spinning) a team.
-  const int threads = std::min(options.threads > 0 ? options.threads
-                                                   : std::min(omp_get_max_threads(), std::max(1, n / kSitesPerThread)),
-                               std::max(1, (n + kBlock - 1) / kBlock));
-#else
-  const int threads = 1;
-#endif
+  // No more threads than blocks; by default few enough that each has work
+  // worth waking it for (thread_count.h).
+  const int threads = thread_count<D>(options.threads, n, (n + kBlock - 1) / kBlock);
   fill_slots<D>(weights, grid, n, slots, threads);
 
   info_.resize(n);

@@ -11,6 +11,7 @@ namespace opd {
 void LocalSearchOptions::check() const {
   if (max_iterations < 1) throw std::invalid_argument("local search: max_iterations must be >= 1");
   if (history < 1) throw std::invalid_argument("local search: history must be >= 1");
+  if (max_line_search < 1) throw std::invalid_argument("local search: max_line_search must be >= 1");
   if (!(relative_decrease >= 0) || !(epsilon >= 0))
     throw std::invalid_argument("local search: tolerances must be >= 0");
   energy.check();
@@ -104,7 +105,7 @@ LocalSearchResult local_search(Points<D>& sites, Eigen::VectorXd& weights, const
   param.past = 3;
   param.delta = options.relative_decrease;
   param.max_iterations = options.max_iterations;
-  param.max_linesearch = 30;
+  param.max_linesearch = options.max_line_search;
   LocalSearchResult out;
   // LBFGSpp gives up when a line search fails (the energy is only piecewise
   // smooth: cells appear and vanish). Restart from the best point with a fresh

@@ -7,12 +7,20 @@
 
 namespace opd {
 
-std::uint64_t Random::next() {
-  std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+namespace {
+
+// splitmix64's output function: a bijection that scatters nearby inputs.
+std::uint64_t mix(std::uint64_t z) {
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
 }
+
+}  // namespace
+
+Random::Random(std::uint64_t seed) : state_(mix(seed + 0x632BE59BD9B4E019ull)) {}
+
+std::uint64_t Random::next() { return mix(state_ += 0x9E3779B97F4A7C15ull); }
 
 template <int D>
 Vec<D> Random::in_unit_ball() {

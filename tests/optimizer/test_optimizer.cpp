@@ -1,7 +1,10 @@
 // Local search, the paper's driver, OVT/CVT and the site moves.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <vector>
 
 #include "opd/builtin_fields.h"
 #include "opd/local_search.h"
@@ -36,6 +39,29 @@ double hexagonal_reference(int n, const ScalarField& f) {
 }
 
 }  // namespace
+
+TEST_CASE("different seeds give unrelated streams, not shifted copies") {
+  // Regression: seeding splitmix64 with seed * step made seed s + 2k the
+  // stream of seed s shifted by 2k draws, so a disk's rejection sampling gave
+  // seeds 1 and 3 the same sites. Look for any shared draw among close seeds.
+  std::vector<std::vector<std::uint64_t>> streams;
+  for (std::uint64_t seed = 0; seed < 8; ++seed) {
+    Random random(seed);
+    std::vector<std::uint64_t> draws(1000);
+    for (auto& d : draws) d = random.next();
+    std::sort(draws.begin(), draws.end());
+    streams.push_back(draws);
+  }
+  for (std::size_t a = 0; a < streams.size(); ++a)
+    for (std::size_t b = a + 1; b < streams.size(); ++b) {
+      std::vector<std::uint64_t> shared;
+      std::set_intersection(streams[a].begin(), streams[a].end(), streams[b].begin(), streams[b].end(),
+                            std::back_inserter(shared));
+      CHECK_MESSAGE(shared.empty(), "seeds " << a << " and " << b << " share draws");
+    }
+  const Domain2 disk = disk_domain(Vec2(0, 0), 1);
+  CHECK((random_sites<2>(disk, 50, 1) - random_sites<2>(disk, 50, 3)).cwiseAbs().maxCoeff() > 0.1);
+}
 
 TEST_CASE("local search lowers the energy from a random start, and never raises it") {
   const auto f = make_builtin_field("aniso100");

@@ -30,7 +30,7 @@ struct EnergyOptions {
   // Degree of the cell rule; facets use one more (their integrand has the extra
   // factor x - x_i). 4 makes E exact for quadratic f with constant rho.
   int quadrature_degree = 4;
-  int threads = 0;        // 0: OpenMP's default, but one per 1024 cells (small diagrams on one thread)
+  int threads = 0;        // 0: OpenMP's default, at most one per kCellsPerThread cells (thread_count.h)
   bool gradient = true;   // also compute dE/dx and dE/dw
   void check() const;     // throws std::invalid_argument
 };

@@ -29,7 +29,7 @@
 namespace opd {
 
 struct DiagramOptions {
-  int threads = 0;                 // 0: OpenMP's default, but one per 1024 sites (small diagrams on one thread)
+  int threads = 0;                 // 0: OpenMP's default, at most one per kCellsPerThread sites (thread_count.h)
   double points_per_bucket = 2.0;  // resolution of the neighbour grid
   void check() const;              // throws std::invalid_argument
 };

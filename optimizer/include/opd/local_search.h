@@ -17,6 +17,11 @@ struct LocalSearchOptions {
   // iteration, or the projected gradient of E / E_start is below `epsilon`.
   double relative_decrease = 1e-7;
   double epsilon = 1e-7;
+  // Energy evaluations per line search. A Wolfe step is usually found in 1-3;
+  // the searches that fail (kinks where cells change neighbours) fail anyway,
+  // and each costs this many evaluations before the restart: 30 spent a third
+  // of the MCM stages' evaluations on them (bench_paper, Figs 8 and 9a).
+  int max_line_search = 8;
   EnergyOptions energy;
   void check() const;              // throws std::invalid_argument
 };

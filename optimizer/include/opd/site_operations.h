@@ -15,7 +15,10 @@ namespace opd {
 // A small, portable, seeded generator (same stream on every platform).
 class Random {
  public:
-  explicit Random(std::uint64_t seed) : state_(seed * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull) {}
+  // The seed is hashed into the state: splitmix64 walks its state in steps of
+  // one constant, so seeding with a multiple of that step made seed s + 2 the
+  // stream of seed s shifted by two draws (one rejected sample apart).
+  explicit Random(std::uint64_t seed);
   std::uint64_t next();                  // splitmix64
   double uniform() { return double(next() >> 11) * 0x1.0p-53; }  // [0, 1)
   template <int D>
