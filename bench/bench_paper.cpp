@@ -3,8 +3,12 @@
 // row the energy after each stage, seconds per stage, the total, the paper's
 // total and the speed-up; the paper's own pipeline (--init paper) for
 // comparison with --compare-init; OVT for Figs 13 and 14 (Fig. 15 with --3d).
+// --seeds K reports medians over K seeds; --reference adds the energy of the
+// paper's pipeline as written (no metric frame, short-axis insertion, every
+// batch converged) over the same seeds: the bar each row's energy must meet.
 //
-// usage: bench_paper [--quick] [--3d] [--compare-init] [--no-frame] [--only FIG] [--seed S]
+// usage: bench_paper [--quick] [--3d] [--compare-init] [--no-frame] [--only FIG] [--seed S] [--seeds K] [--reference]
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -84,8 +88,11 @@ Domain2 domain_of<2>(const std::string& spec) { return parse_domain2(spec); }
 template <>
 Domain3 domain_of<3>(const std::string& spec) { return parse_domain3(spec); }
 
+// How a row is meshed: the default pipeline, or the paper's own (section 5
+// as written: domain coordinates, short-axis insertion, every batch converged).
 template <int D>
-void run(const Case& c, Init init, bool quick, bool frame, unsigned long long seed) {
+MeshResult<D> mesh(const Case& c, Init init, bool quick, bool frame, bool paper_pipeline,
+                   unsigned long long seed) {
   const Domain<D> domain = domain_of<D>(c.domain);
   const std::unique_ptr<ScalarField> f = make_builtin_field(c.f);
   const std::unique_ptr<ScalarField> rho = *c.rho ? make_builtin_field(c.rho) : nullptr;
@@ -93,22 +100,55 @@ void run(const Case& c, Init init, bool quick, bool frame, unsigned long long se
   o.n_sites = quick ? std::max(20, c.n / 10) : c.n;
   o.init = init;
   o.seed = seed;
-  o.metric_frame = frame;
+  o.metric_frame = frame && !paper_pipeline;
+  if (paper_pipeline) {
+    o.split_axis = SplitAxis::short_axis;
+    o.batch_lbfgs_iterations = 0;
+  }
   if (quick) o.position_iterations = 3, o.weight_iterations = 1;
-  const MeshResult<D> r = optimal_power_diagram<D>(domain, *f, rho.get(), o);
+  return optimal_power_diagram<D>(domain, *f, rho.get(), o);
+}
+
+// The median of the values (the upper one of an even count).
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// One table row: stage energies and times of the run of median final energy
+// over `seeds` seeds, the median total time, and with `reference` the median
+// energy the paper's own pipeline reaches over the same seeds.
+template <int D>
+void run(const Case& c, Init init, bool quick, bool frame, unsigned long long seed, int seeds, bool reference) {
+  std::vector<MeshResult<D>> runs;
+  std::vector<double> energies, totals, reference_energies;
+  for (int k = 0; k < seeds; ++k) {
+    runs.push_back(mesh<D>(c, init, quick, frame, false, seed + k));
+    energies.push_back(runs.back().energy);
+    totals.push_back(runs.back().total_seconds);
+    if (reference) reference_energies.push_back(mesh<D>(c, init, quick, frame, true, seed + k).energy);
+  }
+  const double energy = median(energies), total = median(totals);
+  const MeshResult<D>& r = *std::find_if(runs.begin(), runs.end(), [&](const MeshResult<D>& x) { return x.energy == energy; });
+  int empty = 0;
+  for (const MeshResult<D>& x : runs) empty = std::max(empty, x.n_empty);
   std::printf("| %s | %s%s%s | %s | %d | %s", c.figure, builtin_formula(c.f).c_str(), *c.rho ? ", rho " : "",
-              *c.rho ? c.rho : "", c.domain, o.n_sites, init_name(r.init_used));
+              *c.rho ? c.rho : "", c.domain, int(r.sites.cols()), init_name(r.init_used));
   if (r.frame_stretch > 1) std::printf(", frame %.2g:1", r.frame_stretch);
   for (const MeshStage& s : r.stages) std::printf(" | %.4g (%.1f s)", s.energy, s.seconds);
-  std::printf(" | %.1f | ", r.total_seconds);
+  std::printf(" | %.1f | ", total);
   if (c.paper_seconds > 0 && !quick)
-    std::printf("%.0f | %.0fx", c.paper_seconds, c.paper_seconds / r.total_seconds);
+    std::printf("%.0f | %.0fx", c.paper_seconds, c.paper_seconds / total);
+  else
+    std::printf(" | ");
+  if (reference)
+    std::printf(" | %.4g (%.3f)", median(reference_energies), energy / median(reference_energies));
   else
     std::printf(" | ");
   if (c.paper_energy > 0)
-    std::printf(" | %.4g | %d |\n", c.paper_energy, r.n_empty);
+    std::printf(" | %.4g | %d |\n", c.paper_energy, empty);
   else
-    std::printf(" |  | %d |\n", r.n_empty);
+    std::printf(" |  | %d |\n", empty);
   std::fflush(stdout);
 }
 
@@ -149,6 +189,8 @@ int main(int argc, char** argv) {
   bool quick = false, three = false, compare = false, frame = true;
   const char* only = nullptr;
   unsigned long long seed = 1;
+  int seeds = 1;
+  bool reference = false;
   for (int k = 1; k < argc; ++k) {
     if (!std::strcmp(argv[k], "--quick")) quick = true;
     else if (!std::strcmp(argv[k], "--3d")) three = true;
@@ -156,20 +198,25 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[k], "--no-frame")) frame = false;
     else if (!std::strcmp(argv[k], "--only") && k + 1 < argc) only = argv[++k];
     else if (!std::strcmp(argv[k], "--seed") && k + 1 < argc) seed = std::strtoull(argv[++k], nullptr, 10);
+    else if (!std::strcmp(argv[k], "--seeds") && k + 1 < argc) seeds = std::max(1, std::atoi(argv[++k]));
+    else if (!std::strcmp(argv[k], "--reference")) reference = true;
     else {
-      std::fprintf(stderr, "usage: bench_paper [--quick] [--3d] [--compare-init] [--no-frame] [--only FIG] [--seed S]\n");
+      std::fprintf(stderr, "usage: bench_paper [--quick] [--3d] [--compare-init] [--no-frame] [--only FIG] [--seed S] [--seeds K] [--reference]\n");
       return 2;
     }
   }
-  std::printf("| fig | f | domain | n | init | E after init (s) | E after positions (s) | E after positions+weights (s) | total s | paper s | speed-up | paper E | empty |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  if (seeds > 1)
+    std::printf("Median over seeds %llu..%llu: stages of the run of median energy, median total time.\n\n", seed,
+                seed + seeds - 1);
+  std::printf("| fig | f | domain | n | init | E after init (s) | E after positions (s) | E after positions+weights (s) | total s | paper s | speed-up | paper's pipeline E (ours / it) | paper E | empty |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : kCases) {
     if ((c.dim == 3) != three || (only && std::strcmp(c.figure, only))) continue;
     for (Init init : compare ? std::vector<Init>{Init::paper, Init::metric} : std::vector<Init>{Init::paper}) {
       if (c.dim == 2)
-        run<2>(c, init, quick, frame, seed);
+        run<2>(c, init, quick, frame, seed, seeds, reference);
       else
-        run<3>(c, init, quick, frame, seed);
+        run<3>(c, init, quick, frame, seed, seeds, reference);
     }
   }
   if (three && !only) {
