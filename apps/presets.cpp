@@ -1,8 +1,22 @@
 #include "presets.h"
 
+#include <cstdlib>
+#include <fstream>
 #include <stdexcept>
 
 namespace opd::app {
+
+std::string data_file(const std::string& name) {
+  // $OPD_DATA_DIR, then the installed copy, then the source tree's (a build
+  // that was never installed).
+  std::vector<std::string> directories;
+  if (const char* env = std::getenv("OPD_DATA_DIR")) directories.push_back(env);
+  directories.push_back(OPD_INSTALL_DATA_DIR);
+  directories.push_back(OPD_SOURCE_DATA_DIR);
+  for (const std::string& directory : directories)
+    if (std::ifstream(directory + "/" + name)) return directory + "/" + name;
+  return directories.back() + "/" + name;  // the reader then says it is missing
+}
 
 // Where the paper gives no domain, it is [-1, 1]^d (the domain of its Figs. 3, 5,
 // 9, 12-15). Site counts are Table 1's; where the table and a caption disagree
@@ -22,10 +36,14 @@ const std::vector<Preset>& presets() {
       {"fig13", "aniso100", "", "box:-1,1,-1,1", 1000, "f = 100x^2+y^2 (OPD vs OVT), 1000 sites"},
       {"fig14", "fig14", "", "box:-1,1,-1,1", 2000, "f = x^2+1e-5y^2+y^4 (OPD vs OVT), 2000 sites"},
       {"fig10", "radial3", "", "ball:0,0,0,1", 500, "f = sqrt(x^2+y^2+z^2) on the unit ball, 500 sites (Table 1; the caption says 800)"},
-      {"fig11a", "aniso:1,1,1", "", "box:-1,1,-1,1,-1,1", 2000,
-       "f = x^2+y^2+z^2, isotropic, 2000 sites (a cube for the paper's model)"},
-      {"fig11b", "aniso:4,1,1", "", "box:-1,1,-1,1,-1,1", 2000, "f = 4x^2+y^2+z^2, cells 2:1:1, 2000 sites (a cube)"},
-      {"fig11c", "aniso:64,1,1", "", "box:-1,1,-1,1,-1,1", 2000, "f = 64x^2+y^2+z^2, cells 8:1:1, 2000 sites (a cube)"},
+      // The paper's model is unnamed: ours is an L bracket with two bolt holes
+      // (data/bracket.geo, 1534 tetrahedra).
+      {"fig11a", "aniso:1,1,1", "", "mesh:" + data_file("bracket.msh"), 2000,
+       "f = x^2+y^2+z^2, isotropic, 2000 sites (our bracket for the paper's model)"},
+      {"fig11b", "aniso:4,1,1", "", "mesh:" + data_file("bracket.msh"), 2000,
+       "f = 4x^2+y^2+z^2, cells 2:1:1, 2000 sites (our bracket)"},
+      {"fig11c", "aniso:64,1,1", "", "mesh:" + data_file("bracket.msh"), 2000,
+       "f = 64x^2+y^2+z^2, cells 8:1:1, 2000 sites (our bracket)"},
       {"fig12a", "cubic3", "", "box:-1,1,-1,1,-1,1", 1000, "f = x^3+y^3+z^3, constant density, 1000 sites (Table 1 is garbled here)"},
       {"fig12b", "cubic3", "paper_density3", "box:-1,1,-1,1,-1,1", 1000,
        "f = x^3+y^3+z^3, rho = 1/((x^2+y^2+z^2)^2+0.001), 1000 sites"},

@@ -18,5 +18,8 @@ struct Preset {
 const std::vector<Preset>& presets();
 // Throws std::invalid_argument naming the unknown preset and listing the known ones.
 const Preset& find_preset(const std::string& name);
+// Path of a file shipped in data/ (the Fig. 11 model): the first of
+// $OPD_DATA_DIR, the install's share/opd and the source tree that has it.
+std::string data_file(const std::string& name);
 
 }  // namespace opd::app

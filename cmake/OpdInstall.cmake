@@ -17,6 +17,8 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/kernel/include/opd ${PROJECT_SOURCE_DIR}
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
 if(TARGET opd)
   install(TARGETS opd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # The model of the fig11 presets (apps/presets.cpp looks here).
+  install(FILES ${PROJECT_SOURCE_DIR}/data/bracket.msh DESTINATION ${CMAKE_INSTALL_DATADIR}/opd)
 endif()
 install(EXPORT opdTargets NAMESPACE opd:: DESTINATION ${OPD_INSTALL_CMAKEDIR})
 

@@ -235,6 +235,10 @@ grep -q '"domain": "ball:0,0,0,1"' "$work/fig10/report.json" && grep -q '"n_site
   && grep -q '"f": "radial3"' "$work/fig10/report.json" && [ -s "$work/fig10/cutaway.svg" ] && [ -s "$work/fig10/exterior.svg" ] \
   && pass || fail "preset fig10 with -n 16"
 expect 2 "usage: opd mesh" -- "$opd" mesh --preset fig99 -o "$work/bad"
+# Fig. 11 meshes the shipped bracket (data/bracket.msh), found from the build tree.
+expect 0 "" -- "$opd" mesh --preset fig11c -n 30 --batches 2 --position-iterations 1 --weight-iterations 0 --threads 1 -o "$work/fig11" --quiet
+grep -q '"domain": "mesh:.*/bracket.msh"' "$work/fig11/report.json" && grep -q '"n_empty": 0' "$work/fig11/report.json" \
+  && pass || fail "preset fig11c on the bracket: $(grep domain "$work/fig11/report.json")"
 
 # --- Errors: usage errors exit 2 with one line and the command's usage; runtime errors exit 1.
 expect 2 "usage: opd mesh" -- "$opd" mesh --no-such-option
