@@ -71,23 +71,30 @@ struct SlotData {
   std::vector<std::uint8_t>& hidden;  // hidden by an exact duplicate (see fill_slots)
 };
 
-// Sorts (squared distance, slot) pairs nearest first. A ring gather holds a
-// few dozen: an insertion sort on the distance alone does that in a fraction
-// of std::sort on pairs (which was 18% of an optimizer profile). Equal
-// distances keep their gather order, which is deterministic.
-void sort_nearest_first(std::vector<std::pair<double, int>>& candidates) {
-  const std::size_t n = candidates.size();
-  if (n > 48) {
-    std::sort(candidates.begin(), candidates.end());
-    return;
+// Orders (squared distance, slot) pairs so the nearest come first, and
+// returns how many lead in sorted order: all of a short list, else the
+// kNearestSorted nearest, the rest after them in no particular order (each
+// farther than any of the sorted ones). Clipping by the nearest sites first is
+// what shrinks the security radius; the order of the far ones matters little,
+// and sorting them was 17% of a 3D profile (rings 0 and 1 hold ~54 sites).
+// Insertion sort on the distance alone: a few dozen entries, where std::sort
+// on pairs cost several times more. Ties keep their (deterministic) gather order.
+constexpr std::size_t kNearestSorted = 16;
+std::size_t order_nearest_first(std::vector<std::pair<double, int>>& candidates) {
+  const auto nearer = [](const std::pair<double, int>& a, const std::pair<double, int>& b) { return a.first < b.first; };
+  std::size_t sorted = candidates.size();
+  if (sorted > 2 * kNearestSorted) {
+    sorted = kNearestSorted;
+    std::nth_element(candidates.begin(), candidates.begin() + sorted, candidates.end(), nearer);
   }
   std::pair<double, int>* c = candidates.data();
-  for (std::size_t k = 1; k < n; ++k) {
+  for (std::size_t k = 1; k < sorted; ++k) {
     const std::pair<double, int> moving = c[k];
     std::size_t at = k;
     for (; at > 0 && c[at - 1].first > moving.first; --at) c[at] = c[at - 1];
     c[at] = moving;
   }
+  return sorted;
 }
 
 // Clips the box [lo, hi] (local coordinates) by the bisectors of every site
@@ -121,9 +128,13 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Vec<D>& lo, co
     };
     grid.for_each_in_ring(x, center, ring, reach2, gather);
     if (ring == 0) grid.for_each_in_ring(x, center, ++ring, reach2, gather);  // sort rings 0 and 1 together
-    sort_nearest_first(s.candidates);
-    for (const auto& [d2, slot] : s.candidates) {
-      if (d2 > reach2) break;
+    const std::size_t sorted = order_nearest_first(s.candidates);
+    for (std::size_t k = 0; k < s.candidates.size(); ++k) {
+      const auto [d2, slot] = s.candidates[k];
+      if (d2 > reach2) {
+        if (k < sorted) break;  // so is every later one (see order_nearest_first)
+        continue;
+      }
       const double w_j = slots.weight[slot];
       if (d2 == 0) continue;  // a duplicate that i hides: its constraint is void
       // The bisector is at distance `offset` from the site; the cell lies in the
