@@ -13,8 +13,13 @@
 // the others; a mesh of only negatively oriented elements is flipped as a
 // whole (tools differ in convention), but an element whose orientation
 // disagrees with the mesh's (an inverted element) or that has no volume / area
-// is an error. Errors name FILE:LINE (missing node ids, truncated files,
-// unknown versions, bad numbers...).
+// is an error. So are elements that overlap: two nodes used by elements at the
+// same position (within 1e-12 of the mesh's extent), two elements on the same
+// nodes, and any two elements whose interiors intersect (elements sharing a
+// facet, an edge or a vertex do not). The domain is the union of the elements
+// and its measure their sum, which is only right when they do not overlap.
+// Errors name FILE:LINE (missing node ids, truncated files, unknown versions,
+// bad numbers, the second of two coincident nodes, both overlapping elements...).
 #pragma once
 
 #include <array>
@@ -31,12 +36,14 @@ struct SimplexMesh {
   std::vector<std::array<int, 4>> cells;    // 0-based point indices; [3] unused in 2D
   std::vector<int> cell_line;               // source line of each cell
   std::vector<std::string> cell_file;       // source file of each cell (.ele for TetGen)
+  std::vector<int> point_line;              // source line of each point (may be empty: no lines known)
+  std::string point_file;                   // source file of the points (.node for TetGen)
 };
 
 // Reads a mesh; elements are returned as in the file (orientation unchecked).
 SimplexMesh read_mesh_file(const std::string& path);
 int mesh_file_dimension(const std::string& path);
-// Checks orientation (see above) and builds the domain.
+// Checks orientation and overlaps (see above) and builds the domain.
 Domain2 mesh_file_domain2(const std::string& path);
 Domain3 mesh_file_domain3(const std::string& path);
 Domain2 mesh_domain2(SimplexMesh mesh, const std::string& name);
