@@ -8,6 +8,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
 #include "opd/mesh_reader.h"
 #include "opd/polygon_reader.h"
 #include "opd/power_diagram.h"
@@ -145,7 +148,6 @@ Domain<D> Domain<D>::convex(const std::vector<HalfSpace<D>>& halfspaces) {
                                 " half-spaces to be bounded, got " +
                                 std::to_string(halfspaces.size()));
   std::vector<HalfSpace<D>> hs;
-  double scale = 1;
   for (std::size_t k = 0; k < halfspaces.size(); ++k) {
     const auto& h = halfspaces[k];
     const double length = h.normal.norm();
@@ -153,15 +155,46 @@ Domain<D> Domain<D>::convex(const std::vector<HalfSpace<D>>& halfspaces) {
       throw std::invalid_argument("convex domain: half-space " + std::to_string(k) +
                                   " has a zero or non-finite normal or offset");
     hs.push_back({h.normal / length, h.offset / length});
-    scale = std::max(scale, std::abs(h.offset / length));
   }
-  // Pass 1 in a huge box finds the polytope roughly and proves it bounded;
-  // pass 2 in a box just larger than it gets vertices at full precision.
+  // Pass 0 in a huge box finds the polytope roughly and proves it bounded;
+  // pass 1 in a box just larger than it gets vertices at full precision.
+  //
+  // Pass 0 works around the least-squares point x0 of the planes (min sum of
+  // (n_k . x0 - offset_k)^2), with its box sized by the offsets' spread seen from
+  // x0, not from the origin: a box 1e6 times the offsets themselves (1e14 for a
+  // region of size 1 at 1e8) left the 3D clipper's tolerances, relative to the
+  // box, larger than the region, and its dual triangulation came out open.
+  // Seen from x0, the offsets are of the region's size (unless some half-space
+  // is redundant and far away), whatever its distance from the origin.
+  Eigen::Matrix<double, D, D> normal_moments = Eigen::Matrix<double, D, D>::Zero();
+  Vec<D> moment = Vec<D>::Zero();
+  for (const auto& h : hs) {
+    normal_moments += h.normal * h.normal.transpose();
+    moment += h.offset * h.normal;
+  }
+  // Normals that do not span R^D leave the region unbounded; pass 0 proves it
+  // (from the origin, as x0 is then not unique).
+  Vec<D> center = normal_moments.ldlt().solve(moment);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>> spectrum(normal_moments);
+  if (!center.allFinite() || !(spectrum.eigenvalues()[0] > 1e-12 * spectrum.eigenvalues()[D - 1]))
+    center.setZero();
+  std::vector<HalfSpace<D>> centered;
+  double spread = 0;
+  for (const auto& h : hs) {
+    centered.push_back({h.normal, h.offset - h.normal.dot(center)});
+    spread = std::max(spread, std::abs(centered.back().offset));
+  }
+  // All planes through x0: a cone (unbounded) or a point (empty); any box tells.
+  if (!(spread > 0)) spread = 1;
   PowerDiagram<D> diagram;
-  const double big = 1e6 * scale;
+  const double big = 1e6 * spread;
   Box<D> box{Vec<D>::Constant(-big), Vec<D>::Constant(big)};
   for (int pass = 0; pass < 2; ++pass) {
-    const CellView<D> cell = solve_polytope<D>(box, hs, diagram);
+    const CellView<D> cell = solve_polytope<D>(box, pass == 0 ? centered : hs, diagram);
+    if (cell.degenerate)
+      throw std::invalid_argument("convex domain: the polytope could not be clipped consistently (rounding: "
+                                  "nearly coincident half-spaces, or a region too small for its distance "
+                                  "from the origin?)");
     if (cell.empty || !(cell.measure > 0))
       throw std::invalid_argument("convex domain: the half-spaces have an empty intersection");
     Vec<D> lo = cell.vertex[0], hi = cell.vertex[0];
@@ -170,9 +203,10 @@ Domain<D> Domain<D>::convex(const std::vector<HalfSpace<D>>& halfspaces) {
       hi = hi.cwiseMax(cell.vertex[v]);
     }
     if (pass == 0) {
-
       if ((lo.array() <= -0.5 * big).any() || (hi.array() >= 0.5 * big).any())
         throw std::invalid_argument("convex domain: the half-spaces do not bound a region");
+      lo += center;
+      hi += center;
       // Half-spaces hold absolute offsets: a region of size s at distance c from the
       // origin is cut out with rounding eps * c, i.e. a relative error eps * c / s in
       // every cell clipped by it (4e-6 for ball:1e11,0,0,1, found by fuzz_domain_spec).

@@ -1,7 +1,6 @@
 #include "opd/power_cell_3d.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 
 namespace opd {
@@ -207,8 +206,9 @@ bool PowerCell3::has_tag(int tag) const {
   return false;
 }
 
-void PowerCell3::facets(std::vector<int>& facet_plane, std::vector<int>& facet_size,
+bool PowerCell3::facets(std::vector<int>& facet_plane, std::vector<int>& facet_size,
                         std::vector<int>& loop_vertex) const {
+  bool closed = true;
   facet_plane.clear();
   facet_size.clear();
   loop_vertex.clear();
@@ -254,13 +254,22 @@ void PowerCell3::facets(std::vector<int>& facet_plane, std::vector<int>& facet_s
           break;
         }
       }
-      assert(next >= 0 && "dual triangulation is not closed");
-      if (next < 0) break;
+      // No successor: the dual triangulation is not closed (rounding made the
+      // clipping inconsistent, e.g. a cell far larger than its features). The
+      // facet is cut short and the cell's measure is wrong: report it, never
+      // return a wrong cell silently (an assert here vanished in Release, where
+      // the caller went on with the broken loop).
+      if (next < 0) {
+        closed = false;
+        break;
+      }
       t = next;
     } while (t != start && emitted <= count);
+    if (t != start) closed = false;  // the walk did not come back within the plane's triangles
     facet_plane.push_back(p);
     facet_size.push_back(emitted);
   }
+  return closed;
 }
 
 }  // namespace opd

@@ -209,8 +209,10 @@ Box<D> cell_box(const CellOf<D>& cell) {
 
 // Appends the convex cell `c` (local coordinates around x) to `block`: its
 // vertices, facets and loops, indices relative to its own first vertex / loop.
+// Returns false if the cell's facets could not be recovered (3D: a facet loop
+// did not close, PowerCell3::facets); the caller flags the cell degenerate.
 template <int D, class Block>
-void append_convex(const CellOf<D>& c, const Vec<D>& x, Block& block, Scratch<D>& s, CellPart<D>& part) {
+bool append_convex(const CellOf<D>& c, const Vec<D>& x, Block& block, Scratch<D>& s, CellPart<D>& part) {
   part.first_vertex = int(block.vertex.size());
   part.first_facet = int(block.facet.size());
   part.first_loop = int(block.loop.size());
@@ -224,8 +226,9 @@ void append_convex(const CellOf<D>& c, const Vec<D>& x, Block& block, Scratch<D>
     part.vertex_count = part.facet_count = m;
     part.measure = c.area();
     part.centroid = c.centroid() + x;
+    return true;
   } else {
-    c.facets(s.facet_plane, s.facet_size, s.loop_vertex);
+    const bool closed = c.facets(s.facet_plane, s.facet_size, s.loop_vertex);
     const int nv = c.vertex_count();
     for (int v = 0; v < nv; ++v) block.vertex.push_back(c.vertex(v) + x);
     block.loop.insert(block.loop.end(), s.loop_vertex.begin(), s.loop_vertex.end());
@@ -254,6 +257,7 @@ void append_convex(const CellOf<D>& c, const Vec<D>& x, Block& block, Scratch<D>
     part.facet_count = int(s.facet_plane.size());
     part.measure = volume / 6;
     part.centroid = (volume > 0 ? Vec3(moment / (4 * volume)) : apex) + x;
+    return closed;
   }
 }
 
@@ -384,7 +388,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
             for (int k = 0; k < nv; ++k) mean += s.cell.vertex(k);
             if (!domain.contains(mean / nv + x)) continue;
           }
-          append_convex<D>(s.cell, x, block, s, part);
+          if (!append_convex<D>(s.cell, x, block, s, part)) info.degenerate = true;
           info.vertex_count = part.vertex_count;
           info.facet_count = part.facet_count;
           info.part_count = 1;
@@ -399,7 +403,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
           s.part = s.cell;
           clip_by_piece<D>(x, domain.pieces()[k], true, s.part);
           if (s.part.empty()) continue;
-          append_convex<D>(s.part, x, block, s, part);
+          if (!append_convex<D>(s.part, x, block, s, part)) info.degenerate = true;
           part.first_vertex -= info.first_vertex;
           part.first_facet -= info.first_facet;
           part.first_loop -= info.first_loop;

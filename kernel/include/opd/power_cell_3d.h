@@ -55,7 +55,10 @@ class PowerCell3 {
   // `loop_vertex` gets, facet after facet, indices into vertex(); `facet_plane`
   // the plane index of each facet; `facet_size` its vertex count. Planes that
   // no longer touch the cell produce no facet. Reuses the vectors' storage.
-  void facets(std::vector<int>& facet_plane, std::vector<int>& facet_size,
+  // Returns false if some facet loop does not close (the dual triangulation is
+  // inconsistent after a rounding-ambiguous clip): the loops are then partial
+  // and the cell's geometry is wrong; PowerDiagram flags such a cell degenerate.
+  bool facets(std::vector<int>& facet_plane, std::vector<int>& facet_size,
               std::vector<int>& loop_vertex) const;
 
  private:

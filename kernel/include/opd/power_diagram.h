@@ -61,8 +61,9 @@ template <int D>
 struct CellView {
   bool empty;
   // 3D only: some clip of this cell stayed topologically ambiguous even with a
-  // tolerance band (PowerCell3::degenerate_clips), so the cell may be wrong. The
-  // degenerate-geometry suite has never seen one; callers may treat it as an error.
+  // tolerance band (PowerCell3::degenerate_clips), or its facet loops did not
+  // close (PowerCell3::facets), so the cell may be wrong. The degenerate-geometry
+  // suite has never seen one; callers may treat it as an error (Domain::convex does).
   bool degenerate;
   double measure;       // area / volume
   Vec<D> centroid;      // meaningless if empty
