@@ -140,23 +140,47 @@ class Mesher {
     return r;
   }
 
-  // Sites whose cells are empty are dead weight the user paid for: move each
-  // into the cell of largest error (split along its short axis), then re-run
-  // the local search once. Requires analyze() of (sites, weights).
+  // Sites whose cells are empty are dead weight the user paid for: give each
+  // a part of the cell of largest error (split along its short axis), then
+  // re-run the local search once. Requires analyze() of (sites, weights).
+  //
+  // Moving the host and the revived site to the two split points with the
+  // host's weight (the paper's insertion) halves the host's cell only when
+  // sites sit in their cells and weights are alike. In the OVT gauge of the
+  // metric initialization (sites far from their cells, large weights) both
+  // cells landed elsewhere and the revived one stayed empty (bench_soak seed
+  // 250). With weights free, the host therefore stays and the revived site
+  // gets the weight whose bisector with it is the split plane
+  // (split_weighted): a non-empty cell in any gauge. Positions-only stages
+  // keep the paper's move (weights as they are) and use split_weighted for a
+  // cell still empty after it. Each round recomputes the diagram to check;
+  // one revival can still lose its part to another's, hence the rounds.
   void revive_empty(Points<D>& sites, Eigen::VectorXd& weights, bool with_weights) {
     if (energy_.n_empty == 0) return;
-    const std::vector<int> order = by_error_descending();
-    int next = 0;
-    for (int i = 0; i < sites.cols(); ++i) {
-      if (!diagram_.cell(i).empty) continue;
-      while (next < int(order.size()) && diagram_.cell(order[next]).empty) ++next;
-      if (next == int(order.size())) break;
-      const int host = order[next++];
-      Vec<D> a, b;
-      split(host, a, b);
-      sites.col(host) = a;
-      sites.col(i) = b;
-      weights[i] = weights[host];
+    for (int round = 0; round < 3 && energy_.n_empty > 0; ++round) {
+      const bool weighted = with_weights || round > 0;
+      const std::vector<int> order = by_error_descending();
+      int next = 0;
+      for (int i = 0; i < sites.cols(); ++i) {
+        if (!diagram_.cell(i).empty) continue;
+        while (next < int(order.size()) && diagram_.cell(order[next]).empty) ++next;
+        if (next == int(order.size())) break;
+        const int host = order[next++];
+        if (weighted) {
+          // diagram_ is of (sites, weights) before this round's moves; the host
+          // and its neighbours are not moved within a round.
+          Vec<D> site;
+          split_weighted<D>(diagram_, sites, weights, host, o_.split_axis, site, weights[i]);
+          sites.col(i) = site;
+        } else {
+          Vec<D> a, b;
+          split(host, a, b);
+          sites.col(host) = a;
+          sites.col(i) = b;
+          weights[i] = weights[host];
+        }
+      }
+      analyze(sites, weights);
     }
     search(sites, weights, with_weights);
     analyze(sites, weights);

@@ -81,6 +81,31 @@ void split_cell(const CellShape<D>& shape, SplitAxis axis, Vec<D>& site, Vec<D>&
 }
 
 template <int D>
+void split_weighted(const PowerDiagram<D>& diagram, const Points<D>& sites, const Eigen::VectorXd& weights, int host,
+                    SplitAxis axis, Vec<D>& new_site, double& new_weight) {
+  const CellView<D> cell = diagram.cell(host);
+  const CellShape<D> shape = cell_shape<D>(cell);
+  double site_distance = 0, centroid_distance = 0;
+  for (int f = 0; f < cell.facet_count; ++f) {
+    const int j = cell.facet[f].neighbor;
+    if (j < 0 || diagram.cell(j).empty) continue;
+    site_distance += (sites.col(j) - sites.col(host)).norm();
+    centroid_distance += (diagram.cell(j).centroid - cell.centroid).norm();
+  }
+  const double scale = site_distance > 0 && centroid_distance > 0 ? site_distance / centroid_distance : 1.0;
+  Vec<D> a, b;
+  split_cell<D>(shape, axis, a, b);
+  const Vec<D> d = 0.5 * scale * (b - a);
+  const Vec<D> x = sites.col(host);
+  new_site = x + d;
+  // Bisector of (x, w) and (x + d, w'): 2 d.y = d.(2x + d) + w - w'; through the
+  // centroid c iff w' = w + d.(2 (x - c) + d), written with differences so that
+  // large coordinates do not cancel.
+  const double w = weights.size() ? weights[host] : 0.0;
+  new_weight = w + d.dot(2 * (x - shape.centroid) + d);
+}
+
+template <int D>
 void perturb_positions(Points<D>& sites, const std::vector<CellShape<D>>& shapes, double lambda,
                        const Box<D>& box, Random& random) {
   for (int i = 0; i < sites.cols(); ++i) {
@@ -106,6 +131,10 @@ template CellShape<2> cell_shape<2>(const CellView<2>&);
 template CellShape<3> cell_shape<3>(const CellView<3>&);
 template void split_cell<2>(const CellShape<2>&, SplitAxis, Vec2&, Vec2&);
 template void split_cell<3>(const CellShape<3>&, SplitAxis, Vec3&, Vec3&);
+template void split_weighted<2>(const PowerDiagram<2>&, const Points<2>&, const Eigen::VectorXd&, int, SplitAxis, Vec2&,
+                                double&);
+template void split_weighted<3>(const PowerDiagram<3>&, const Points<3>&, const Eigen::VectorXd&, int, SplitAxis, Vec3&,
+                                double&);
 template void perturb_positions<2>(Points<2>&, const std::vector<CellShape<2>>&, double, const Box<2>&, Random&);
 template void perturb_positions<3>(Points<3>&, const std::vector<CellShape<3>>&, double, const Box<3>&, Random&);
 template Vec2 random_point<2>(const Domain<2>&, Random&);

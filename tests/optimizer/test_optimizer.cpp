@@ -96,6 +96,54 @@ TEST_CASE("a long thin cell is split across its short axis") {
   CHECK(s3.short_length == doctest::Approx(0.3));
 }
 
+TEST_CASE("a weighted split keeps half of the host's cell and gives the new site the rest, in any gauge") {
+  // Four 1 x 0.5 cells of [0, 2] x [0, 1] (sites at the cell centres, no weights),
+  // and the same diagram in a squashed, shifted gauge like the OVT one: x -> s x + t,
+  // w -> (s^2 - s) |x|^2 + 2 t.(s x) change every power distance into s times it
+  // plus one function of y, so the cells are the same, with the sites far outside
+  // them (bench_soak seed 250). A fifth site, hidden, is to be revived.
+  const Domain2 box = Domain2::box(Vec2(0, 0), Vec2(2, 1));
+  Points<2> plain(2, 5);
+  plain << 0.5, 1.5, 0.5, 1.5, -50, 0.25, 0.25, 0.75, 0.75, 50;
+  Eigen::VectorXd plain_w = Eigen::VectorXd::Zero(5);
+  plain_w[4] = -1e6;
+  const double s = 0.05;
+  const Vec2 t(3, -2);
+  Points<2> squashed(2, 5);
+  Eigen::VectorXd squashed_w(5);
+  for (int i = 0; i < 5; ++i) {
+    squashed.col(i) = s * plain.col(i) + t;
+    squashed_w[i] = s * plain_w[i] + (s * s - s) * plain.col(i).squaredNorm() + 2 * t.dot(s * plain.col(i));
+  }
+  std::vector<double> measures[2];
+  int gauge = 0;
+  for (auto* sw : {&plain, &squashed}) {
+    Points<2>& sites = *sw;
+    Eigen::VectorXd& weights = gauge == 0 ? plain_w : squashed_w;
+    PowerDiagram2 d;
+    d.compute(sites, weights, box);
+    for (int i = 0; i < 4; ++i) CHECK(d.cell(i).measure == doctest::Approx(0.5));
+    REQUIRE(d.cell(4).empty);
+    // Revive site 4 in cell 0 ([0, 1] x [0, 0.5], short axis y): the host keeps
+    // exactly [0, 1] x [0, 0.25] (it loses only to the new site, across y = 0.25),
+    // the new cell holds [0, 1] x [0.25, 0.5] and a little of the neighbours.
+    Vec2 site;
+    split_weighted<2>(d, sites, weights, 0, SplitAxis::short_axis, site, weights[4]);
+    sites.col(4) = site;
+    d.compute(sites, weights, box);
+    REQUIRE_FALSE(d.cell(4).empty);
+    CHECK(d.cell(0).measure == doctest::Approx(0.25).epsilon(1e-12));
+    CHECK(d.cell(0).centroid.y() == doctest::Approx(0.125).epsilon(1e-12));
+    CHECK(d.cell(4).measure > 0.25);
+    CHECK(d.cell(4).measure < 0.4);
+    CHECK(d.total_measure() == doctest::Approx(2).epsilon(1e-14));
+    for (int i = 0; i < 5; ++i) measures[gauge].push_back(d.cell(i).measure);
+    ++gauge;
+  }
+  // The same cells in both gauges: the split follows the gauge.
+  for (int i = 0; i < 5; ++i) CHECK(measures[1][i] == doctest::Approx(measures[0][i]).epsilon(1e-9));
+}
+
 TEST_CASE("OVT with f = |x|^2 is CVT") {
   const auto paraboloid = make_builtin_field("x2y2");
   const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));

@@ -38,7 +38,7 @@ TEST_CASE("soak seed 65: metric initialization in a thin triangle leaves no empt
 // bench_soak --seed 250 --runs 1: the same in a thin pentagon with f = 4 x^4 (convex,
 // so the metric initialization runs): 2 of 55 cells stay empty (6 with these options),
 // also after 3b43e82. Open: optimizer/src/mesher.cpp.
-TEST_CASE("soak seed 250: metric initialization in a thin pentagon leaves no empty cell" * doctest::skip()) {
+TEST_CASE("soak seed 250: metric initialization in a thin pentagon leaves no empty cell") {
   const Domain2 pentagon = convex_polygon_domain({Vec2(-0.23303007533427206, -0.49071901571592225),
                                                   Vec2(-1.6840011420218446, -1.0061121770702541),
                                                   Vec2(0.2303806828276731, -1.1405107096434679),

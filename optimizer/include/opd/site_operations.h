@@ -44,6 +44,24 @@ enum class SplitAxis { short_axis, long_axis };
 template <int D>
 void split_cell(const CellShape<D>& shape, SplitAxis axis, Vec<D>& site, Vec<D>& new_site);
 
+// The same split for the weighted site `host` of a diagram, in any gauge of
+// the diagram (positions and weights that give the same cells, e.g. the OVT
+// one, whose sites lie far from their cells): the host stays, and the new site
+// x_h + d gets the weight whose bisector with the host is the plane through
+// the host cell's centroid c across d: w_h + d.(2 (x_h - c) + d). The new power
+// distance is then below the host's exactly where d.(y - c) > 0, so the host
+// keeps its cell's part below that plane and the new cell holds the part
+// above it: positive measure (a plane through a centroid leaves mass on both
+// sides), which split_cell's move (both sites into the cell, equal weights)
+// only gives when sites sit in their cells. d is split_cell's step (a quarter
+// of the short side) times the gauge's scale, the ratio of site distances to
+// centroid distances to the host's neighbours (1 for sites at their
+// centroids): so the new site disturbs the neighbours as little as in the
+// plain gauge.
+template <int D>
+void split_weighted(const PowerDiagram<D>& diagram, const Points<D>& sites, const Eigen::VectorXd& weights, int host,
+                    SplitAxis axis, Vec<D>& new_site, double& new_weight);
+
 // Moves every site by lambda * short_length * (random vector in the unit ball),
 // clamped to the domain's bounding box.
 template <int D>
