@@ -151,10 +151,16 @@ class Mesher {
   // cells landed elsewhere and the revived one stayed empty (bench_soak seed
   // 250). With weights free, the host therefore stays and the revived site
   // gets the weight whose bisector with it is the split plane
-  // (split_weighted): a non-empty cell in any gauge. Positions-only stages
-  // keep the paper's move (weights as they are) and use split_weighted for a
-  // cell still empty after it. Each round recomputes the diagram to check;
-  // one revival can still lose its part to another's, hence the rounds.
+  // (split_weighted): a non-empty cell in any gauge. The diagram is
+  // recomputed after each such split, so the next one sees it (else a later
+  // revived cell could swallow an earlier one). Positions-only stages keep
+  // the paper's move (weights as they are) and use split_weighted for a cell
+  // still empty after it, in a second round.
+  //
+  // In that gauge the local search itself is ill-conditioned and can hide
+  // cells again (bench_soak seed 298: 4 revived, 45 of 71 empty after the
+  // search, either move): if it leaves more empty cells than the revival did,
+  // the revived state is kept instead.
   void revive_empty(Points<D>& sites, Eigen::VectorXd& weights, bool with_weights) {
     if (energy_.n_empty == 0) return;
     for (int round = 0; round < 3 && energy_.n_empty > 0; ++round) {
@@ -167,11 +173,11 @@ class Mesher {
         if (next == int(order.size())) break;
         const int host = order[next++];
         if (weighted) {
-          // diagram_ is of (sites, weights) before this round's moves; the host
-          // and its neighbours are not moved within a round.
           Vec<D> site;
           split_weighted<D>(diagram_, sites, weights, host, o_.split_axis, site, weights[i]);
           sites.col(i) = site;
+          diagram_.compute(sites, weights, domain_, DiagramOptions{o_.local.energy.threads, 2.0});
+          ++evaluations_;
         } else {
           Vec<D> a, b;
           split(host, a, b);
@@ -182,8 +188,16 @@ class Mesher {
       }
       analyze(sites, weights);
     }
+    const Points<D> revived = sites;
+    const Eigen::VectorXd revived_weights = weights;
+    const int revived_empty = energy_.n_empty;
     search(sites, weights, with_weights);
     analyze(sites, weights);
+    if (energy_.n_empty > revived_empty) {
+      sites = revived;
+      weights = revived_weights;
+      analyze(sites, weights);
+    }
   }
 
   void initialize(Init& used) {
