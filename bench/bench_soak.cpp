@@ -65,8 +65,12 @@ Domain2 random_domain2(Rng& rng, std::string& what) {
     }
     case 1: {
       const int segments = integer(rng, 8, 128);
-      what = "disk/" + std::to_string(segments);
-      return disk_domain(c, uniform(rng, 0.3, 2), segments);
+      const double radius = uniform(rng, 0.3, 2);
+      // Centre and radius in full, so that a failure can be rebuilt as a test.
+      char text[96];
+      std::snprintf(text, sizeof text, "[(%.17g,%.17g) r=%.17g]", c.x(), c.y(), radius);
+      what = "disk/" + std::to_string(segments) + text;
+      return disk_domain(c, radius, segments);
     }
     default: {
       // Points at sorted angles on an ellipse: a convex polygon.
@@ -159,6 +163,7 @@ struct Problem {
   int dim = 2;
   std::string domain, f, rho, init;
   int n = 0;
+  std::string schedule;  // the short schedule's draws (batches, stage iterations)
 };
 
 template <int D>
@@ -198,6 +203,10 @@ std::string run_one(unsigned long long seed, bool full_schedule, const std::stri
   options.n_sites = p.dim == 2 ? integer(rng, 5, 300) : integer(rng, 5, 60);
   const int batches = integer(rng, 1, 3);
   const int position_iterations = integer(rng, 0, 1), weight_iterations = integer(rng, 0, 1);
+  p.schedule = full_schedule ? "full schedule"
+                             : "batches=" + std::to_string(batches) + " position_iterations=" +
+                                   std::to_string(position_iterations) +
+                                   " weight_iterations=" + std::to_string(weight_iterations);
   if (!full_schedule) {
     options.batches = batches;
     options.position_iterations = position_iterations;
@@ -269,7 +278,7 @@ int main(int argc, char** argv) {
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const std::string description = std::to_string(p.dim) + "D " + p.domain + " n=" + std::to_string(p.n) +
-                                    " init=" + p.init + " f=\"" + p.f + "\"" + (p.rho.empty() ? "" : " rho=\"" + p.rho + "\"");
+                                    " init=" + p.init + " f=\"" + p.f + "\"" + (p.rho.empty() ? "" : " rho=\"" + p.rho + "\"") + " " + p.schedule;
     if (!problem.empty()) {
       ++failures;
       std::printf("FAIL seed %llu (%s): %s\n", seed + k, description.c_str(), problem.c_str());

@@ -37,7 +37,10 @@ TEST_CASE("soak seed 65: metric initialization in a thin triangle leaves no empt
 
 // bench_soak --seed 250 --runs 1: the same in a thin pentagon with f = 4 x^4 (convex,
 // so the metric initialization runs): 2 of 55 cells stay empty (6 with these options),
-// also after 3b43e82. Open: optimizer/src/mesher.cpp.
+// also after 3b43e82. The revival moved an empty site into the highest-error cell
+// split at its centroid, which in the OVT gauge (sites far from their cells) gave
+// no cell; passes since revived sites get the weight that wins them half the host
+// (split_weighted, robust2).
 TEST_CASE("soak seed 250: metric initialization in a thin pentagon leaves no empty cell") {
   const Domain2 pentagon = convex_polygon_domain({Vec2(-0.23303007533427206, -0.49071901571592225),
                                                   Vec2(-1.6840011420218446, -1.0061121770702541),
@@ -61,4 +64,32 @@ TEST_CASE("soak seed 250: metric initialization in a thin pentagon leaves no emp
   PowerDiagram2 diagram;
   diagram.compute(result.sites, result.weights, pentagon);
   CHECK(diagram.empty_count() == 0);
+}
+
+// bench_soak --seed 298 --runs 1 (after main's a37f9db reseeded the soak): metric
+// initialization, f = radial3 in a disk. The first weighted revival placed each
+// site against a stale diagram and kept the local search's result, which hid 45
+// of 71 cells again: 59 empty at the end (the paper's move gave 0 by chance).
+// Passes since each split sees the previous ones and a search that hides more
+// cells than the revival left is undone.
+TEST_CASE("soak seed 298: metric initialization in a disk with radial3 leaves no empty cell") {
+  const Domain2 disk = disk_domain(Vec2(1.4924751752812777, 0.1686944782638089), 1.318345433097001, 125);
+  const auto f = make_field("radial3");
+  MesherOptions o;
+  o.seed = 298;
+  o.n_sites = 71;
+  o.init = Init::metric;
+  o.batches = 2;
+  o.position_iterations = 0;
+  o.weight_iterations = 1;
+  o.max_rejections = 1;
+  o.local.max_iterations = 12;
+  o.mcm_lbfgs_iterations = 6;
+  o.lloyd_iterations = 5;
+  const MeshResult<2> result = optimal_power_diagram<2>(disk, *f, nullptr, o);
+  CHECK(result.n_empty == 0);
+  PowerDiagram2 diagram;
+  diagram.compute(result.sites, result.weights, disk);
+  CHECK(diagram.empty_count() == 0);
+  CHECK(diagram.total_measure() == doctest::Approx(disk.measure()).epsilon(1e-9));
 }
