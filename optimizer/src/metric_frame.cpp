@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "opd/cell_quadrature.h"
+#include "opd/scalar_field.h"
 #include "opd/power_diagram.h"
 
 namespace opd {
@@ -13,18 +14,6 @@ namespace {
 
 template <int D>
 using Matrix = Eigen::Matrix<double, D, D>;
-
-// Unpacks the (xx, yy, zz, xy, xz, yz) layout of ScalarField::hessians.
-template <int D>
-Matrix<D> unpack_hessian(const double* h) {
-  Matrix<D> H;
-  if constexpr (D == 2) {
-    H << h[0], h[3], h[3], h[1];
-  } else {
-    H << h[0], h[3], h[4], h[3], h[1], h[5], h[4], h[5], h[2];
-  }
-  return H;
-}
 
 template <int D>
 void pack_hessian(const Matrix<D>& H, double* h) {
@@ -66,7 +55,7 @@ MetricFrame<D> mean_metric_frame(const Domain<D>& domain, const ScalarField& f, 
   Matrix<D> mean_log = Matrix<D>::Zero();
   double total = 0;
   for (int s = 0; s < q.size(); ++s) {
-    const Matrix<D> H = unpack_hessian<D>(&hessian[6 * s]);
+    const Matrix<D> H = hessian_matrix<D>(&hessian[6 * s]);
     if (!H.allFinite() || !(density[s] >= 0) || !std::isfinite(density[s])) continue;
     const Eigen::SelfAdjointEigenSolver<Matrix<D>> eigen(H);
     Eigen::Matrix<double, D, 1> lambda = eigen.eigenvalues().cwiseAbs();
@@ -160,7 +149,7 @@ template <int D>
 void FieldInFrame<D>::hessians(const PointBatch& batch, double* out) const {
   field_.hessians(to_x(batch), out);
   for (int k = 0; k < batch.size; ++k)
-    pack_hessian<D>(frame_.B.transpose() * unpack_hessian<D>(out + 6 * k) * frame_.B, out + 6 * k);
+    pack_hessian<D>(frame_.B.transpose() * hessian_matrix<D>(out + 6 * k) * frame_.B, out + 6 * k);
 }
 
 template MetricFrame<2> mean_metric_frame<2>(const Domain<2>&, const ScalarField&, const ScalarField*, double);

@@ -7,22 +7,13 @@
 #include <Eigen/Eigenvalues>
 
 #include "opd/cell_quadrature.h"
+#include "opd/scalar_field.h"
 
 namespace opd {
 namespace {
 
 template <int D>
 using Matrix = Eigen::Matrix<double, D, D>;
-
-template <int D>
-Matrix<D> hessian_at(const double* h) {
-  Matrix<D> H;
-  if constexpr (D == 2)
-    H << h[0], h[3], h[3], h[1];
-  else
-    H << h[0], h[3], h[4], h[3], h[1], h[5], h[4], h[5], h[2];
-  return H;
-}
 
 template <int D>
 PointBatch batch_of(const QuadraturePoints& q) {
@@ -68,7 +59,7 @@ CellMetrics cell_metrics(const PowerDiagram<D>& diagram, const ScalarField& f, c
     Matrix<D> mean = Matrix<D>::Zero();
     double rho_mean = 0;
     for (int k = 0; k < q.size(); ++k) {
-      mean += q.weight[k] * hessian_at<D>(&h[6 * k]);
+      mean += q.weight[k] * hessian_matrix<D>(&h[6 * k]);
       rho_mean += q.weight[k] * r[k];
     }
     mean /= cell.measure;
@@ -86,7 +77,7 @@ CellMetrics cell_metrics(const PowerDiagram<D>& diagram, const ScalarField& f, c
     double variation = 0, diameter2 = 0;
     for (int a = 0; a < corners.size(); ++a)
       for (int b = a + 1; b < corners.size(); ++b) {
-        variation = std::max(variation, (hessian_at<D>(&hc[6 * a]) - hessian_at<D>(&hc[6 * b])).norm());
+        variation = std::max(variation, (hessian_matrix<D>(&hc[6 * a]) - hessian_matrix<D>(&hc[6 * b])).norm());
         const Vec<D> d = point_of<D>(corners, a) - point_of<D>(corners, b);
         diameter2 = std::max(diameter2, d.dot(absolute * d));
       }

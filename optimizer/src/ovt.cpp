@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "opd/cell_quadrature.h"
+#include "opd/scalar_field.h"
 
 namespace opd {
 namespace {
@@ -119,13 +120,7 @@ bool is_convex_on(const PowerDiagram<D>& diagram, const ScalarField& f, double t
   std::vector<double> h(6 * q.size());
   f.hessians(PointBatch{q.x.data(), q.y.data(), D == 3 ? q.z.data() : nullptr, q.size()}, h.data());
   for (int k = 0; k < q.size(); ++k) {
-    Eigen::Matrix<double, D, D> H;
-    if constexpr (D == 2) {
-      H << h[6 * k], h[6 * k + 3], h[6 * k + 3], h[6 * k + 1];
-    } else {
-      H << h[6 * k], h[6 * k + 3], h[6 * k + 4], h[6 * k + 3], h[6 * k + 1], h[6 * k + 5], h[6 * k + 4],
-          h[6 * k + 5], h[6 * k + 2];
-    }
+    const Eigen::Matrix<double, D, D> H = hessian_matrix<D>(&h[6 * k]);
     const auto values = Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>>(H).eigenvalues();
     if (values[0] < -tolerance * values.cwiseAbs().maxCoeff()) return false;
   }

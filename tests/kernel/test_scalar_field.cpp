@@ -195,3 +195,35 @@ TEST_CASE("default derivatives: empty batch, NaN propagates without throwing") {
   CHECK(std::isnan(g[3]));
   CHECK(std::isnan(h[6]));
 }
+
+namespace {
+
+// f = y^T A y / 2 with a symmetric A whose entries all differ: its Hessian is A.
+class Quadratic final : public opd::ScalarField {
+ public:
+  Eigen::Matrix3d A = (Eigen::Matrix3d() << 2, 1, 4, 1, -3, 5, 4, 5, 6).finished();
+  void values(const opd::PointBatch& batch, double* out) const override {
+    for (int k = 0; k < batch.size; ++k) {
+      const Eigen::Vector3d p(batch.x[k], batch.y[k], batch.z ? batch.z[k] : 0.0);
+      out[k] = 0.5 * p.dot(A * p);
+    }
+  }
+  std::string description() const override { return "quadratic"; }
+};
+
+}  // namespace
+
+TEST_CASE("hessian_matrix unpacks the hessians() layout into the field's Hessian matrix") {
+  const Quadratic f;
+  const double x[2] = {0.3, -0.7}, y[2] = {0.1, 0.4}, z[2] = {-0.2, 0.9};
+  double h[12];
+  f.hessians(opd::PointBatch{x, y, z, 2}, h);
+  for (int k = 0; k < 2; ++k) CHECK((opd::hessian_matrix<3>(&h[6 * k]) - f.A).norm() < 1e-6);
+  // 2D batch: the field on z = 0, whose Hessian is A's upper-left block.
+  f.hessians(opd::PointBatch{x, y, nullptr, 2}, h);
+  for (int k = 0; k < 2; ++k) CHECK((opd::hessian_matrix<2>(&h[6 * k]) - f.A.topLeftCorner<2, 2>()).norm() < 1e-6);
+  // The layout itself, on exact values: (xx, yy, zz, xy, xz, yz).
+  const double packed[6] = {1, 2, 3, 4, 5, 6};
+  CHECK(opd::hessian_matrix<3>(packed) == (Eigen::Matrix3d() << 1, 4, 5, 4, 2, 6, 5, 6, 3).finished());
+  CHECK(opd::hessian_matrix<2>(packed) == (Eigen::Matrix2d() << 1, 4, 4, 2).finished());
+}

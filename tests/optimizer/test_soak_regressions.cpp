@@ -2,11 +2,47 @@
 // smallest reproducer. Skipped ones are open bugs: remove the skip with the fix.
 #include <doctest/doctest.h>
 
+#include <string>
+
 #include "opd/field_factory.h"
 #include "opd/mesher.h"
 #include "opd/power_diagram.h"
 
 using namespace opd;
+
+namespace {
+
+// bench_soak's short schedule (bench/bench_soak.cpp, run_one) with the metric
+// initialization; stage iterations and batches as the failing run drew them.
+MesherOptions soak_options(int seed, int n_sites, int batches, int position_iterations, int weight_iterations) {
+  MesherOptions o;
+  o.seed = seed;
+  o.n_sites = n_sites;
+  o.init = Init::metric;
+  o.batches = batches;
+  o.position_iterations = position_iterations;
+  o.weight_iterations = weight_iterations;
+  o.max_rejections = 1;
+  o.local.max_iterations = 12;
+  o.mcm_lbfgs_iterations = 6;
+  o.lloyd_iterations = 5;
+  return o;
+}
+
+// bench_soak's checks: no empty cell, by the result and by a fresh diagram of the
+// returned sites, whose measures sum to the domain's.
+void check_no_empty_cell(const Domain2& domain, const std::string& f, const std::string& rho, const MesherOptions& o) {
+  const auto field = make_field(f);
+  const auto density = rho.empty() ? nullptr : make_field(rho);
+  const MeshResult<2> result = optimal_power_diagram<2>(domain, *field, density.get(), o);
+  CHECK(result.n_empty == 0);
+  PowerDiagram2 diagram;
+  diagram.compute(result.sites, result.weights, domain);
+  CHECK(diagram.empty_count() == 0);
+  CHECK(diagram.total_measure() == doctest::Approx(domain.measure()).epsilon(1e-9));
+}
+
+}  // namespace
 
 // bench_soak --seed 65 --runs 1: the metric (OVT) initialization in a thin triangle
 // left 77 of 198 cells empty, and the three revival rounds at the end did not bring
@@ -16,23 +52,9 @@ TEST_CASE("soak seed 65: metric initialization in a thin triangle leaves no empt
   const Domain2 triangle = convex_polygon_domain({Vec2(-0.82061479528166026, 0.74916067976040113),
                                                   Vec2(-0.93731848905351778, 0.83904837751285766),
                                                   Vec2(-0.7555100106384145, -0.25415026212550179)});
-  const auto f = make_field("(3.60059)*x^2+(18.8883)*y^2+(-13.6411)*x*y+(-0.262824)*x");
-  const auto rho = make_field("1+(0.731123)*sin((1.76197)*x+y)");
-  MesherOptions o;
-  o.seed = 65;
-  o.n_sites = 198;
-  o.init = Init::metric;
-  o.position_iterations = 0;
-  o.weight_iterations = 0;
-  o.max_rejections = 1;
-  o.local.max_iterations = 12;
-  o.mcm_lbfgs_iterations = 6;
-  o.lloyd_iterations = 5;
-  const MeshResult<2> result = optimal_power_diagram<2>(triangle, *f, rho.get(), o);
-  CHECK(result.n_empty == 0);
-  PowerDiagram2 diagram;
-  diagram.compute(result.sites, result.weights, triangle);
-  CHECK(diagram.empty_count() == 0);
+  // The paper's 20 batches, no MCM stage: the reproducer's options, not the draws.
+  check_no_empty_cell(triangle, "(3.60059)*x^2+(18.8883)*y^2+(-13.6411)*x*y+(-0.262824)*x",
+                      "1+(0.731123)*sin((1.76197)*x+y)", soak_options(65, 198, 20, 0, 0));
 }
 
 // bench_soak --seed 250 --runs 1: the same in a thin pentagon with f = 4 x^4 (convex,
@@ -47,49 +69,16 @@ TEST_CASE("soak seed 250: metric initialization in a thin pentagon leaves no emp
                                                   Vec2(0.2303806828276731, -1.1405107096434679),
                                                   Vec2(0.56315068727270856, -0.98126951965839004),
                                                   Vec2(0.61749981217416727, -0.90940165843612097)});
-  const auto f = make_field("(4.01235)*x^4");
-  const auto rho = make_field("1+(0.729033)*sin((0.924478)*x+y)");
-  MesherOptions o;
-  o.seed = 250;
-  o.n_sites = 55;
-  o.init = Init::metric;
-  o.position_iterations = 0;
-  o.weight_iterations = 0;
-  o.max_rejections = 1;
-  o.local.max_iterations = 12;
-  o.mcm_lbfgs_iterations = 6;
-  o.lloyd_iterations = 5;
-  const MeshResult<2> result = optimal_power_diagram<2>(pentagon, *f, rho.get(), o);
-  CHECK(result.n_empty == 0);
-  PowerDiagram2 diagram;
-  diagram.compute(result.sites, result.weights, pentagon);
-  CHECK(diagram.empty_count() == 0);
+  check_no_empty_cell(pentagon, "(4.01235)*x^4", "1+(0.729033)*sin((0.924478)*x+y)", soak_options(250, 55, 20, 0, 0));
 }
 
 // bench_soak --seed 298 --runs 1 (after main's a37f9db reseeded the soak): metric
 // initialization, f = radial3 in a disk. The first weighted revival placed each
 // site against a stale diagram and kept the local search's result, which hid 45
-// of 71 cells again: 59 empty at the end (the paper's move gave 0 by chance).
+// of 71 cells again: 59 empty at the end (the paper's move gave 0 here).
 // Passes since each split sees the previous ones and a search that hides more
 // cells than the revival left is undone.
 TEST_CASE("soak seed 298: metric initialization in a disk with radial3 leaves no empty cell") {
   const Domain2 disk = disk_domain(Vec2(1.4924751752812777, 0.1686944782638089), 1.318345433097001, 125);
-  const auto f = make_field("radial3");
-  MesherOptions o;
-  o.seed = 298;
-  o.n_sites = 71;
-  o.init = Init::metric;
-  o.batches = 2;
-  o.position_iterations = 0;
-  o.weight_iterations = 1;
-  o.max_rejections = 1;
-  o.local.max_iterations = 12;
-  o.mcm_lbfgs_iterations = 6;
-  o.lloyd_iterations = 5;
-  const MeshResult<2> result = optimal_power_diagram<2>(disk, *f, nullptr, o);
-  CHECK(result.n_empty == 0);
-  PowerDiagram2 diagram;
-  diagram.compute(result.sites, result.weights, disk);
-  CHECK(diagram.empty_count() == 0);
-  CHECK(diagram.total_measure() == doctest::Approx(disk.measure()).epsilon(1e-9));
+  check_no_empty_cell(disk, "radial3", "", soak_options(298, 71, 2, 0, 1));
 }

@@ -12,6 +12,8 @@
 
 #include <string>
 
+#include <Eigen/Core>
+
 namespace opd {
 
 // Points in structure-of-arrays form: point k is (x[k], y[k], z[k]), k < size.
@@ -72,5 +74,20 @@ class ScalarField {
   // in hot loops.
   double value(double x, double y, double z = 0) const;
 };
+
+// The D x D Hessian packed at `h` in the layout of ScalarField::hessians
+// (xx, yy, zz, xy, xz, yz); in 2D the z entries are ignored. The one place that
+// knows the layout, for every caller that needs the matrix.
+template <int D>
+Eigen::Matrix<double, D, D> hessian_matrix(const double* h) {
+  static_assert(D == 2 || D == 3, "2D or 3D");
+  Eigen::Matrix<double, D, D> H;
+  if constexpr (D == 2) {
+    H << h[0], h[3], h[3], h[1];
+  } else {
+    H << h[0], h[3], h[4], h[3], h[1], h[5], h[4], h[5], h[2];
+  }
+  return H;
+}
 
 }  // namespace opd
