@@ -1,5 +1,6 @@
 #include "opd/site_operations.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -91,20 +92,23 @@ void split_cell(const CellShape<D>& shape, SplitAxis axis, Vec<D>& site, Vec<D>&
 template <int D>
 void split_weighted(const PowerDiagram<D>& diagram, const Points<D>& sites, const Eigen::VectorXd& weights, int host,
                     SplitAxis axis, Vec<D>& new_site, double& new_weight) {
-  const CellView<D> cell = diagram.cell(host);
-  const CellShape<D> shape = cell_shape<D>(cell);
-  double site_distance = 0, centroid_distance = 0;
-  for (int f = 0; f < cell.facet_count; ++f) {
-    const int j = cell.facet[f].neighbor;
-    if (j < 0 || diagram.cell(j).empty) continue;
-    site_distance += (sites.col(j) - sites.col(host)).norm();
-    centroid_distance += (diagram.cell(j).centroid - cell.centroid).norm();
-  }
-  const double scale = site_distance > 0 && centroid_distance > 0 ? site_distance / centroid_distance : 1.0;
+  const CellShape<D> shape = cell_shape<D>(diagram.cell(host));
+  // The new cell also takes a band of every cell j beyond the host's, of depth
+  // at most |d| / |x_j - x_h| times the distance from the centroid (there its
+  // power distance drops below j's): a step of 0.1 times the nearest other
+  // site keeps that within a tenth, in every gauge (the step follows the
+  // sites' spacing, not the cells'). A step from the cells' size took whole
+  // neighbourhoods where the sites are packed tighter than the cells
+  // (bench_soak seed 925: 10 revivals emptied 136 cells).
+  const Vec<D> x = sites.col(host);
+  double nearest = INFINITY;
+  for (int j = 0; j < int(sites.cols()); ++j)
+    if (j != host && !diagram.cell(j).empty) nearest = std::min(nearest, (sites.col(j) - x).norm());
   Vec<D> a, b;
   split_cell<D>(shape, axis, a, b);
-  const Vec<D> d = 0.5 * scale * (b - a);
-  const Vec<D> x = sites.col(host);
+  const double step = std::isfinite(nearest) && nearest > 0 ? 0.1 * nearest : 0.5 * (b - a).norm();
+  const Vec<D> axis_direction = (b - a).norm() > 0 ? Vec<D>((b - a).normalized()) : Vec<D>(Vec<D>::Unit(0));
+  const Vec<D> d = step * axis_direction;
   new_site = x + d;
   // Bisector of (x, w) and (x + d, w'): 2 d.y = d.(2x + d) + w - w'; through the
   // centroid c iff w' = w + d.(2 (x - c) + d), written with differences so that

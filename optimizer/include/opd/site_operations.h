@@ -56,11 +56,10 @@ void split_cell(const CellShape<D>& shape, SplitAxis axis, Vec<D>& site, Vec<D>&
 // keeps its cell's part below that plane and the new cell holds the part
 // above it: positive measure (a plane through a centroid leaves mass on both
 // sides), which split_cell's move (both sites into the cell, equal weights)
-// only gives when sites sit in their cells. d is split_cell's step (a quarter
-// of the short side) times the gauge's scale, the ratio of site distances to
-// centroid distances to the host's neighbours (1 for sites at their
-// centroids): so the new site disturbs the neighbours as little as in the
-// plain gauge.
+// only gives when sites sit in their cells. d runs along split_cell's axis;
+// its length is a tenth of the distance from the host to the nearest other
+// site (with a non-empty cell), which bounds how much the new cell takes from
+// the other cells in every gauge (see the .cpp).
 template <int D>
 void split_weighted(const PowerDiagram<D>& diagram, const Points<D>& sites, const Eigen::VectorXd& weights, int host,
                     SplitAxis axis, Vec<D>& new_site, double& new_weight);
