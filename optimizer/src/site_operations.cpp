@@ -92,21 +92,34 @@ void split_cell(const CellShape<D>& shape, SplitAxis axis, Vec<D>& site, Vec<D>&
 template <int D>
 void split_weighted(const PowerDiagram<D>& diagram, const Points<D>& sites, const Eigen::VectorXd& weights, int host,
                     SplitAxis axis, Vec<D>& new_site, double& new_weight) {
-  const CellShape<D> shape = cell_shape<D>(diagram.cell(host));
-  // The new cell also takes a band of every cell j beyond the host's, of depth
-  // at most |d| / |x_j - x_h| times the distance from the centroid (there its
-  // power distance drops below j's): a step of 0.1 times the nearest other
-  // site keeps that within a tenth, in every gauge (the step follows the
-  // sites' spacing, not the cells'). A step from the cells' size took whole
-  // neighbourhoods where the sites are packed tighter than the cells
-  // (bench_soak seed 925: 10 revivals emptied 136 cells).
+  const CellView<D> cell = diagram.cell(host);
+  const CellShape<D> shape = cell_shape<D>(cell);
   const Vec<D> x = sites.col(host);
-  double nearest = INFINITY;
+  // The gauge's scale: site distances over centroid distances to the host's
+  // neighbours (1 for sites at their centroids; s in a gauge squashed by s).
+  double site_distance = 0, centroid_distance = 0, nearest = INFINITY;
+  for (int f = 0; f < cell.facet_count; ++f) {
+    const int j = cell.facet[f].neighbor;
+    if (j < 0 || diagram.cell(j).empty) continue;
+    site_distance += (sites.col(j) - x).norm();
+    centroid_distance += (diagram.cell(j).centroid - cell.centroid).norm();
+  }
   for (int j = 0; j < int(sites.cols()); ++j)
     if (j != host && !diagram.cell(j).empty) nearest = std::min(nearest, (sites.col(j) - x).norm());
+  const double scale = site_distance > 0 && centroid_distance > 0 ? site_distance / centroid_distance : 1.0;
   Vec<D> a, b;
   split_cell<D>(shape, axis, a, b);
-  const double step = std::isfinite(nearest) && nearest > 0 ? 0.1 * nearest : 0.5 * (b - a).norm();
+  // The step: half of split_cell's, in the gauge's scale, but at most a tenth
+  // of the distance to the nearest other site. The new cell also takes a band
+  // of every cell j beyond the host's, of depth up to |d| / |x_j - x_h| times
+  // the distance from the centroid (there its power distance drops below
+  // j's): where sites are packed tighter than the gauge's scale says, the
+  // full step took whole neighbourhoods (bench_soak seed 925: 10 revivals
+  // emptied 136 cells). Not below 1e-3 of the full step either: a host split
+  // again and again would otherwise shrink it geometrically, until cells
+  // exist by power differences of 1e-14 that the frame's back-mapping erases.
+  const double full = 0.5 * scale * (b - a).norm();
+  const double step = std::isfinite(nearest) ? std::min(full, std::max(0.1 * nearest, 1e-3 * full)) : full;
   const Vec<D> axis_direction = (b - a).norm() > 0 ? Vec<D>((b - a).normalized()) : Vec<D>(Vec<D>::Unit(0));
   const Vec<D> d = step * axis_direction;
   new_site = x + d;

@@ -82,3 +82,18 @@ TEST_CASE("soak seed 298: metric initialization in a disk with radial3 leaves no
   const Domain2 disk = disk_domain(Vec2(1.4924751752812777, 0.1686944782638089), 1.318345433097001, 125);
   check_no_empty_cell(disk, "radial3", "", soak_options(298, 71, 2, 0, 1));
 }
+
+// bench_soak --seed 925 --runs 1 (the 3000-run soak): metric initialization, f =
+// radial3 in a thin heptagon. Failed with main's revival (the paper's move), and
+// with a weighted revival whose step followed the cells (10 revivals emptied 136
+// cells) or a tenth of the nearest site alone (hosts split again and again gave
+// revived cells that existed in the metric frame by power differences of 1e-14,
+// and 15 of them vanished when the diagram was mapped back to the world).
+TEST_CASE("soak seed 925: metric initialization in a thin heptagon with radial3 leaves no empty cell") {
+  const Domain2 heptagon = convex_polygon_domain(
+      {Vec2(-0.069469750280022002, 0.057066966582922485), Vec2(-0.77032819398878771, -0.93795045958558421),
+       Vec2(-0.6867486917589104, -1.1384712856204571), Vec2(-0.59822400987223845, -1.2589819760690464),
+       Vec2(-0.47622488584189338, -1.3308505883556188), Vec2(-0.4659230738057405, -1.3327562345353794),
+       Vec2(-0.44608707572209277, -1.3346972634665653)});
+  check_no_empty_cell(heptagon, "radial3", "", soak_options(925, 176, 3, 1, 0));
+}
