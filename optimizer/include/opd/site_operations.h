@@ -57,9 +57,9 @@ void split_cell(const CellShape<D>& shape, SplitAxis axis, Vec<D>& site, Vec<D>&
 // above it: positive measure (a plane through a centroid leaves mass on both
 // sides), which split_cell's move (both sites into the cell, equal weights)
 // only gives when sites sit in their cells. d runs along split_cell's axis;
-// its length is a tenth of the distance from the host to the nearest other
-// site (with a non-empty cell), which bounds how much the new cell takes from
-// the other cells in every gauge (see the .cpp).
+// its length is half of split_cell's step times the gauge's scale (site over
+// centroid distances to the neighbours), capped at a tenth of the distance to
+// the nearest other site and kept above 1e-3 of that step (why: see the .cpp).
 template <int D>
 void split_weighted(const PowerDiagram<D>& diagram, const Points<D>& sites, const Eigen::VectorXd& weights, int host,
                     SplitAxis axis, Vec<D>& new_site, double& new_weight);
