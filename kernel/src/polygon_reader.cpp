@@ -130,8 +130,13 @@ void check_polygon(const PolygonWithHoles& polygon, const std::string& name) {
       twice += orient(loop[0], a, b);
       extent = std::max(extent, (b - a).norm());
     }
-    if (!(std::abs(twice) > 1e-14 * extent * extent))
-      throw std::invalid_argument(where(name, line_of(l, 0)) + what + " has zero area");
+    // The cell builder snaps to planes within ~1e-14 of a cell's size: a loop
+    // thinner than 1e-10 of its extent is below what it can resolve (fuzz:
+    // a triangle 3e-13 wide and 10 long got cells summing to twice its area).
+    if (!(std::abs(twice) > 1e-10 * extent * extent))
+      throw std::invalid_argument(where(name, line_of(l, 0)) + what + " has (almost) zero area: " +
+                                  std::to_string(std::abs(twice) / 2) + " for edges up to " + std::to_string(extent) +
+                                  " long");
   }
   // Every pair of edges that may meet (sweep over x): none may, except
   // consecutive edges of one loop at their shared vertex.

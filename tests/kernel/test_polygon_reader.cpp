@@ -65,6 +65,9 @@ TEST_CASE("malformed polygons: a clear error naming the file and the line") {
   check_error("0 0\n1 0\n\n0 1\n", 1, "needs at least 3");
   check_error("0 0\n1 0\n1 0\n0 1\n", 3, "repeats the previous");
   check_error("0 0\n1 0\n2 0\n", 1, "zero area");
+  // fuzz_polygon_reader: 3e-13 wide, 10 long: below what the cell builder resolves
+  // (cells summed to twice its area). A 1e-8 sliver is still a domain.
+  check_error("3e-13 0\n0 10\n0 1\n", 1, "zero area");
   // A bow tie: the edge from line 3 crosses the edge from line 1.
   check_error("0 0\n2 2\n2 0\n0 1\n", 3, "self-intersecting");
   // A figure eight touching itself at a vertex.
