@@ -121,13 +121,23 @@ Domain<D> Domain<D>::from_pieces(std::vector<ConvexPiece<D>> pieces, std::vector
 
 namespace {
 
+// The axis a if normal is exactly +-e_a, else -1. (|normal[a]| == 1 alone is
+// not enough: the unit normal of a slope of 1e-9 has a first component of
+// exactly 1 in double precision, fuzz_polygon_reader.)
+template <int D>
+int axis_of(const Vec<D>& normal) {
+  for (int a = 0; a < D; ++a)
+    if (std::abs(normal[a]) == 1 && (normal.array() == 0).count() == D - 1) return a;
+  return -1;
+}
+
 // A plane that is an axis-aligned face of the piece's box is that face: give
 // its tag to the box face and drop it, or cells would be clipped twice by it
 // (and the box face's tag, not the plane's, would survive the no-op clip).
 template <int D>
 void add_plane(ConvexPiece<D>& piece, const HalfSpace<D>& h, int tag) {
-  for (int a = 0; a < D; ++a) {
-    if (std::abs(h.normal[a]) != 1) continue;
+  const int a = axis_of<D>(h.normal);
+  if (a >= 0) {
     const int side = h.normal[a] > 0 ? 1 : 0;
     const double face = side ? piece.box.hi[a] : piece.box.lo[a];
     if (h.normal[a] * h.offset == face) {
@@ -226,9 +236,7 @@ Domain<D> Domain<D>::convex(const std::vector<HalfSpace<D>>& halfspaces) {
       // them and drop them, or every cell would be clipped twice by one plane.
       std::vector<HalfSpace<D>> kept;
       for (const auto& h : hs) {
-        int axis = -1;
-        for (int a = 0; a < D; ++a)
-          if (std::abs(h.normal[a]) == 1) axis = a;
+        const int axis = axis_of<D>(h.normal);
         if (axis < 0) {
           kept.push_back(h);
         } else if (h.normal[axis] > 0) {
@@ -440,6 +448,99 @@ Domain3 tetrahedra_domain(const std::vector<Vec3>& points, const std::vector<std
   }
   return Domain3::from_pieces(std::move(pieces), std::move(boundary), std::move(description));
 }
+
+namespace {
+
+// The vertices of facet k of a single-part cell.
+template <int D>
+std::vector<Vec<D>> facet_vertices(const CellView<D>& cell, int k) {
+  const Facet& f = cell.facet[k];
+  if constexpr (D == 2) return {cell.vertex[k], cell.vertex[(k + 1) % cell.vertex_count]};
+  std::vector<Vec<D>> v;
+  for (int j = 0; j < f.size; ++j) v.push_back(cell.vertex[cell.loop[f.first + j]]);
+  return v;
+}
+
+}  // namespace
+
+template <int D>
+Domain<D> linear_image(const Domain<D>& domain, const Eigen::Matrix<double, D, D>& A) {
+  const double det = A.determinant();
+  if (!A.allFinite() || !(std::abs(det) > 0) || !std::isfinite(det))
+    throw std::invalid_argument("linear image of a domain: the map is singular or not finite");
+  // n . x <= o with x = A^-1 y  <=>  (A^-T n) . y <= o.
+  const Eigen::Matrix<double, D, D> normal_map = A.inverse().transpose();
+  const auto image_plane = [&](const HalfSpace<D>& h) {
+    const Vec<D> n = normal_map * h.normal;
+    return HalfSpace<D>{n / n.norm(), h.offset / n.norm()};
+  };
+  PowerDiagram<D> diagram;
+  std::vector<ConvexPiece<D>> pieces;
+  for (const ConvexPiece<D>& piece : domain.pieces()) {
+    // The piece's planes, box faces included, with their tags.
+    std::vector<HalfSpace<D>> plane = piece.halfspaces;
+    std::vector<int> tag = piece.halfspace_tag;
+    tag.resize(plane.size(), kDomainBoundary);
+    for (int a = 0; a < D; ++a) {
+      plane.push_back({-Vec<D>::Unit(a), -piece.box.lo[a]});
+      tag.push_back(piece.box_tag[2 * a]);
+      plane.push_back({Vec<D>::Unit(a), piece.box.hi[a]});
+      tag.push_back(piece.box_tag[2 * a + 1]);
+    }
+    // Keep only the planes the piece has a facet on: the box of a triangle or a
+    // tetrahedron touches it at vertices, and its image would be a plane through
+    // a vertex, cutting nothing but inviting rounding.
+    const Domain<D> alone = make_domain<D>(piece, "piece");
+    diagram.compute(Points<D>(0.5 * (piece.box.lo + piece.box.hi)), Eigen::VectorXd(), alone, DiagramOptions{1, 2.0});
+    const CellView<D> cell = diagram.cell(0);
+    if (cell.empty || cell.degenerate)
+      throw std::invalid_argument("linear image of a domain: a piece could not be clipped consistently");
+    const double size = (piece.box.hi - piece.box.lo).maxCoeff();
+    std::vector<char> used(plane.size(), 0);
+    for (int k = 0; k < cell.facet_count; ++k) {
+      if (!(cell.facet[k].measure > 1e-12 * std::pow(size, D - 1))) continue;
+      const std::vector<Vec<D>> vertex = facet_vertices<D>(cell, k);
+      std::size_t best = 0;
+      double best_residual = INFINITY;
+      for (std::size_t p = 0; p < plane.size(); ++p) {
+        double residual = 0;
+        for (const Vec<D>& v : vertex) residual = std::max(residual, std::abs(plane[p].normal.dot(v) - plane[p].offset));
+        if (residual < best_residual) best = p, best_residual = residual;
+      }
+      used[best] = 1;
+    }
+    ConvexPiece<D> image;
+    image.measure = piece.measure * std::abs(det);
+    image.box = Box<D>{A * cell.vertex[0], A * cell.vertex[0]};
+    for (int v = 1; v < cell.vertex_count; ++v) {
+      image.box.lo = image.box.lo.cwiseMin(A * cell.vertex[v]);
+      image.box.hi = image.box.hi.cwiseMax(A * cell.vertex[v]);
+    }
+    std::vector<HalfSpace<D>> mapped;
+    for (std::size_t p = 0; p < plane.size(); ++p) {
+      mapped.push_back(image_plane(plane[p]));
+      // An axis-aligned image is a face of the image's box: make the box exact
+      // so that add_plane recognises it.
+      const HalfSpace<D>& h = mapped.back();
+      const int a = axis_of<D>(h.normal);
+      if (used[p] && a >= 0) (h.normal[a] > 0 ? image.box.hi[a] : image.box.lo[a]) = h.normal[a] * h.offset;
+    }
+    for (std::size_t p = 0; p < plane.size(); ++p)
+      if (used[p]) add_plane<D>(image, mapped[p], tag[p]);
+    pieces.push_back(std::move(image));
+  }
+  std::vector<BoundaryFace<D>> boundary;
+  for (const BoundaryFace<D>& face : domain.boundary_faces()) {
+    BoundaryFace<D> image = face;
+    for (Vec<D>& v : image.vertex) v = A * v;
+    image.plane = image_plane(face.plane);
+    boundary.push_back(image);
+  }
+  return Domain<D>::from_pieces(std::move(pieces), std::move(boundary), domain.description());
+}
+
+template Domain<2> linear_image<2>(const Domain<2>&, const Eigen::Matrix<double, 2, 2>&);
+template Domain<3> linear_image<3>(const Domain<3>&, const Eigen::Matrix<double, 3, 3>&);
 
 Domain2 disk_domain(const Vec2& center, double radius, int segments) {
   if (!center.allFinite()) throw std::invalid_argument("disk domain: non-finite centre");

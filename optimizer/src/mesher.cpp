@@ -339,11 +339,11 @@ MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& 
   if (!options.metric_frame) return Mesher<D>(domain, f, rho, options).run();
   const auto start = std::chrono::steady_clock::now();
   const MetricFrame<D> frame = mean_metric_frame<D>(domain, f, rho, options.max_frame_stretch);
-  const std::optional<Domain<D>> framed = frame.stretch > kRoundEnough ? domain_in_frame<D>(domain, frame) : std::nullopt;
-  if (!framed) return Mesher<D>(domain, f, rho, options).run();
+  if (!(frame.stretch > kRoundEnough)) return Mesher<D>(domain, f, rho, options).run();
+  const Domain<D> framed = domain_in_frame<D>(domain, frame);
   const FieldInFrame<D> f_framed(f, frame);
   const std::optional<FieldInFrame<D>> rho_framed = rho ? std::optional<FieldInFrame<D>>(std::in_place, *rho, frame) : std::nullopt;
-  MeshResult<D> result = Mesher<D>(*framed, f_framed, rho ? &*rho_framed : nullptr, options).run();
+  MeshResult<D> result = Mesher<D>(framed, f_framed, rho ? &*rho_framed : nullptr, options).run();
   diagram_from_frame<D>(frame, result.sites, result.weights);
   fit_power_diagram_in_box<D>(result.sites, result.weights, domain.bounding_box());
   // The same diagram up to rounding: report what the returned sites give.

@@ -83,18 +83,8 @@ MetricFrame<D> mean_metric_frame(const Domain<D>& domain, const ScalarField& f, 
 }
 
 template <int D>
-std::optional<Domain<D>> domain_in_frame(const Domain<D>& domain, const MetricFrame<D>& frame) {
-  if (domain.pieces().size() != 1) return std::nullopt;
-  const ConvexPiece<D>& piece = domain.pieces().front();
-  std::vector<HalfSpace<D>> halfspaces = piece.halfspaces;
-  for (int a = 0; a < D; ++a) {
-    const Vec<D> e = Vec<D>::Unit(a);
-    halfspaces.push_back({e, piece.box.hi[a]});
-    halfspaces.push_back({-e, -piece.box.lo[a]});
-  }
-  // n . (B y) <= offset  <=>  (B^T n) . y <= offset.
-  for (HalfSpace<D>& h : halfspaces) h.normal = frame.B.transpose() * h.normal;
-  return Domain<D>::convex(halfspaces);
+Domain<D> domain_in_frame(const Domain<D>& domain, const MetricFrame<D>& frame) {
+  return linear_image<D>(domain, frame.B.inverse());
 }
 
 template <int D>
@@ -154,8 +144,8 @@ void FieldInFrame<D>::hessians(const PointBatch& batch, double* out) const {
 
 template MetricFrame<2> mean_metric_frame<2>(const Domain<2>&, const ScalarField&, const ScalarField*, double);
 template MetricFrame<3> mean_metric_frame<3>(const Domain<3>&, const ScalarField&, const ScalarField*, double);
-template std::optional<Domain<2>> domain_in_frame<2>(const Domain<2>&, const MetricFrame<2>&);
-template std::optional<Domain<3>> domain_in_frame<3>(const Domain<3>&, const MetricFrame<3>&);
+template Domain<2> domain_in_frame<2>(const Domain<2>&, const MetricFrame<2>&);
+template Domain<3> domain_in_frame<3>(const Domain<3>&, const MetricFrame<3>&);
 template void diagram_from_frame<2>(const MetricFrame<2>&, Points<2>&, Eigen::VectorXd&);
 template void diagram_from_frame<3>(const MetricFrame<3>&, Points<3>&, Eigen::VectorXd&);
 template class FieldInFrame<2>;

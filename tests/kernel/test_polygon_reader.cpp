@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "opd/polygon_reader.h"
+#include "opd/power_diagram.h"
 
 using namespace opd;
 
@@ -80,4 +81,20 @@ TEST_CASE("malformed polygons: a clear error naming the file and the line") {
   CHECK_THROWS_WITH_AS(read_polygon_file("/nonexistent/x.polygon"), doctest::Contains("cannot open"),
                        std::invalid_argument);
   CHECK_THROWS_WITH_AS(parse_domain2("polygon:"), doctest::Contains("no file name"), std::invalid_argument);
+}
+
+TEST_CASE("an edge of slope 1e-9 is not an axis-aligned face (fuzz_polygon_reader)") {
+  // Its unit normal (-1, 1.25e-9) has a first component of exactly -1 in double
+  // precision: the edge was taken for the box face x = 0, and the cells of three
+  // sites covered the whole box, twice the triangle's area.
+  const std::string path = write_temp("slope.polygon", "0 0\n1 2\n1 8E8\n");
+  const Domain2 domain = polygon_file_domain(path);
+  std::remove(path.c_str());
+  const double area = 0.5 * (8e8 - 2);  // base 8e8 - 2 on x = 1, height 1
+  CHECK(domain.measure() == doctest::Approx(area).epsilon(1e-12));
+  Points<2> sites(2, 3);
+  sites << 0.2, 0.5, 0.8, 2e8, 4e8, 6e8;
+  PowerDiagram2 diagram;
+  diagram.compute(sites, Eigen::VectorXd(), domain);
+  CHECK(diagram.total_measure() == doctest::Approx(area).epsilon(1e-9));
 }

@@ -3,12 +3,16 @@
 // a second diagram, domain measures).
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "opd/builtin_fields.h"
 #include "opd/energy.h"
 #include "opd/field_factory.h"
+#include "opd/mesh_reader.h"
 #include "opd/metric_frame.h"
+#include "opd/polygon_reader.h"
 #include "opd/site_operations.h"
 
 using namespace opd;
@@ -76,36 +80,107 @@ TEST_CASE("a field in a frame: values at B y, derivatives against finite differe
   CHECK(hess[2] == 0);
 }
 
-TEST_CASE("a diagram in a frame is the same diagram: measures, centroids, energy") {
-  MetricFrame<2> frame;
-  frame.B << 0.5, 0.4, -0.1, 1.9;  // det 0.99: rescale to 1
-  frame.B /= std::sqrt(frame.B.determinant());
-  const Domain2 square = Domain2::box(Vec2(-1, -2), Vec2(3, 1));
-  const std::optional<Domain2> framed = domain_in_frame<2>(square, frame);
-  REQUIRE(framed);
-  CHECK(framed->measure() == doctest::Approx(square.measure()).epsilon(1e-12));
+namespace {
+
+// A frame with det B = 1 that is neither diagonal nor symmetric.
+template <int D>
+MetricFrame<D> skew_frame() {
+  MetricFrame<D> frame;
+  if constexpr (D == 2) {
+    frame.B << 0.5, 0.4, -0.1, 1.9;
+  } else {
+    frame.B << 0.5, 0.4, 0.1, -0.1, 1.9, 0.2, 0.3, -0.2, 1.2;
+  }
+  frame.B /= std::pow(frame.B.determinant(), 1.0 / D);
+  return frame;
+}
+
+// The cell's neighbours (sorted), then -1 if it has a boundary facet of
+// positive measure. Facets between pieces (kInteriorFace) are neither.
+template <int D>
+std::vector<int> neighbours_and_boundary(const CellView<D>& cell) {
+  std::vector<int> ids;
+  bool boundary = false;
+  for (int k = 0; k < cell.facet_count; ++k) {
+    if (cell.facet[k].neighbor >= 0) ids.push_back(cell.facet[k].neighbor);
+    boundary = boundary || (cell.facet[k].neighbor == kDomainBoundary && cell.facet[k].measure > 1e-9);
+  }
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  if (boundary) ids.push_back(-1);
+  return ids;
+}
+
+// The diagram of random sites computed in the frame (on domain_in_frame) and
+// the same diagram mapped back and computed on the domain itself must agree:
+// measures, centroids (mapped by B), emptiness, energy. The x-space diagram is
+// the kernel's, checked against the brute-force oracle elsewhere.
+template <int D>
+void check_same_diagram(const Domain<D>& domain, const MetricFrame<D>& frame, const char* field, int n) {
+  CAPTURE(domain.description());
+  const Domain<D> framed = domain_in_frame<D>(domain, frame);
+  CHECK(framed.pieces().size() == domain.pieces().size());
+  CHECK(framed.boundary_faces().size() == domain.boundary_faces().size());
+  CHECK(framed.measure() == doctest::Approx(domain.measure()).epsilon(1e-12));
   Random random(7);
-  Points<2> q(2, 300);
-  for (int i = 0; i < q.cols(); ++i) q.col(i) = random_point<2>(*framed, random);
-  Eigen::VectorXd w(300);
-  for (int i = 0; i < w.size(); ++i) w[i] = 0.01 * random.uniform();
-  PowerDiagram2 in_frame, in_x;
-  in_frame.compute(q, w, *framed);
-  Points<2> p = q;
+  // Membership is mapped too (points within rounding of the boundary aside).
+  const Box<D>& box = framed.bounding_box();
+  int inside = 0;
+  for (int k = 0; k < 2000; ++k) {
+    Vec<D> y;
+    for (int a = 0; a < D; ++a) y[a] = box.lo[a] + random.uniform() * (box.hi[a] - box.lo[a]);
+    CHECK(framed.contains(y) == domain.contains(frame.B * y));
+    inside += framed.contains(y);
+  }
+  CHECK(inside > 100);
+  Points<D> q(D, n);
+  for (int i = 0; i < n; ++i) q.col(i) = random_point<D>(framed, random);
+  Eigen::VectorXd w(n);
+  for (int i = 0; i < n; ++i) w[i] = 0.01 * random.uniform();
+  PowerDiagram<D> in_frame, in_x;
+  in_frame.compute(q, w, framed);
+  Points<D> p = q;
   Eigen::VectorXd wx = w;
-  diagram_from_frame<2>(frame, p, wx);
-  in_x.compute(p, wx, square);
-  for (int i = 0; i < q.cols(); ++i) {
+  diagram_from_frame<D>(frame, p, wx);
+  in_x.compute(p, wx, domain);
+  CHECK(in_frame.total_measure() == doctest::Approx(domain.measure()).epsilon(1e-12));
+  for (int i = 0; i < n; ++i) {
+    CHECK(in_x.cell(i).empty == in_frame.cell(i).empty);
     CHECK(in_x.cell(i).measure == doctest::Approx(in_frame.cell(i).measure).epsilon(1e-9));
-    if (!in_x.cell(i).empty)
-      CHECK((in_x.cell(i).centroid - frame.B * in_frame.cell(i).centroid).norm() < 1e-9);
+    if (!in_x.cell(i).empty) CHECK((in_x.cell(i).centroid - frame.B * in_frame.cell(i).centroid).norm() < 1e-9);
+    // Facet tags: same neighbours, and on the boundary in one frame iff in the other.
+    CHECK(neighbours_and_boundary<D>(in_x.cell(i)) == neighbours_and_boundary<D>(in_frame.cell(i)));
   }
   // Degree 6 integrates (cubic - plane)^2 exactly, whichever vertex each
   // cell's fan starts from in either frame.
-  const auto f = make_builtin_field("cubic2");
-  const FieldInFrame<2> g(*f, frame);
+  const auto f = make_builtin_field(field);
+  const FieldInFrame<D> g(*f, frame);
   EnergyOptions exact;
   exact.quadrature_degree = 6;
-  CHECK(opd_energy<2>(p, wx, square, *f, nullptr, exact).energy ==
-        doctest::Approx(opd_energy<2>(q, w, *framed, g, nullptr, exact).energy).epsilon(1e-9));
+  const EnergyResult<D> ex = opd_energy<D>(p, wx, domain, *f, nullptr, exact);
+  const EnergyResult<D> ey = opd_energy<D>(q, w, framed, g, nullptr, exact);
+  CHECK(ex.energy == doctest::Approx(ey.energy).epsilon(1e-9));
+}
+
+}  // namespace
+
+TEST_CASE("a diagram in a frame is the same diagram: convex and non-convex domains") {
+  const MetricFrame<2> frame2 = skew_frame<2>();
+  CHECK(frame2.B.determinant() == doctest::Approx(1).epsilon(1e-14));
+  check_same_diagram<2>(Domain2::box(Vec2(-1, -2), Vec2(3, 1)), frame2, "cubic2", 300);
+  check_same_diagram<2>(polygon_file_domain(std::string(OPD_TEST_DATA) + "/l_shape.polygon"), frame2, "cubic2", 300);
+  check_same_diagram<2>(polygon_file_domain(std::string(OPD_TEST_DATA) + "/square_two_holes.polygon"), frame2,
+                        "cubic2", 300);
+  check_same_diagram<2>(mesh_file_domain2(std::string(OPD_TEST_DATA) + "/square_two_holes.msh"), frame2, "cubic2",
+                        200);
+  // A diagonal frame keeps axis-aligned faces axis-aligned: they must stay
+  // box faces with their tags (interior faces between pieces of the L).
+  MetricFrame<2> diagonal;
+  diagonal.B = Eigen::Vector2d(1 / std::sqrt(10.0), std::sqrt(10.0)).asDiagonal();
+  check_same_diagram<2>(polygon_file_domain(std::string(OPD_TEST_DATA) + "/l_shape.polygon"), diagonal, "cubic2",
+                        300);
+  const MetricFrame<3> frame3 = skew_frame<3>();
+  CHECK(frame3.B.determinant() == doctest::Approx(1).epsilon(1e-14));
+  check_same_diagram<3>(Domain3::box(Vec3(-1, -2, 0), Vec3(3, 1, 1)), frame3, "cubic3", 150);
+  check_same_diagram<3>(mesh_file_domain3(std::string(OPD_TEST_DATA) + "/lblock.msh"), frame3, "cubic3", 150);
 }

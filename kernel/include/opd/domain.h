@@ -116,6 +116,14 @@ Domain2 convex_polygons_domain(const std::vector<Vec2>& points, const std::vecto
 Domain3 tetrahedra_domain(const std::vector<Vec3>& points, const std::vector<std::array<int, 4>>& tetrahedra,
                           std::string description);
 
+// The image { A x : x in domain } of a domain under an invertible linear map:
+// each piece's facets keep their tags, boundary faces are mapped, measures are
+// multiplied by |det A|. (Power diagrams commute with linear maps, so the
+// optimizer can work in a frame where the optimal cells are round.) Throws
+// std::invalid_argument if A is not finite or singular.
+template <int D>
+Domain<D> linear_image(const Domain<D>& domain, const Eigen::Matrix<double, D, D>& A);
+
 // Parses a domain spec: 2D `box:x0,x1,y0,y1`, `disk:cx,cy,r[,segments]`,
 // `polygon:FILE` (polygon_reader.h), `mesh:FILE` (triangles, mesh_reader.h);
 // 3D `box:x0,x1,y0,y1,z0,z1`, `ball:cx,cy,cz,r[,level]`, `mesh:FILE`

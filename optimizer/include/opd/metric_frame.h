@@ -23,7 +23,6 @@
 // identity and nothing changes.
 #pragma once
 
-#include <optional>
 
 #include <Eigen/Core>
 
@@ -44,9 +43,9 @@ template <int D>
 MetricFrame<D> mean_metric_frame(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
                                  double max_stretch = 100);
 
-// {y : B y in domain}; nullopt for a domain of several pieces (not supported yet).
+// {y : B y in domain}, pieces and boundary faces included (linear_image).
 template <int D>
-std::optional<Domain<D>> domain_in_frame(const Domain<D>& domain, const MetricFrame<D>& frame);
+Domain<D> domain_in_frame(const Domain<D>& domain, const MetricFrame<D>& frame);
 
 // Sites and weights of the y-space diagram (sites, weights) rewritten as the
 // same diagram in x-space: p = B^-T q and the same affine functions.
