@@ -15,7 +15,8 @@ namespace opd::app {
 namespace {
 
 struct CellsOptions {
-  std::string sites, domain, output;
+  SitesInput input;
+  std::string output;
   int threads = 0;
 };
 
@@ -70,19 +71,13 @@ void run_cells(const CellsOptions& o, const SitesFile& sites, const Domain<D>& d
 Action add_cells_command(CLI::App& app) {
   auto o = std::make_shared<CellsOptions>();
   CLI::App* cmd = app.add_subcommand("cells", "Power diagram of given weighted sites");
-  cmd->add_option("--sites", o->sites, "Sites CSV, header x,y[,w] or x,y,z[,w]")->required();
-  cmd->add_option("--domain", o->domain,
-                  "box:x0,x1,y0,y1[,z0,z1] | disk:cx,cy,r[,segments] | ball:cx,cy,cz,r[,level] | "
-                  "polygon:FILE | mesh:FILE")
-      ->required();
+  add_sites_input_options(cmd, o->input, false);
   cmd->add_option("-o,--output", o->output,
                   "Output CSV (site,empty,measure,cx,cy[,cz],neighbors); default standard output");
   cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(at_least(0));
   return [cmd, o] {
     if (!*cmd) return 0;
-    const SitesFile sites = read_sites_csv(o->sites);
-    require_same_dimension(sites, o->domain);
-    with_domain(o->domain, [&](const auto& domain) {
+    with_sites_on_domain(o->input, [&](const SitesFile& sites, const auto& domain) {
       run_cells<std::decay_t<decltype(domain)>::dimension>(*o, sites, domain);
     });
     return 0;

@@ -25,6 +25,18 @@ CLI::Validator at_least(double minimum) {
       name.str());
 }
 
+const char* const kDomainHelp =
+    "box:x0,x1,y0,y1[,z0,z1] | disk:cx,cy,r[,segments] | ball:cx,cy,cz,r[,level] | polygon:FILE | mesh:FILE";
+
+void add_sites_input_options(CLI::App* cmd, SitesInput& input, bool field) {
+  cmd->add_option("--sites", input.sites, "Sites CSV, header x,y[,w] or x,y,z[,w]")->required();
+  if (field) {
+    cmd->add_option("--f", input.f, "Target function: a formula in x, y, z or a built-in name")->required();
+    cmd->add_option("--rho", input.rho, "Density (formula or built-in); default 1");
+  }
+  cmd->add_option("--domain", input.domain, kDomainHelp)->required();
+}
+
 void require_same_dimension(const SitesFile& sites, const std::string& spec) {
   const int dim = domain_spec_dimension(spec);
   if (dim != sites.dim)

@@ -33,12 +33,34 @@ void with_domain(const std::string& spec, Run&& run) {
     run(parse_domain3(spec));
 }
 
+// Throws if the sites file and the domain spec disagree on the dimension.
+void require_same_dimension(const SitesFile& sites, const std::string& spec);
+
+// What `opd cells`, `energy` and `metrics` read: weighted sites on a domain,
+// and for the latter two the target function and density.
+struct SitesInput {
+  std::string sites, f, rho, domain;
+};
+
+// The help text of --domain: every spec parse_domain2 / parse_domain3 read.
+extern const char* const kDomainHelp;
+
+// Registers --sites and --domain (required) and, with `field`, --f (required) and --rho.
+void add_sites_input_options(CLI::App* cmd, SitesInput& input, bool field);
+
+// Reads the sites, checks their dimension against the domain's and calls
+// run(sites, domain) as with_domain does.
+template <class Run>
+void with_sites_on_domain(const SitesInput& input, Run&& run) {
+  const SitesFile sites = read_sites_csv(input.sites);
+  require_same_dimension(sites, input.domain);
+  with_domain(input.domain, [&](const auto& domain) { run(sites, domain); });
+}
+
 // A CLI11 check for a number option: value >= minimum, with a message a user
 // reads ("-n: 0 is less than 1"), unlike CLI11's range checks, which print the
 // largest double in full.
 CLI::Validator at_least(double minimum);
 
-// Throws if the sites file and the domain spec disagree on the dimension.
-void require_same_dimension(const SitesFile& sites, const std::string& spec);
 
 }  // namespace opd::app

@@ -195,7 +195,7 @@ Action add_mesh_command(CLI::App& app) {
       ->check(CLI::IsMember(preset_names));
   cmd->add_option("--f", o->f, "Target function: formula in x, y, z or a built-in name")->capture_default_str();
   cmd->add_option("--rho", o->rho, "Density (formula or built-in); default 1");
-  cmd->add_option("--domain", o->domain, "box:... | disk:... | ball:...")->capture_default_str();
+  cmd->add_option("--domain", o->domain, kDomainHelp)->capture_default_str();
   cmd->add_option("-n", o->n, "Number of sites")->check(at_least(1))->capture_default_str();
   cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
   cmd->add_option("--method", o->method, "opd | ovt | cvt")->check(CLI::IsMember({"opd", "ovt", "cvt"}))->capture_default_str();

@@ -16,22 +16,23 @@ namespace opd::app {
 namespace {
 
 struct MetricsCommandOptions {
-  std::string sites, f, rho, domain, output;
+  SitesInput input;
+  std::string output;
   int quadrature = EnergyOptions{}.quadrature_degree, threads = 0, bins = 20;
 };
 
 template <int D>
 void run_metrics(const MetricsCommandOptions& o, const SitesFile& file, const Domain<D>& domain) {
-  const std::unique_ptr<ScalarField> f = make_field(o.f);
-  const std::unique_ptr<ScalarField> rho = o.rho.empty() ? nullptr : make_field(o.rho);
+  const std::unique_ptr<ScalarField> f = make_field(o.input.f);
+  const std::unique_ptr<ScalarField> rho = o.input.rho.empty() ? nullptr : make_field(o.input.rho);
   const Points<D> sites = file.positions;
   const MeshAnalysis<D> mesh =
       analyze_mesh<D>(sites, file.weights, domain, *f, rho.get(), o.quadrature, o.threads, o.bins);
   nlohmann::ordered_json out;
   out["dim"] = D;
-  out["f"] = o.f;
-  out["rho"] = o.rho.empty() ? "1" : o.rho;
-  out["domain"] = o.domain;
+  out["f"] = o.input.f;
+  out["rho"] = o.input.rho.empty() ? "1" : o.input.rho;
+  out["domain"] = o.input.domain;
   out["quadrature"] = o.quadrature;
   out["histogram_bins"] = o.bins;
   out.update(mesh.json());
@@ -49,21 +50,14 @@ void run_metrics(const MetricsCommandOptions& o, const SitesFile& file, const Do
 Action add_metrics_command(CLI::App& app) {
   auto o = std::make_shared<MetricsCommandOptions>();
   CLI::App* cmd = app.add_subcommand("metrics", "Quality measures and histograms of given weighted sites (JSON)");
-  cmd->add_option("--sites", o->sites, "Sites CSV, header x,y[,w] or x,y,z[,w]")->required();
-  cmd->add_option("--f", o->f, "Target function: a formula in x, y, z or a built-in name")->required();
-  cmd->add_option("--rho", o->rho, "Density (formula or built-in); default 1");
-  cmd->add_option("--domain", o->domain,
-                  "box:x0,x1,y0,y1[,z0,z1] | disk:cx,cy,r[,segments] | ball:cx,cy,cz,r[,level]")
-      ->required();
+  add_sites_input_options(cmd, o->input, true);
   cmd->add_option("--quadrature", o->quadrature, "Quadrature degree of the cell rule")->check(at_least(1));
   cmd->add_option("--bins", o->bins, "Histogram bins")->check(at_least(1))->capture_default_str();
   cmd->add_option("-o,--output", o->output, "Write the JSON to this file (default: standard output)");
   cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(at_least(0));
   return [cmd, o]() -> int {
     if (!*cmd) return 0;
-    const SitesFile sites = read_sites_csv(o->sites);
-    require_same_dimension(sites, o->domain);
-    with_domain(o->domain, [&](const auto& domain) {
+    with_sites_on_domain(o->input, [&](const SitesFile& sites, const auto& domain) {
       run_metrics<std::decay_t<decltype(domain)>::dimension>(*o, sites, domain);
     });
     return 0;

@@ -47,15 +47,11 @@ void svg_text(std::ostream& s, double x, double y, const std::string& text, int 
     << "\">" << escape_xml(text) << "</text>\n";
 }
 
-namespace {
-
-std::string tick_label(double v) {
+std::string short_number(double v, int digits) {
   char text[32];
-  std::snprintf(text, sizeof text, "%.3g", v);
+  std::snprintf(text, sizeof text, "%.*g", digits, v);
   return text;
 }
-
-}  // namespace
 
 void svg_colour_bar(std::ostream& s, double x, double y, double height, const ColourScale& scale,
                     const std::string& label, const std::string& id) {
@@ -85,7 +81,7 @@ void svg_colour_bar(std::ostream& s, double x, double y, double height, const Co
     const double ty = y + height * (1 - scale(t));
     s << "<line x1=\"" << px(x + width) << "\" y1=\"" << px(ty) << "\" x2=\"" << px(x + width + 4) << "\" y2=\""
       << px(ty) << "\" stroke=\"#333\" stroke-width=\"0.8\"/>\n";
-    svg_text(s, x + width + 6, ty + 4, tick_label(t), 11);
+    svg_text(s, x + width + 6, ty + 4, short_number(t, 3), 11);
   }
   svg_text(s, x, y - 8, label, 12);
 }

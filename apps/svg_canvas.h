@@ -12,6 +12,8 @@ namespace opd::app {
 // v with `decimals` digits after the point, without trailing zeros (pictures
 // need a tenth of a pixel, not 17 digits: it keeps the files small).
 std::string px(double v, int decimals = 1);
+// v with `digits` significant digits (%g): tick and summary labels.
+std::string short_number(double v, int digits);
 std::string escape_xml(const std::string& text);
 
 void svg_begin(std::ostream& s, double width, double height);

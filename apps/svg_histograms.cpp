@@ -1,7 +1,6 @@
 #include "svg_histograms.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <ostream>
 
 #include "atomic_file.h"
@@ -9,16 +8,6 @@
 #include "svg_canvas.h"
 
 namespace opd::app {
-namespace {
-
-std::string short_number(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.4g", v);
-  return text;
-}
-
-}  // namespace
-
 void write_histograms_svg(const std::string& path, const std::vector<NamedSummary>& panels,
                           const std::string& caption) {
   const double panel_width = 300, panel_height = 220, margin = 40, gap = 30;
@@ -50,11 +39,11 @@ void write_histograms_svg(const std::string& path, const std::vector<NamedSummar
         << "\" height=\"" << px(bar_height) << "\"/>\n";
     }
     s << "</g>\n";
-    svg_text(s, x0, y1 + 16, short_number(h.lo), 11, "start");
-    svg_text(s, x0 + panel_width, y1 + 16, short_number(h.hi), 11, "end");
+    svg_text(s, x0, y1 + 16, short_number(h.lo, 4), 11, "start");
+    svg_text(s, x0 + panel_width, y1 + 16, short_number(h.hi, 4), 11, "end");
     svg_text(s, x0 + 4, y0 + 14, "peak " + std::to_string(peak) + " cells", 11);
     svg_text(s, x0 + panel_width / 2, y1 + 34,
-             "mean " + short_number(h.mean) + ", std " + short_number(h.stddev) + ", " + std::to_string(h.count) +
+             "mean " + short_number(h.mean, 4) + ", std " + short_number(h.stddev, 4) + ", " + std::to_string(h.count) +
                  " cells",
              11, "middle");
   }
