@@ -2,8 +2,10 @@
 
 #include <limits>
 #include <ostream>
+#include <vector>
 
 #include "atomic_file.h"
+#include "polytope_faces.h"
 
 namespace opd::app {
 namespace {
@@ -15,20 +17,6 @@ void write_point(std::ostream& s, const Vec<D>& p) {
     s << p[2];
   else
     s << 0;
-}
-
-// Calls face(corner, size) for each face of the convex part c, corner(k) being
-// the part's vertex index of the face's k-th corner.
-template <int D, class Face>
-void for_each_face(const CellView<D>& c, Face face) {
-  if constexpr (D == 2) {
-    face([](int k) { return k; }, c.vertex_count);
-  } else {
-    for (int f = 0; f < c.facet_count; ++f) {
-      const int* corners = c.loop + c.facet[f].first;
-      face([corners](int k) { return corners[k]; }, c.facet[f].size);
-    }
-  }
 }
 
 }  // namespace
@@ -44,60 +32,57 @@ void write_obj(const std::string& path, const PowerDiagram<D>& diagram) {
     const CellView<D> c = diagram.cell(i);
     if (c.empty) continue;
     s << "g site_" << i << '\n';
-    for (int v = 0; v < c.vertex_count; ++v) {
-      s << "v ";
-      write_point<D>(s, c.vertex[v]);
-      s << '\n';
-    }
     for (int p = 0; p < c.part_count; ++p) {
       const CellView<D> part = c.part(p);
-      const long part_base = base + (part.vertex - c.vertex);
-      for_each_face<D>(part, [&](auto corner, int size) {
-        s << 'f';
-        for (int k = 0; k < size; ++k) s << ' ' << part_base + corner(k);
+      const PolytopeFaces outline = polytope_faces<D>(part);
+      for (int v : outline.vertex) {
+        s << "v ";
+        write_point<D>(s, part.vertex[v]);
         s << '\n';
-      });
+      }
+      for (int f = 0; f < outline.face_count(); ++f) {
+        s << 'f';
+        for (int k = outline.first[f]; k < outline.first[f + 1]; ++k) s << ' ' << base + outline.corner[k];
+        s << '\n';
+      }
+      base += long(outline.vertex.size());
     }
-    base += c.vertex_count;
   }
   file.commit();
 }
 
 template <int D>
 void write_off(const std::string& path, const PowerDiagram<D>& diagram) {
+  std::vector<PolytopeFaces> outlines;  // every part of every non-empty cell, in order
+  std::vector<const Vec<D>*> part_vertices;
   long vertices = 0, faces = 0;
   for (int i = 0; i < diagram.size(); ++i) {
     const CellView<D> c = diagram.cell(i);
     if (c.empty) continue;
-    vertices += c.vertex_count;
-    faces += D == 2 ? c.part_count : c.facet_count;
+    for (int p = 0; p < c.part_count; ++p) {
+      outlines.push_back(polytope_faces<D>(c.part(p)));
+      part_vertices.push_back(c.part(p).vertex);
+      vertices += long(outlines.back().vertex.size());
+      faces += outlines.back().face_count();
+    }
   }
   AtomicFile file(path);
   std::ostream& s = file.stream();
   s.precision(std::numeric_limits<double>::max_digits10);
   s << "OFF\n" << vertices << ' ' << faces << " 0\n";
-  for (int i = 0; i < diagram.size(); ++i) {
-    const CellView<D> c = diagram.cell(i);
-    if (c.empty) continue;
-    for (int v = 0; v < c.vertex_count; ++v) {
-      write_point<D>(s, c.vertex[v]);
+  for (std::size_t k = 0; k < outlines.size(); ++k)
+    for (int v : outlines[k].vertex) {
+      write_point<D>(s, part_vertices[k][v]);
       s << '\n';
     }
-  }
   long base = 0;
-  for (int i = 0; i < diagram.size(); ++i) {
-    const CellView<D> c = diagram.cell(i);
-    if (c.empty) continue;
-    for (int p = 0; p < c.part_count; ++p) {
-      const CellView<D> part = c.part(p);
-      const long part_base = base + (part.vertex - c.vertex);
-      for_each_face<D>(part, [&](auto corner, int size) {
-        s << size;
-        for (int k = 0; k < size; ++k) s << ' ' << part_base + corner(k);
-        s << '\n';
-      });
+  for (const PolytopeFaces& outline : outlines) {
+    for (int f = 0; f < outline.face_count(); ++f) {
+      s << outline.face_size(f);
+      for (int k = outline.first[f]; k < outline.first[f + 1]; ++k) s << ' ' << base + outline.corner[k];
+      s << '\n';
     }
-    base += c.vertex_count;
+    base += long(outline.vertex.size());
   }
   file.commit();
 }

@@ -6,6 +6,7 @@
 #include <ostream>
 
 #include "atomic_file.h"
+#include "polytope_faces.h"
 
 namespace opd::app {
 namespace {
@@ -48,20 +49,26 @@ void write_vtu(const std::string& path, const PowerDiagram<D>& diagram, const st
       cells.push_back(i);
       parts.push_back(p);
       part_measure.push_back(c.measure);
+      const PolytopeFaces outline = polytope_faces<D>(c);
       const std::int64_t base = std::int64_t(points.size() / 3);
-      for (int v = 0; v < c.vertex_count; ++v) {
+      // A polygon's points are its corners in order; a polyhedron's, its vertices.
+      for (int v : outline.vertex) {
         points.push_back(c.vertex[v][0]);
         points.push_back(c.vertex[v][1]);
         points.push_back(D == 3 ? c.vertex[v][D - 1] : 0.0);
-        connectivity.push_back(base + v);
+      }
+      if constexpr (D == 2) {
+        for (int k = 0; k < outline.face_size(0); ++k) connectivity.push_back(base + outline.corner[k]);
+      } else {
+        for (std::size_t v = 0; v < outline.vertex.size(); ++v) connectivity.push_back(base + std::int64_t(v));
       }
       offsets.push_back(std::int64_t(connectivity.size()));
       types.push_back(D == 2 ? kVtkPolygon : kVtkPolyhedron);
       if constexpr (D == 3) {
-        faces.push_back(c.facet_count);
-        for (int f = 0; f < c.facet_count; ++f) {
-          faces.push_back(c.facet[f].size);
-          for (int k = 0; k < c.facet[f].size; ++k) faces.push_back(base + c.loop[c.facet[f].first + k]);
+        faces.push_back(outline.face_count());
+        for (int f = 0; f < outline.face_count(); ++f) {
+          faces.push_back(outline.face_size(f));
+          for (int k = outline.first[f]; k < outline.first[f + 1]; ++k) faces.push_back(base + outline.corner[k]);
         }
         face_offsets.push_back(std::int64_t(faces.size()));  // VTK: one past the cell's last entry
       }

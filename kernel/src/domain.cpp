@@ -11,6 +11,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "convex_merge.h"
 #include "opd/mesh_reader.h"
 #include "opd/polygon_reader.h"
 #include "opd/power_diagram.h"
@@ -378,7 +379,7 @@ Domain2 convex_polygons_domain(const std::vector<Vec2>& points, const std::vecto
 }
 
 Domain3 tetrahedra_domain(const std::vector<Vec3>& points, const std::vector<std::array<int, 4>>& tetrahedra,
-                          std::string description) {
+                          std::string description, TetrahedraMerge merge) {
   const int np = int(points.size());
   struct FaceKey {
     std::array<int, 3> key;
@@ -419,18 +420,23 @@ Domain3 tetrahedra_domain(const std::vector<Vec3>& points, const std::vector<std
     for (std::size_t c = a; c < b; ++c) shared[4 * faces[c].tet + faces[c].face] = int(b - a);
     a = b;
   }
-  std::vector<ConvexPiece<3>> pieces;
+  std::vector<std::pair<int, int>> adjacent;  // tetrahedra sharing a face, in the faces' sorted order
+  for (std::size_t a = 0; a + 1 < faces.size(); ++a)
+    if (faces[a].key == faces[a + 1].key) adjacent.push_back({faces[a].tet, faces[a + 1].tet});
+  std::vector<MeshCell<3>> cells;
   std::vector<BoundaryFace<3>> boundary;
+  Box<3> extent{points[tetrahedra.empty() ? 0 : tetrahedra[0][0]], points[tetrahedra.empty() ? 0 : tetrahedra[0][0]]};
   for (std::size_t k = 0; k < tetrahedra.size(); ++k) {
     const auto& t = tetrahedra[k];
-    ConvexPiece<3> piece;
-    piece.box = Box<3>{points[t[0]], points[t[0]]};
-    for (int v : t) {
-      piece.box.lo = piece.box.lo.cwiseMin(points[v]);
-      piece.box.hi = piece.box.hi.cwiseMax(points[v]);
-    }
+    MeshCell<3> cell;
+    cell.vertex.assign(t.begin(), t.end());
+    std::sort(cell.vertex.begin(), cell.vertex.end());
     const Vec3 &a = points[t[0]], &b = points[t[1]], &c = points[t[2]], &d = points[t[3]];
-    piece.measure = (b - a).dot((c - a).cross(d - a)) / 6;
+    cell.measure = (b - a).dot((c - a).cross(d - a)) / 6;
+    for (int v : t) {
+      extent.lo = extent.lo.cwiseMin(points[v]);
+      extent.hi = extent.hi.cwiseMax(points[v]);
+    }
     for (int f = 0; f < 4; ++f) {
       Vec3 p = points[t[kFace[f][0]]], q = points[t[kFace[f][1]]], r = points[t[kFace[f][2]]];
       Vec3 normal = (q - p).cross(r - p);
@@ -441,9 +447,24 @@ Domain3 tetrahedra_domain(const std::vector<Vec3>& points, const std::vector<std
       normal.normalize();
       const HalfSpace<3> h{normal, normal.dot(p)};
       const bool interior = shared[4 * k + f] == 2;
-      add_plane<3>(piece, h, interior ? kInteriorFace : kDomainBoundary);
+      cell.plane.push_back(h);
+      cell.tag.push_back(interior ? kInteriorFace : kDomainBoundary);
       if (!interior) boundary.push_back(BoundaryFace<3>{{p, q, r}, h});
     }
+    cells.push_back(std::move(cell));
+  }
+  if (merge == TetrahedraMerge::convex_pieces)
+    cells = merge_convex_cells<3>(std::move(cells), adjacent, points, 1e-12 * (extent.hi - extent.lo).maxCoeff());
+  std::vector<ConvexPiece<3>> pieces;
+  for (const MeshCell<3>& cell : cells) {
+    ConvexPiece<3> piece;
+    piece.box = Box<3>{points[cell.vertex[0]], points[cell.vertex[0]]};
+    for (int v : cell.vertex) {
+      piece.box.lo = piece.box.lo.cwiseMin(points[v]);
+      piece.box.hi = piece.box.hi.cwiseMax(points[v]);
+    }
+    piece.measure = cell.measure;
+    for (std::size_t p = 0; p < cell.plane.size(); ++p) add_plane<3>(piece, cell.plane[p], cell.tag[p]);
     pieces.push_back(std::move(piece));
   }
   return Domain3::from_pieces(std::move(pieces), std::move(boundary), std::move(description));

@@ -130,10 +130,12 @@ void check_polygon(const PolygonWithHoles& polygon, const std::string& name) {
       twice += orient(loop[0], a, b);
       extent = std::max(extent, (b - a).norm());
     }
-    // The cell builder snaps to planes within ~1e-14 of a cell's size: a loop
-    // thinner than 1e-10 of its extent is below what it can resolve (fuzz:
-    // a triangle 3e-13 wide and 10 long got cells summing to twice its area).
-    if (!(std::abs(twice) > 1e-10 * extent * extent))
+    // Cells are cut out with rounding relative to the coordinates, so their
+    // measures err by about eps * extent^2 / area of the loop: a loop thinner
+    // than 1e-7 of its extent cannot be partitioned to 1e-9 (fuzz_polygon_reader:
+    // a triangle 3e-13 wide and 10 long got cells summing to twice its area; a
+    // quadrilateral 1 wide and 1.1e8 long, to 3e-9 less than its area).
+    if (!(std::abs(twice) > 1e-7 * extent * extent))
       throw std::invalid_argument(where(name, line_of(l, 0)) + what + " has (almost) zero area: " +
                                   std::to_string(std::abs(twice) / 2) + " for edges up to " + std::to_string(extent) +
                                   " long");

@@ -108,7 +108,14 @@ def with_vtk():
     print("vtk %s: %d cells, total measure %.15g (vtkCellSizeFilter)%s" %
           (vtkVersion.GetVTKVersion(), grid.GetNumberOfCells(), total,
            ", %d cells with inward faces" % negative if dim == 3 else ""))
-    if grid.GetNumberOfCells() != n_cells or not close(total, domain_measure) or negative:
+    # vtkCellSizeFilter integrates a polyhedron over its own tetrahedralization of
+    # the points, which loses slivers between nearly coplanar faces: 2 of 115
+    # cells of the tetrahedral L-block, 5e-4 and 9e-4 of their volume, 7e-6 of the total
+    # (their faces are planar and outward; the divergence theorem over the same
+    # faces, check_mesh_files.py, agrees with our measures to 1e-9). So 3D
+    # totals are compared at 1e-4, 2D ones at 1e-9.
+    tolerance = 1e-9 if dim == 2 else 1e-4
+    if grid.GetNumberOfCells() != n_cells or not close(total, domain_measure, tolerance) or negative:
         failures.append("vtk: %d cells, total %r, %d inward (expected %d, %r)" %
                         (grid.GetNumberOfCells(), total, negative, n_cells, domain_measure))
     if site_ids != sorted(site_ids):

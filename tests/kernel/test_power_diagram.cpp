@@ -534,3 +534,52 @@ TEST_CASE("1 and 2 threads give identical restricted diagrams") {
     for (int f = 0; f < a.facet_count; ++f) CHECK(a.facet[f].neighbor == b.facet[f].neighbor);
   }
 }
+
+TEST_CASE("tetrahedra merged into convex pieces: the same domain and the same cells") {
+  for (const std::string& file : {data("lblock.msh"), data("../../data/bracket.msh")}) {
+    CAPTURE(file);
+    const SimplexMesh mesh = read_mesh_file(file);
+    std::vector<Vec3> points = mesh.points;
+    const Domain3 tets = tetrahedra_domain(points, mesh.cells, "tetrahedra", TetrahedraMerge::none);
+    const Domain3 merged = tetrahedra_domain(points, mesh.cells, "merged");
+    CHECK(tets.pieces().size() == mesh.cells.size());
+    MESSAGE(tets.pieces().size() << " tetrahedra, " << merged.pieces().size() << " convex pieces");
+    CHECK(merged.pieces().size() < tets.pieces().size());
+    CHECK(merged.measure() == doctest::Approx(tets.measure()).epsilon(1e-12));
+    // Each piece's planes cut out exactly its tetrahedra: a non-convex union
+    // would be cut out larger than their summed volume.
+    PowerDiagram3 one;
+    for (const ConvexPiece<3>& piece : merged.pieces()) {
+      const Domain3 alone = Domain3::from_pieces({piece}, {}, "piece");
+      one.compute(Points<3>(0.5 * (piece.box.lo + piece.box.hi)), Eigen::VectorXd(), alone);
+      CHECK(one.cell(0).measure == doctest::Approx(piece.measure).epsilon(1e-10));
+    }
+    std::mt19937_64 rng(5);
+    const Box<3>& box = tets.bounding_box();
+    std::uniform_real_distribution<double> u(0, 1);
+    for (int k = 0; k < 3000; ++k) {
+      const Vec3 x(box.lo[0] + u(rng) * (box.hi[0] - box.lo[0]), box.lo[1] + u(rng) * (box.hi[1] - box.lo[1]),
+                   box.lo[2] + u(rng) * (box.hi[2] - box.lo[2]));
+      CHECK(merged.contains(x) == tets.contains(x));
+    }
+    // Same cells: measures, centroids, neighbours, and the boundary facets
+    // (tags) adding up to the mesh's surface area.
+    const Config<3> c = random_config<3>(rng, 200, box, 0.5);
+    PowerDiagram3 a, b;
+    a.compute(c.sites, c.weights, tets);
+    b.compute(c.sites, c.weights, merged);
+    for (int i = 0; i < 200; ++i) {
+      CHECK(a.cell(i).measure == doctest::Approx(b.cell(i).measure).epsilon(1e-10));
+      if (!a.cell(i).empty) CHECK((a.cell(i).centroid - b.cell(i).centroid).norm() < 1e-10 * box.hi.maxCoeff());
+      auto fa = facets_of<3>(a.cell(i)), fb = facets_of<3>(b.cell(i));
+      fa.erase(kInteriorFace);
+      fb.erase(kInteriorFace);
+      REQUIRE(fa.size() == fb.size());
+      for (const auto& [id, measure] : fa) CHECK(fb[id] == doctest::Approx(measure).epsilon(1e-9));
+    }
+    double surface = 0;
+    for (const BoundaryFace<3>& f : tets.boundary_faces())
+      surface += 0.5 * (f.vertex[1] - f.vertex[0]).cross(f.vertex[2] - f.vertex[0]).norm();
+    CHECK(boundary_measure<3>(b) == doctest::Approx(surface).epsilon(1e-10));
+  }
+}

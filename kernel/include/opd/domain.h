@@ -113,8 +113,12 @@ Domain2 convex_polygons_domain(const std::vector<Vec2>& points, const std::vecto
                                std::string description);
 // Union of tetrahedra (indices into `points`, positively oriented:
 // (b-a).((c-a)x(d-a)) > 0). A triangle shared by two tetrahedra is interior.
+// By default adjacent tetrahedra are merged into larger convex pieces (fewer
+// clips per restricted cell, fewer parts to integrate); the boundary faces
+// stay the mesh's triangles.
+enum class TetrahedraMerge { convex_pieces, none };
 Domain3 tetrahedra_domain(const std::vector<Vec3>& points, const std::vector<std::array<int, 4>>& tetrahedra,
-                          std::string description);
+                          std::string description, TetrahedraMerge merge = TetrahedraMerge::convex_pieces);
 
 // The image { A x : x in domain } of a domain under an invertible linear map:
 // each piece's facets keep their tags, boundary faces are mapped, measures are
