@@ -5,7 +5,7 @@
 // comparison with --compare-init; OVT for Figs 13 and 14 (Fig. 15 with --3d).
 // --seeds K reports medians over K seeds; --reference adds the energy of the
 // paper's pipeline as written (no metric frame, short-axis insertion, every
-// batch converged) over the same seeds: the bar each row's energy must meet.
+// batch and every MCM local search converged) over the same seeds: the bar each row's energy must meet.
 //
 // usage: bench_paper [--quick] [--3d] [--compare-init] [--no-frame] [--only FIG] [--seed S] [--seeds K] [--reference]
 #include <algorithm>
@@ -104,6 +104,7 @@ MeshResult<D> mesh(const Case& c, Init init, bool quick, bool frame, bool paper_
   if (paper_pipeline) {
     o.split_axis = SplitAxis::short_axis;
     o.batch_lbfgs_iterations = 0;
+    o.mcm_lbfgs_iterations = 0;
   }
   if (quick) o.position_iterations = 3, o.weight_iterations = 1;
   return optimal_power_diagram<D>(domain, *f, rho.get(), o);
