@@ -47,10 +47,12 @@ struct MesherOptions {
   int position_iterations = 20;      // MCM cap, position stage
   int weight_iterations = 5;         // MCM cap, position+weight stage
   // L-BFGS iterations of the local search after each MCM perturbation (0: as
-  // `local`). It starts next to a minimum, so it needs fewer than the batches:
-  // 100 instead of 150 took 6-11% fewer evaluations at n = 1000 (x^2+y^2 and
-  // 100x^2+y^2, seeds 1-6: mean energies within 0.1%) and 17% at n = 10,000.
-  int mcm_lbfgs_iterations = 100;
+  // `local`). 100 instead of 150 took 6-11% fewer evaluations at n = 1000
+  // (x^2+y^2 and 100x^2+y^2, seeds 1-6, mean energies within 0.1%) and 17% at
+  // n = 10,000, but Fig. 7 (2000 sites, a wide-range quartic) ended 5% higher
+  // (3109 vs 2953, 3 seeds): capped re-convergences get rejected and the stage
+  // stops early. So the default is a full local search.
+  int mcm_lbfgs_iterations = 0;
   // L-BFGS iterations after each intermediate batch of the initialization (0:
   // as `local`); the last batch always gets `local`'s. The next batch splits
   // and perturbs the cells anyway, so converging them is wasted: 30 cuts the
