@@ -425,7 +425,7 @@ Domain3 tetrahedra_domain(const std::vector<Vec3>& points, const std::vector<std
     if (faces[a].key == faces[a + 1].key) adjacent.push_back({faces[a].tet, faces[a + 1].tet});
   std::vector<MeshCell<3>> cells;
   std::vector<BoundaryFace<3>> boundary;
-  Box<3> extent{points[tetrahedra.empty() ? 0 : tetrahedra[0][0]], points[tetrahedra.empty() ? 0 : tetrahedra[0][0]]};
+  Box<3> extent{Vec3::Constant(INFINITY), Vec3::Constant(-INFINITY)};  // of the tetrahedra's vertices
   for (std::size_t k = 0; k < tetrahedra.size(); ++k) {
     const auto& t = tetrahedra[k];
     MeshCell<3> cell;
@@ -511,9 +511,7 @@ Domain<D> linear_image(const Domain<D>& domain, const Eigen::Matrix<double, D, D
     // Keep only the planes the piece has a facet on: the box of a triangle or a
     // tetrahedron touches it at vertices, and its image would be a plane through
     // a vertex, cutting nothing but inviting rounding.
-    const Domain<D> alone = make_domain<D>(piece, "piece");
-    diagram.compute(Points<D>(0.5 * (piece.box.lo + piece.box.hi)), Eigen::VectorXd(), alone, DiagramOptions{1, 2.0});
-    const CellView<D> cell = diagram.cell(0);
+    const CellView<D> cell = solve_polytope<D>(piece.box, piece.halfspaces, diagram);
     if (cell.empty || cell.degenerate)
       throw std::invalid_argument("linear image of a domain: a piece could not be clipped consistently");
     const double size = (piece.box.hi - piece.box.lo).maxCoeff();
