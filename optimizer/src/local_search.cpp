@@ -10,6 +10,7 @@ namespace opd {
 
 void LocalSearchOptions::check() const {
   if (max_iterations < 1) throw std::invalid_argument("local search: max_iterations must be >= 1");
+  if (decrease_window < 1) throw std::invalid_argument("local search: decrease_window must be >= 1");
   if (history < 1) throw std::invalid_argument("local search: history must be >= 1");
   if (max_line_search < 1) throw std::invalid_argument("local search: max_line_search must be >= 1");
   if (!(relative_decrease >= 0) || !(epsilon >= 0))
@@ -102,7 +103,7 @@ LocalSearchResult local_search(Points<D>& sites, Eigen::VectorXd& weights, const
   param.m = options.history;
   param.epsilon = options.epsilon;
   param.epsilon_rel = 0;
-  param.past = 3;
+  param.past = options.decrease_window;
   param.delta = options.relative_decrease;
   param.max_iterations = options.max_iterations;
   param.max_linesearch = options.max_line_search;

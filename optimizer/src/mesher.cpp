@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <numeric>
 #include <optional>
 #include <stdexcept>
@@ -10,6 +11,10 @@
 #include "opd/metric_frame.h"
 #include "opd/ovt.h"
 #include "opd/site_operations.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace opd {
 
@@ -20,6 +25,9 @@ void MesherOptions::check() const {
   if (!(global_fraction >= 0 && global_fraction < 0.5))
     throw std::invalid_argument("mesher: global_fraction must be in [0, 0.5)");
   if (!(max_frame_stretch >= 1)) throw std::invalid_argument("mesher: max_frame_stretch must be >= 1");
+  if (mcm_trials < 1) throw std::invalid_argument("mesher: mcm_trials must be >= 1");
+  if (!(mcm_relative_decrease >= 0) || mcm_decrease_window < 1)
+    throw std::invalid_argument("mesher: mcm_relative_decrease must be >= 0 and mcm_decrease_window >= 1");
   if (max_rejections < 1 || position_iterations < 0 || weight_iterations < 0 || mcm_lbfgs_iterations < 0 ||
       batch_lbfgs_iterations < 0)
     throw std::invalid_argument("mesher: bad MCM limits");
@@ -46,6 +54,29 @@ namespace {
 
 class Cancelled {};
 
+// The optimizer's current point with everything derived from it: the diagram,
+// per-cell errors and shapes. Each concurrent MCM trial works on its own.
+template <int D>
+struct State {
+  Points<D> sites;
+  Eigen::VectorXd weights;
+  PowerDiagram<D> diagram;
+  EnergyEvaluator<D> evaluator;
+  EnergyResult<D> energy;
+  std::vector<CellShape<D>> shapes;
+  long evaluations = 0;  // diagrams computed (Lloyd steps of the metric initialization not counted)
+};
+
+// Energy threads of each of `concurrent` trials run side by side.
+int threads_per_trial(int requested, int concurrent) {
+#ifdef _OPENMP
+  const int total = requested > 0 ? requested : omp_get_max_threads();
+#else
+  const int total = requested > 0 ? requested : 1;
+#endif
+  return std::max(1, total / concurrent);
+}
+
 template <int D>
 class Mesher {
  public:
@@ -58,24 +89,26 @@ class Mesher {
       stage("init", [&] { initialize(out.init_used); }, out);
       stage("positions", [&] { monte_carlo(false, o_.position_iterations, out.stages.back()); }, out);
       stage("positions+weights", [&] { monte_carlo(true, o_.weight_iterations, out.stages.back()); }, out);
+      if (o_.polish) stage("polish", [&] { polish(); }, out);
     } catch (const Cancelled&) {
       out.cancelled = true;
     }
-    if (sites_.cols() == 0) {  // cancelled before the first batch existed
-      sites_ = Points<D>(D, 0);
-      weights_.resize(0);
+    State<D>& s = state_;
+    if (s.sites.cols() == 0) {  // cancelled before the first batch existed
+      s.sites = Points<D>(D, 0);
+      s.weights.resize(0);
     }
-    if (sites_.cols() > 0) {
+    if (s.sites.cols() > 0) {
       // The user asked for n cells: a last local search may have hidden some
       // again, so revive them (a few rounds at most) before returning.
-      analyze(sites_, weights_);
-      for (int round = 0; round < 3 && energy_.n_empty > 0 && !out.cancelled; ++round)
-        revive_empty(sites_, weights_, true);
-      out.energy = energy_.energy;
-      out.n_empty = energy_.n_empty;
+      analyze(s, o_.local.energy.threads);
+      for (int round = 0; round < 3 && s.energy.n_empty > 0 && !out.cancelled; ++round)
+        revive_empty(s, true, o_.local.energy.threads);
+      out.energy = s.energy.energy;
+      out.n_empty = s.energy.n_empty;
     }
-    out.sites = sites_;
-    out.weights = weights_;
+    out.sites = s.sites;
+    out.weights = s.weights;
     out.total_seconds = elapsed();
     return out;
   }
@@ -89,60 +122,65 @@ class Mesher {
     const double t0 = elapsed();
     out.stages.push_back(MeshStage{name, 0, 0, 0, 0});
     current_stage_ = name;
-    const long evaluations_before = evaluations_;
+    const long evaluations_before = evaluations();
+    auto finish = [&] {
+      out.stages.back().seconds = elapsed() - t0;
+      out.stages.back().energy = energy_value_;
+      out.stages.back().evaluations = int(evaluations() - evaluations_before);
+    };
     try {
       body();
     } catch (const Cancelled&) {
-      out.stages.back().seconds = elapsed() - t0;
-      out.stages.back().energy = energy_value_;
-      out.stages.back().evaluations = int(evaluations_ - evaluations_before);
+      finish();
       throw;
     }
-    out.stages.back().seconds = elapsed() - t0;
-    out.stages.back().energy = energy_value_;
-    out.stages.back().evaluations = int(evaluations_ - evaluations_before);
+    finish();
   }
+
+  long evaluations() const { return state_.evaluations + trial_evaluations_; }
 
   void report(int iteration) {
     if (!o_.progress) return;
-    MeshProgress p{current_stage_, iteration, energy_value_, elapsed(), int(sites_.cols())};
+    MeshProgress p{current_stage_, iteration, energy_value_, elapsed(), int(state_.sites.cols())};
     if (!o_.progress(p)) throw Cancelled();
   }
 
-  // Diagram, per-cell errors and shapes of (sites, weights).
-  void analyze(const Points<D>& sites, const Eigen::VectorXd& weights) {
-    diagram_.compute(sites, weights, domain_, DiagramOptions{o_.local.energy.threads, 2.0});
-    ++evaluations_;
+  // Diagram, per-cell errors and shapes of the state's sites and weights.
+  void analyze(State<D>& s, int threads) const {
+    s.diagram.compute(s.sites, s.weights, domain_, DiagramOptions{threads, 2.0});
+    ++s.evaluations;
     EnergyOptions e = o_.local.energy;
     e.gradient = false;
-    evaluator_.evaluate(diagram_, sites, f_, rho_, e, energy_);
-    shapes_.resize(sites.cols());
-    for (int i = 0; i < sites.cols(); ++i) shapes_[i] = cell_shape<D>(diagram_.cell(i));
+    e.threads = threads;
+    s.evaluator.evaluate(s.diagram, s.sites, f_, rho_, e, s.energy);
+    s.shapes.resize(s.sites.cols());
+    for (int i = 0; i < s.sites.cols(); ++i) s.shapes[i] = cell_shape<D>(s.diagram.cell(i));
   }
 
-  void split(int host, Vec<D>& a, Vec<D>& b) const { split_cell<D>(shapes_[host], o_.split_axis, a, b); }
-
   // Indices sorted by cell error, largest first (ties by index: deterministic).
-  std::vector<int> by_error_descending() const {
-    std::vector<int> order(energy_.cell_energy.size());
+  static std::vector<int> by_error_descending(const State<D>& s) {
+    std::vector<int> order(s.energy.cell_energy.size());
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(),
-                     [&](int a, int b) { return energy_.cell_energy[a] > energy_.cell_energy[b]; });
+                     [&](int a, int b) { return s.energy.cell_energy[a] > s.energy.cell_energy[b]; });
     return order;
   }
 
-  LocalSearchResult search(Points<D>& sites, Eigen::VectorXd& weights, bool with_weights, int iterations = 0) {
-    LocalSearchOptions local = o_.local;
+  // A local search from the state; `base` replaces the options' `local`.
+  LocalSearchResult search(State<D>& s, bool with_weights, int threads, int iterations = 0,
+                           const LocalSearchOptions* base = nullptr) const {
+    LocalSearchOptions local = base ? *base : o_.local;
     local.optimize_weights = with_weights;
+    local.energy.threads = threads;
     if (iterations > 0) local.max_iterations = iterations;
-    const LocalSearchResult r = local_search<D>(sites, weights, domain_, f_, rho_, local);
-    evaluations_ += r.evaluations;
+    const LocalSearchResult r = local_search<D>(s.sites, s.weights, domain_, f_, rho_, local);
+    s.evaluations += r.evaluations;
     return r;
   }
 
   // Sites whose cells are empty are dead weight the user paid for: give each
   // a part of the cell of largest error (split along its short axis), then
-  // re-run the local search once. Requires analyze() of (sites, weights).
+  // re-run the local search once. Requires analyze() of the state.
   //
   // Moving the host and the revived site to the two split points with the
   // host's weight (the paper's insertion) halves the host's cell only when
@@ -161,151 +199,217 @@ class Mesher {
   // cells again (bench_soak seed 298: 4 revived, 45 of 71 empty after the
   // search, either move): if it leaves more empty cells than the revival did,
   // the revived state is kept instead.
-  void revive_empty(Points<D>& sites, Eigen::VectorXd& weights, bool with_weights) {
-    if (energy_.n_empty == 0) return;
-    for (int round = 0; round < 3 && energy_.n_empty > 0; ++round) {
+  void revive_empty(State<D>& s, bool with_weights, int threads) const {
+    if (s.energy.n_empty == 0) return;
+    for (int round = 0; round < 3 && s.energy.n_empty > 0; ++round) {
       const bool weighted = with_weights || round > 0;
-      const std::vector<int> order = by_error_descending();
+      const std::vector<int> order = by_error_descending(s);
       int next = 0;
-      for (int i = 0; i < sites.cols(); ++i) {
-        if (!diagram_.cell(i).empty) continue;
-        while (next < int(order.size()) && diagram_.cell(order[next]).empty) ++next;
+      for (int i = 0; i < s.sites.cols(); ++i) {
+        if (!s.diagram.cell(i).empty) continue;
+        while (next < int(order.size()) && s.diagram.cell(order[next]).empty) ++next;
         if (next == int(order.size())) break;
         const int host = order[next++];
         if (weighted) {
           Vec<D> site;
-          split_weighted<D>(diagram_, sites, weights, host, o_.split_axis, site, weights[i]);
-          sites.col(i) = site;
-          diagram_.compute(sites, weights, domain_, DiagramOptions{o_.local.energy.threads, 2.0});
-          ++evaluations_;
+          split_weighted<D>(s.diagram, s.sites, s.weights, host, o_.split_axis, site, s.weights[i]);
+          s.sites.col(i) = site;
+          s.diagram.compute(s.sites, s.weights, domain_, DiagramOptions{threads, 2.0});
+          ++s.evaluations;
         } else {
           Vec<D> a, b;
-          split(host, a, b);
-          sites.col(host) = a;
-          sites.col(i) = b;
-          weights[i] = weights[host];
+          split_cell<D>(s.shapes[host], o_.split_axis, a, b);
+          s.sites.col(host) = a;
+          s.sites.col(i) = b;
+          s.weights[i] = s.weights[host];
         }
       }
-      analyze(sites, weights);
+      analyze(s, threads);
     }
-    const Points<D> revived = sites;
-    const Eigen::VectorXd revived_weights = weights;
-    const int revived_empty = energy_.n_empty;
-    search(sites, weights, with_weights);
-    analyze(sites, weights);
-    if (energy_.n_empty > revived_empty) {
-      sites = revived;
-      weights = revived_weights;
-      analyze(sites, weights);
+    const Points<D> revived = s.sites;
+    const Eigen::VectorXd revived_weights = s.weights;
+    const int revived_empty = s.energy.n_empty;
+    search(s, with_weights, threads);
+    analyze(s, threads);
+    if (s.energy.n_empty > revived_empty) {
+      s.sites = revived;
+      s.weights = revived_weights;
+      analyze(s, threads);
     }
   }
 
   void initialize(Init& used) {
+    State<D>& s = state_;
+    const int threads = o_.local.energy.threads;
     used = o_.init;
     if (used == Init::metric && !metric_initialization()) used = Init::paper;
     if (used == Init::random) {
-      sites_.resize(D, o_.n_sites);
-      for (int i = 0; i < o_.n_sites; ++i) sites_.col(i) = random_point<D>(domain_, random_);
-      weights_ = Eigen::VectorXd::Zero(o_.n_sites);
-      energy_value_ = search(sites_, weights_, false).energy;
+      s.sites.resize(D, o_.n_sites);
+      for (int i = 0; i < o_.n_sites; ++i) s.sites.col(i) = random_point<D>(domain_, random_);
+      s.weights = Eigen::VectorXd::Zero(o_.n_sites);
+      energy_value_ = search(s, false, threads).energy;
       report(0);
     }
     if (used == Init::paper) paper_initialization();
-    analyze(sites_, weights_);
-    revive_empty(sites_, weights_, used == Init::metric);
-    energy_value_ = energy_.energy;
+    analyze(s, threads);
+    revive_empty(s, used == Init::metric, threads);
+    energy_value_ = s.energy.energy;
   }
 
   // OVT Lloyd from random sites; false (and nothing changed) if f is not convex.
   bool metric_initialization() {
+    State<D>& s = state_;
     const int n = o_.n_sites;
     Points<D> x(D, n);
     for (int i = 0; i < n; ++i) x.col(i) = random_point<D>(domain_, random_);
-    diagram_.compute(x, Eigen::VectorXd(), domain_, DiagramOptions{o_.local.energy.threads, 2.0});
-    ++evaluations_;
-    if (!is_convex_on<D>(diagram_, f_)) return false;
+    s.diagram.compute(x, Eigen::VectorXd(), domain_, DiagramOptions{o_.local.energy.threads, 2.0});
+    ++s.evaluations;
+    if (!is_convex_on<D>(s.diagram, f_)) return false;
     LloydOptions lloyd;
     lloyd.iterations = o_.lloyd_iterations;
     lloyd.threads = o_.local.energy.threads;
     ovt_lloyd<D>(x, domain_, f_, lloyd);
-    ovt_power_diagram<D>(x, f_, sites_, weights_);
-    fit_power_diagram_in_box<D>(sites_, weights_, domain_.bounding_box());
-    energy_value_ = search(sites_, weights_, true).energy;
+    ovt_power_diagram<D>(x, f_, s.sites, s.weights);
+    fit_power_diagram_in_box<D>(s.sites, s.weights, domain_.bounding_box());
+    energy_value_ = search(s, true, o_.local.energy.threads).energy;
     report(0);
     return true;
   }
 
   void paper_initialization() {
+    State<D>& s = state_;
+    const int threads = o_.local.energy.threads;
     const int n = o_.n_sites;
     const int batch = (n + o_.batches - 1) / o_.batches;
-    sites_.resize(D, batch);
-    for (int i = 0; i < batch; ++i) sites_.col(i) = random_point<D>(domain_, random_);
-    weights_ = Eigen::VectorXd::Zero(batch);
-    energy_value_ = search(sites_, weights_, false).energy;
+    s.sites.resize(D, batch);
+    for (int i = 0; i < batch; ++i) s.sites.col(i) = random_point<D>(domain_, random_);
+    s.weights = Eigen::VectorXd::Zero(batch);
+    energy_value_ = search(s, false, threads).energy;
     report(0);
-    for (int round = 1; sites_.cols() < n; ++round) {
-      analyze(sites_, weights_);
-      revive_empty(sites_, weights_, false);
-      const int old = int(sites_.cols()), add = std::min(batch, n - old);
-      const std::vector<int> order = by_error_descending();
-      sites_.conservativeResize(D, old + add);
-      weights_.conservativeResize(old + add);
-      shapes_.resize(old + add);
+    for (int round = 1; s.sites.cols() < n; ++round) {
+      analyze(s, threads);
+      revive_empty(s, false, threads);
+      const int old = int(s.sites.cols()), add = std::min(batch, n - old);
+      const std::vector<int> order = by_error_descending(s);
+      s.sites.conservativeResize(D, old + add);
+      s.weights.conservativeResize(old + add);
+      s.shapes.resize(old + add);
       for (int k = 0; k < add; ++k) {
         const int host = order[k % old];
         Vec<D> a, b;
-        split(host, a, b);
-        sites_.col(host) = a;
-        sites_.col(old + k) = b;
-        weights_[old + k] = 0;
-        shapes_[old + k] = shapes_[host];
+        split_cell<D>(s.shapes[host], o_.split_axis, a, b);
+        s.sites.col(host) = a;
+        s.sites.col(old + k) = b;
+        s.weights[old + k] = 0;
+        s.shapes[old + k] = s.shapes[host];
       }
-      perturb_positions<D>(sites_, shapes_, o_.lambda, domain_.bounding_box(), random_);
-      const bool last = sites_.cols() == n;
-      energy_value_ = search(sites_, weights_, false, last ? 0 : o_.batch_lbfgs_iterations).energy;
+      perturb_positions<D>(s.sites, s.shapes, o_.lambda, domain_.bounding_box(), random_);
+      const bool last = s.sites.cols() == n;
+      energy_value_ = search(s, false, threads, last ? 0 : o_.batch_lbfgs_iterations).energy;
       report(round);
     }
   }
 
-  // Modified MCM: perturb globally (remove the lowest-error sites, split the
-  // highest-error cells) and locally, search, keep the result only if lower.
+  // MCM trials stop short of convergence: converge the result.
+  void polish() {
+    const int threads = o_.local.energy.threads;
+    search(state_, true, threads);
+    analyze(state_, threads);
+    energy_value_ = state_.energy.energy;
+    report(0);
+  }
+
+  // One MCM perturbation of the current state into `trial`: perturb globally
+  // (remove the lowest-error sites, split the highest-error cells), then
+  // locally.
+  void perturb(State<D>& trial, bool with_weights) {
+    const State<D>& s = state_;
+    trial.sites = s.sites;
+    trial.weights = s.weights;
+    const int n = int(s.sites.cols());
+    const std::vector<int> order = by_error_descending(s);
+    const int moves = n >= 4 ? std::max(1, int(std::lround(o_.global_fraction * n))) : 0;
+    for (int k = 0; k < moves; ++k) {
+      const int host = order[k], removed = order[n - 1 - k];
+      Vec<D> a, b;
+      split_cell<D>(s.shapes[host], o_.split_axis, a, b);
+      trial.sites.col(host) = a;
+      trial.sites.col(removed) = b;
+      trial.weights[removed] = s.weights[host];
+    }
+    perturb_positions<D>(trial.sites, s.shapes, o_.lambda, domain_.bounding_box(), random_);
+    if (with_weights)
+      for (int i = 0; i < n; ++i)
+        trial.weights[i] += o_.beta * s.shapes[i].short_length * s.shapes[i].short_length * (2 * random_.uniform() - 1);
+  }
+
+  // A trial's local search and the revival of cells it emptied.
+  void descend(State<D>& trial, bool with_weights, int threads) const {
+    LocalSearchOptions local = o_.local;
+    if (o_.mcm_relative_decrease > 0) {
+      local.relative_decrease = o_.mcm_relative_decrease;
+      local.decrease_window = o_.mcm_decrease_window;
+    }
+    search(trial, with_weights, threads, o_.mcm_lbfgs_iterations, &local);
+    analyze(trial, threads);
+    revive_empty(trial, with_weights, threads);
+  }
+
+  // Modified MCM: perturb, search, keep the result only if lower. Trials come
+  // in rounds of `mcm_trials` perturbations of the same state, drawn one after
+  // the other and searched side by side (one thread each where there are
+  // enough: a small diagram parallelizes poorly, independent searches
+  // perfectly); the round keeps its best trial if it is lower. The schedule
+  // and the draws depend on mcm_trials only, never on the thread count.
   void monte_carlo(bool with_weights, int cap, MeshStage& stage) {
-    analyze(sites_, weights_);
-    energy_value_ = energy_.energy;
+    const int requested = o_.local.energy.threads;
+    analyze(state_, requested);
+    energy_value_ = state_.energy.energy;
+    trials_.resize(o_.mcm_trials);
     int rejections = 0;
-    for (int iteration = 1; iteration <= cap && rejections < o_.max_rejections; ++iteration) {
-      Points<D> sites = sites_;
-      Eigen::VectorXd weights = weights_;
-      const int n = int(sites.cols());
-      const std::vector<int> order = by_error_descending();
-      const int moves = n >= 4 ? std::max(1, int(std::lround(o_.global_fraction * n))) : 0;
-      for (int k = 0; k < moves; ++k) {
-        const int host = order[k], removed = order[n - 1 - k];
-        Vec<D> a, b;
-        split(host, a, b);
-        sites.col(host) = a;
-        sites.col(removed) = b;
-        weights[removed] = weights[host];
+    for (int done = 0; done < cap && rejections < o_.max_rejections;) {
+      const int count = std::min(o_.mcm_trials, cap - done);
+      for (int t = 0; t < count; ++t) perturb(trials_[t], with_weights);
+      const int concurrent = std::min(count, threads_per_trial(requested, 1));
+      const int threads = threads_per_trial(requested, concurrent);
+      // An exception may not leave a parallel region: the first trial's is
+      // rethrown after it (a NaN of f, say, is the same error either way).
+      std::vector<std::exception_ptr> failure(count);
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static, 1) num_threads(concurrent) if (concurrent > 1)
+#endif
+      for (int t = 0; t < count; ++t) {
+        try {
+          descend(trials_[t], with_weights, threads);
+        } catch (...) {
+          failure[t] = std::current_exception();
+        }
       }
-      perturb_positions<D>(sites, shapes_, o_.lambda, domain_.bounding_box(), random_);
-      if (with_weights)
-        for (int i = 0; i < n; ++i)
-          weights[i] += o_.beta * shapes_[i].short_length * shapes_[i].short_length * (2 * random_.uniform() - 1);
-      search(sites, weights, with_weights, o_.mcm_lbfgs_iterations);
-      analyze(sites, weights);
-      revive_empty(sites, weights, with_weights);
-      if (energy_.energy < energy_value_) {
-        sites_ = sites;
-        weights_ = weights;
-        energy_value_ = energy_.energy;
+      for (const std::exception_ptr& e : failure)
+        if (e) std::rethrow_exception(e);
+      done += count;
+      int best = -1;
+      for (int t = 0; t < count; ++t) {
+        trial_evaluations_ += trials_[t].evaluations;
+        trials_[t].evaluations = 0;
+        const double e = trials_[t].energy.energy;
+        if (e < (best < 0 ? energy_value_ : trials_[best].energy.energy)) best = t;
+      }
+      if (best >= 0) {
+        std::swap(state_.sites, trials_[best].sites);
+        std::swap(state_.weights, trials_[best].weights);
+        std::swap(state_.diagram, trials_[best].diagram);
+        std::swap(state_.energy, trials_[best].energy);
+        std::swap(state_.shapes, trials_[best].shapes);
+        energy_value_ = state_.energy.energy;
         rejections = 0;
         ++stage.accepted;
+        stage.rejected += count - 1;
       } else {
-        ++rejections;
-        ++stage.rejected;
+        rejections += count;
+        stage.rejected += count;
       }
-      report(iteration);
-      if (rejections > 0) analyze(sites_, weights_);  // errors and shapes of the kept state
+      report(done);
     }
   }
 
@@ -316,14 +420,10 @@ class Mesher {
   Random random_;
   clock::time_point start_;
   std::string current_stage_;
-  Points<D> sites_;
-  Eigen::VectorXd weights_;
+  State<D> state_;                 // the current point
+  std::vector<State<D>> trials_;   // MCM trials of one round
+  long trial_evaluations_ = 0;
   double energy_value_ = 0;
-  long evaluations_ = 0;  // diagrams computed (Lloyd steps of the metric initialization not counted)
-  PowerDiagram<D> diagram_;
-  EnergyEvaluator<D> evaluator_;
-  EnergyResult<D> energy_;
-  std::vector<CellShape<D>> shapes_;
 };
 
 }  // namespace

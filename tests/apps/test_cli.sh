@@ -146,7 +146,7 @@ check_files "$work/ovt2" 4 2
 
 # --- Progress: one line per stage when stderr is not a terminal, nothing with --quiet.
 expect 0 "positions+weights *done" -- "$opd" mesh -n 30 $quick -o "$work/progress"
-[ "$(grep -c "done:" "$work/err")" = 3 ] && pass || fail "one line per stage: $(cat "$work/err")"
+[ "$(grep -c "done:" "$work/err")" = 4 ] && pass || fail "one line per stage (init, positions, positions+weights, polish): $(cat "$work/err")"
 grep -q "mesh.svg" "$work/out" && pass || fail "mesh says where it wrote what: $(cat "$work/out")"
 expect 0 "" -- "$opd" mesh -n 30 $quick -o "$work/progress" --quiet
 [ ! -s "$work/err" ] && [ ! -s "$work/out" ] && pass || fail "--quiet prints nothing: $(cat "$work/err")"

@@ -2,8 +2,10 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <iterator>
+#include <limits>
 #include <vector>
 
 #include "opd/builtin_fields.h"
@@ -229,9 +231,9 @@ TEST_CASE("the driver: stage energies never rise, deterministic across thread co
     for (std::size_t k = 1; k < trace.size(); ++k)
       if (trace[k].stage != "init" && trace[k].stage == trace[k - 1].stage)
         CHECK(trace[k].energy <= trace[k - 1].energy);
-    REQUIRE(one.stages.size() == 3);
-    CHECK(one.stages[1].energy <= one.stages[0].energy);
-    CHECK(one.stages[2].energy <= one.stages[1].energy);
+    REQUIRE(one.stages.size() == 4);
+    CHECK(one.stages[3].name == "polish");
+    for (int k = 1; k < 4; ++k) CHECK(one.stages[k].energy <= one.stages[k - 1].energy);
     // The returned numbers describe the returned sites (a fresh evaluation).
     const EnergyResult<2> fresh = opd_energy<2>(one.sites, one.weights, square, *f, nullptr);
     CHECK(one.n_empty == fresh.n_empty);
@@ -253,6 +255,55 @@ TEST_CASE("the driver: stage energies never rise, deterministic across thread co
   CHECK(stopped.cancelled);
   CHECK(calls == 3);
   CHECK(std::isfinite(stopped.energy));
+}
+
+namespace {
+
+// x^2 + y^2 that turns NaN after `good_calls` calls of values(), from any thread.
+class FailingField final : public ScalarField {
+ public:
+  explicit FailingField(long good_calls) : good_calls_(good_calls) {}
+  void values(const PointBatch& batch, double* out) const override {
+    const bool bad = calls_.fetch_add(1) >= good_calls_;
+    for (int k = 0; k < batch.size; ++k)
+      out[k] = bad ? std::nan("") : batch.x[k] * batch.x[k] + batch.y[k] * batch.y[k];
+  }
+  std::string description() const override { return "x^2+y^2, then NaN"; }
+  long calls() const { return calls_; }
+
+ private:
+  long good_calls_;
+  mutable std::atomic<long> calls_{0};
+};
+
+}  // namespace
+
+TEST_CASE("a NaN of f inside concurrent MCM trials is reported as the field's error") {
+  const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
+  MesherOptions o;
+  o.n_sites = 60;
+  o.position_iterations = 4;
+  o.weight_iterations = 0;
+  o.metric_frame = false;
+  o.local.max_iterations = 40;
+  REQUIRE(o.mcm_trials == 2);
+  // Where the first MCM round ends, counted on a field that never fails.
+  FailingField counting(std::numeric_limits<long>::max());
+  long round_end = -1;
+  o.progress = [&](const MeshProgress& p) {
+    if (p.stage == "positions" && round_end < 0) round_end = counting.calls();
+    return true;
+  };
+  optimal_power_diagram<2>(square, counting, nullptr, o);
+  REQUIRE(round_end > 4000);
+  o.progress = nullptr;
+  for (const int threads : {1, 2}) {
+    // Fails well inside the first round's trials (each evaluation calls f
+    // twice per cell, 120 times for 60 sites).
+    FailingField failing(round_end - 2000);
+    o.local.energy.threads = threads;
+    CHECK_THROWS_AS(optimal_power_diagram<2>(square, failing, nullptr, o), FieldError);
+  }
 }
 
 TEST_CASE("end to end: x^2 + y^2 reaches the hexagonal lattice's energy; aniso100 against an aspect-8 grid") {

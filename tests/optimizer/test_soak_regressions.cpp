@@ -26,6 +26,11 @@ MesherOptions soak_options(int seed, int n_sites, int batches, int position_iter
   o.local.max_iterations = 12;
   o.mcm_lbfgs_iterations = 6;
   o.lloyd_iterations = 5;
+  // The MCM schedule of the failing runs: one trial at a time, searches to
+  // their cap, no polish.
+  o.mcm_trials = 1;
+  o.mcm_relative_decrease = 0;
+  o.polish = false;
   return o;
 }
 

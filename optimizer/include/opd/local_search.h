@@ -13,9 +13,11 @@ struct LocalSearchOptions {
   bool optimize_weights = false;
   int max_iterations = 150;
   int history = 8;                 // L-BFGS memory
-  // Stop when the energy dropped by less than this fraction over the last
-  // iteration, or the projected gradient of E / E_start is below `epsilon`.
+  // Stop when the energy dropped by less than `relative_decrease` times the
+  // starting energy over the last `decrease_window` iterations, or the
+  // projected gradient of E / E_start is below `epsilon`.
   double relative_decrease = 1e-7;
+  int decrease_window = 3;
   double epsilon = 1e-7;
   // Energy evaluations per line search. A Wolfe step is usually found in 1-3;
   // the searches that fail (kinks where cells change neighbours) fail anyway,

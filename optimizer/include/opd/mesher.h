@@ -44,6 +44,10 @@ struct MesherOptions {
   double beta = 0.1;                 // weight perturbation, times the short-axis length squared
   double global_fraction = 0.01;     // sites removed / cells split by a global perturbation
   int max_rejections = 3;            // MCM stops after this many rejections in a row
+  // MCM perturbations of the same state searched side by side, the lowest
+  // kept (if lower): 1 is the paper's sequential chain. Iterations, caps and
+  // rejections count trials. Results depend on this, not on the thread count.
+  int mcm_trials = 2;
   int position_iterations = 20;      // MCM cap, position stage
   int weight_iterations = 5;         // MCM cap, position+weight stage
   // L-BFGS iterations of the local search after each MCM perturbation (0: as
@@ -53,6 +57,16 @@ struct MesherOptions {
   // (3109 vs 2953, 3 seeds): capped re-convergences get rejected and the stage
   // stops early. So the default is a full local search.
   int mcm_lbfgs_iterations = 0;
+  // An MCM trial's local search stops once the energy fell by less than this
+  // fraction of its start over the last `mcm_decrease_window` iterations (0:
+  // as `local`). Trials are compared with the current state, not kept as the
+  // result: the next perturbation moves every site anyway, so their
+  // convergence tails (150 L-BFGS iterations, the last 100 worth 0.1-0.5%)
+  // were mostly wasted. Every trial stops by the same rule, so the comparison
+  // stays fair; `polish` converges the final state.
+  double mcm_relative_decrease = 1e-4;
+  int mcm_decrease_window = 10;
+  bool polish = true;                // a full local search (positions and weights) after the MCM stages
   // L-BFGS iterations after each intermediate batch of the initialization (0:
   // as `local`); the last batch always gets `local`'s. The next batch splits
   // and perturbs the cells anyway, so converging them is wasted: 30 cuts the
