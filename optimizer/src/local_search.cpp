@@ -78,8 +78,14 @@ LocalSearchResult local_search(Points<D>& sites, Eigen::VectorXd& weights, const
   options.check();
   const int n = int(sites.cols());
   if (weights.size() != n) weights = Eigen::VectorXd::Zero(n);
+  // A bisector between sites a spacing h apart moves by dx / 2 when a site
+  // moves by dx, and by dw / (2 h) when a weight changes by dw: the weights
+  // measured in units of h move cells as much as the positions do. (w / h^2,
+  // dimensionless against positions in length units, left the weight
+  // directions 1 / h times too stiff: the position+weight stage crawled, each
+  // search ending unconverged at its cap, Fig. 9a 6% and Fig. 8 8% higher.)
   const double spacing = std::pow(domain.measure() / n, 1.0 / D);
-  Objective<D> objective(domain, f, rho, options, n, weights, spacing * spacing);
+  Objective<D> objective(domain, f, rho, options, n, weights, spacing);
   const int variables = D * n + (options.optimize_weights ? n : 0);
   Eigen::VectorXd x(variables), lower(variables), upper(variables);
   x.head(D * n) = Eigen::Map<const Eigen::VectorXd>(sites.data(), D * n);

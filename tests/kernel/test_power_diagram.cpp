@@ -261,7 +261,7 @@ void check_conservation_and_symmetry(const Points<D>& sites, const Eigen::Vector
   }
 }
 
-TEST_CASE("measures sum to the domain's closed-form measure; shared facets are symmetric") {
+TEST_CASE("measures sum to the domain's closed-form measure, shared facets are symmetric") {
   std::mt19937_64 rng(5);
   const double pi = std::acos(-1.0);
   for (int n : {1, 2, 17, 500, 3000}) {

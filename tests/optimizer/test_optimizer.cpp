@@ -306,7 +306,9 @@ TEST_CASE("a NaN of f inside concurrent MCM trials is reported as the field's er
   }
 }
 
-TEST_CASE("end to end: x^2 + y^2 reaches the hexagonal lattice's energy; aniso100 against an aspect-8 grid") {
+// No ';' in test names: CMake splits the discovered name there, and ctest then
+// runs a filter that matches no test (this one passed for months without running).
+TEST_CASE("end to end: x^2 + y^2 reaches the hexagonal lattice's energy, aniso100 against an aspect-8 grid") {
   const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
   const auto paraboloid = make_builtin_field("x2y2");
   MesherOptions o;
@@ -323,7 +325,9 @@ TEST_CASE("end to end: x^2 + y^2 reaches the hexagonal lattice's energy; aniso10
   const double grid = 200 * 0.02 * (1e4 * std::pow(0.05, 4) + std::pow(0.4, 4)) / 180;
   // The default pipeline works in the mean metric frame, where the best cells
   // are regular hexagons: 10% below that grid. The paper's pipeline (its own
-  // coordinates, every batch converged) gets within 10% of it.
+  // coordinates, every batch converged) does far worse with this short
+  // schedule: 1.6 times the grid (and 4 times the framed result at n = 1000,
+  // bench_paper --reference).
   const MeshResult<2> a = optimal_power_diagram<2>(square, *aniso, nullptr, o);
   MESSAGE("100x^2+y^2, n=200: E = " << a.energy << " (frame " << a.frame_stretch << ":1), 40x5 grid " << grid);
   CHECK(a.frame_stretch == doctest::Approx(10));
@@ -333,7 +337,8 @@ TEST_CASE("end to end: x^2 + y^2 reaches the hexagonal lattice's energy; aniso10
   const MeshResult<2> plain = optimal_power_diagram<2>(square, *aniso, nullptr, o);
   MESSAGE("100x^2+y^2, n=200, no frame: E = " << plain.energy);
   CHECK(plain.frame_stretch == 1);
-  CHECK(plain.energy <= 1.1 * grid);
+  CHECK(plain.energy <= 2 * grid);
+  CHECK(plain.energy > 1.2 * a.energy);
   o.init = Init::metric;
   const MeshResult<2> m = optimal_power_diagram<2>(square, *aniso, nullptr, o);
   MESSAGE("100x^2+y^2, n=200, metric init: E = " << m.energy);

@@ -36,8 +36,8 @@ struct LocalSearchResult {
 };
 
 // Minimizes E over the positions (kept in the domain's bounding box) and, if
-// asked, the weights. Weights are optimized as w / h^2 with h the mean site
-// spacing, so both kinds of variables have comparable scales. `sites` and
+// asked, the weights. Weights are optimized as w / h with h the mean site
+// spacing, so both kinds of variables move the cells alike (see the .cpp). `sites` and
 // `weights` are replaced by the best point evaluated.
 template <int D>
 LocalSearchResult local_search(Points<D>& sites, Eigen::VectorXd& weights, const Domain<D>& domain,
