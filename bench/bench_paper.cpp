@@ -139,7 +139,13 @@ void run(const Case& c, Init init, bool quick, bool frame, unsigned long long se
   std::printf("| %s | %s%s%s | %s | %d | %s", c.figure, builtin_formula(c.f).c_str(), *c.rho ? ", rho " : "",
               *c.rho ? c.rho : "", c.domain, int(r.sites.cols()), init_name(r.init_used));
   if (r.frame_stretch > 1) std::printf(", frame %.2g:1", r.frame_stretch);
-  for (const MeshStage& s : r.stages) std::printf(" | %.4g (%.1f s)", s.energy, s.seconds);
+  for (const char* name : {"init", "positions", "positions+weights", "polish"}) {
+    const auto s = std::find_if(r.stages.begin(), r.stages.end(), [&](const MeshStage& x) { return x.name == name; });
+    if (s == r.stages.end())
+      std::printf(" | -");
+    else
+      std::printf(" | %.4g (%.1f s)", s->energy, s->seconds);
+  }
   std::printf(" | %.1f | ", total);
   if (c.paper_seconds > 0 && !quick)
     std::printf("%.0f | %.0fx", c.paper_seconds, c.paper_seconds / total);
@@ -212,7 +218,7 @@ int main(int argc, char** argv) {
   if (seeds > 1)
     std::printf("Median over seeds %llu..%llu: stages of the run of median energy, median total time.\n\n", seed,
                 seed + seeds - 1);
-  std::printf("| fig | f | domain | n | init | E after init (s) | E after positions (s) | E after positions+weights (s) | total s | paper s | speed-up | paper's pipeline E (ours / it) | paper E | empty |\n");
+  std::printf("| fig | f | domain | n | init | E after init (s) | E after positions (s) | E after positions+weights (s) | E after polish (s) | total s | paper s | speed-up | paper's pipeline E (ours / it) | paper E | empty |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : kCases) {
     if ((c.dim == 3) != three || (only && std::strcmp(c.figure, only))) continue;
