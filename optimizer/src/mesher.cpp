@@ -355,20 +355,24 @@ class Mesher {
     revive_empty(trial, with_weights, threads);
   }
 
-  // Modified MCM: perturb, search, keep the result only if lower. Trials come
-  // in rounds of `mcm_trials` perturbations of the same state, drawn one after
-  // the other and searched side by side (one thread each where there are
-  // enough: a small diagram parallelizes poorly, independent searches
-  // perfectly); the round keeps its best trial if it is lower. The schedule
-  // and the draws depend on mcm_trials only, never on the thread count.
+  // Modified MCM: perturb, search, keep the result only if lower. Each
+  // iteration tries `mcm_trials` perturbations of the same state, drawn one
+  // after the other and searched side by side (one thread each where there
+  // are enough: a small diagram parallelizes poorly, independent searches
+  // perfectly), and keeps the lowest if it beats the current state. The cap
+  // counts iterations, so the chain is as deep as the paper's (counting trials
+  // halved the position+weight stage's five steps: Fig. 1b 6% higher over
+  // seeds 4-9); rejections count perturbations, so a stage ends after as many
+  // rejected ones as the paper's (two rejected iterations for three). The
+  // schedule and the draws depend on mcm_trials only, never on the thread count.
   void monte_carlo(bool with_weights, int cap, MeshStage& stage) {
     const int requested = o_.local.energy.threads;
     analyze(state_, requested);
     energy_value_ = state_.energy.energy;
     trials_.resize(o_.mcm_trials);
     int rejections = 0;
-    for (int done = 0; done < cap && rejections < o_.max_rejections;) {
-      const int count = std::min(o_.mcm_trials, cap - done);
+    const int count = o_.mcm_trials;
+    for (int iteration = 1; iteration <= cap && rejections < o_.max_rejections; ++iteration) {
       for (int t = 0; t < count; ++t) perturb(trials_[t], with_weights);
       const int concurrent = std::min(count, threads_per_trial(requested, 1));
       const int threads = threads_per_trial(requested, concurrent);
@@ -387,7 +391,6 @@ class Mesher {
       }
       for (const std::exception_ptr& e : failure)
         if (e) std::rethrow_exception(e);
-      done += count;
       int best = -1;
       for (int t = 0; t < count; ++t) {
         trial_evaluations_ += trials_[t].evaluations;
@@ -404,12 +407,11 @@ class Mesher {
         energy_value_ = state_.energy.energy;
         rejections = 0;
         ++stage.accepted;
-        stage.rejected += count - 1;
       } else {
         rejections += count;
-        stage.rejected += count;
+        ++stage.rejected;
       }
-      report(done);
+      report(iteration);
     }
   }
 

@@ -43,10 +43,11 @@ struct MesherOptions {
   SplitAxis split_axis = SplitAxis::long_axis;
   double beta = 0.1;                 // weight perturbation, times the short-axis length squared
   double global_fraction = 0.01;     // sites removed / cells split by a global perturbation
-  int max_rejections = 3;            // MCM stops after this many rejections in a row
-  // MCM perturbations of the same state searched side by side, the lowest
-  // kept (if lower): 1 is the paper's sequential chain. Iterations, caps and
-  // rejections count trials. Results depend on this, not on the thread count.
+  int max_rejections = 3;            // MCM stops after this many rejected perturbations in a row
+  // Perturbations of the same state each MCM iteration tries, searched side
+  // by side, the lowest kept (if lower): 1 is the paper's chain. Caps count
+  // iterations, `max_rejections` rejected perturbations (a rejected iteration
+  // adds mcm_trials). Results depend on this, not on the thread count.
   int mcm_trials = 2;
   int position_iterations = 20;      // MCM cap, position stage
   int weight_iterations = 5;         // MCM cap, position+weight stage
