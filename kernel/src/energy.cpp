@@ -151,7 +151,7 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
       s.bad_cell = std::min(s.bad_cell, i);
       return;
     }
-    BestFitPlane<D> fit(cell.centroid, std::pow(cell.measure, 1.0 / D));
+    BestFitPlane<D> fit(cell.centroid, D == 2 ? std::sqrt(cell.measure) : std::cbrt(cell.measure));  // pow was 1% of a 2D run
     const int m = s.points.size();
     for (int q = 0; q < m; ++q) fit.add(point_of<D>(s.points, q), s.points.weight[q] * s.rho[q], s.f[q]);
     const LinearFit<D> P = fit.solve();
