@@ -9,6 +9,15 @@ target_include_directories(opd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(opd_tests PRIVATE OPD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(opd_tests PRIVATE opd::kernel opd::optimizer doctest::doctest opd_warnings)
 include(doctest)
+# doctest_discover_tests registers each case under its name, and CMake splits
+# that name at ';': the case is then registered truncated, and ctest runs a
+# filter that matches nothing and passes (two suites went unrun that way).
+foreach(source ${OPD_TEST_SOURCES})
+  file(STRINGS ${source} bad_names REGEX "TEST_CASE\\(\"[^\"]*;")
+  if(bad_names)
+    message(FATAL_ERROR "${source}: a TEST_CASE name contains ';' (ctest would never run it): ${bad_names}")
+  endif()
+endforeach()
 # ctest runs suites side by side; OpenMP threads that spin while waiting
 # would then fight over the cores, so they sleep instead.
 doctest_discover_tests(opd_tests PROPERTIES ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
