@@ -156,13 +156,36 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Vec<D>& lo, co
   }
 }
 
+// A ball inside a convex piece: a cell within it needs none of the piece's
+// half-spaces (a 128-gon disk made 500 cells' diagram 57% slower than a box's
+// by testing every cell against every side). Centred at the piece's box centre,
+// the radius its distance to the nearest plane; 0 (no ball) if the centre is
+// outside or the piece has no half-spaces.
 template <int D>
-void clip_by_piece(const Vec<D>& x, const ConvexPiece<D>& piece, bool with_box, CellOf<D>& cell);
+struct InnerBall {
+  Vec<D> center = Vec<D>::Zero();
+  double radius = 0;
+};
+
+template <int D>
+InnerBall<D> inner_ball(const ConvexPiece<D>& piece) {
+  InnerBall<D> ball;
+  if (piece.halfspaces.empty()) return ball;
+  ball.center = 0.5 * (piece.box.lo + piece.box.hi);
+  double radius = std::numeric_limits<double>::infinity();
+  for (const HalfSpace<D>& h : piece.halfspaces) radius = std::min(radius, h.offset - h.normal.dot(ball.center));
+  ball.radius = radius > 0 ? radius * (1 - 1e-9) : 0;  // margin: rounding stays on the clipping side
+  return ball;
+}
+
+template <int D>
+void clip_by_piece(const Vec<D>& x, const ConvexPiece<D>& piece, bool with_box, CellOf<D>& cell,
+                   const InnerBall<D>& ball = InnerBall<D>());
 
 // Builds the cell of the site in grid slot `slot_i` in `s.cell` (local coordinates, origin at the site).
 template <int D>
 void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w_max,
-                const ConvexPiece<D>& piece, Scratch<D>& s) {
+                const ConvexPiece<D>& piece, const InnerBall<D>& ball, Scratch<D>& s) {
   auto& cell = s.cell;
   if (slots.hidden[slot_i]) {
     cell.make_empty();
@@ -193,14 +216,15 @@ void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
   if (cell.empty() || cell.has_tag(kTrialFace))
     clip_by_sites<D>(slot_i, x, w_i, piece.box.lo - x, piece.box.hi - x, nullptr, grid, slots,
                      w_max, s);
-  clip_by_piece<D>(x, piece, false, cell);
+  clip_by_piece<D>(x, piece, false, cell, ball);
 }
 
 // Clips `cell` (local coordinates around x) by the piece's half-spaces, and by
 // its box faces if `with_box`; skips the planes that the cell's bounding ball
 // (centre x, radius R) does not reach.
 template <int D>
-void clip_by_piece(const Vec<D>& x, const ConvexPiece<D>& piece, bool with_box, CellOf<D>& cell) {
+void clip_by_piece(const Vec<D>& x, const ConvexPiece<D>& piece, bool with_box, CellOf<D>& cell,
+                   const InnerBall<D>& ball) {
   double r2 = cell.max_squared_radius();
   if (with_box) {
     for (int a = 0; a < D && !cell.empty(); ++a) {
@@ -214,6 +238,7 @@ void clip_by_piece(const Vec<D>& x, const ConvexPiece<D>& piece, bool with_box, 
         r2 = cell.max_squared_radius();
     }
   }
+  if (cell.empty() || (ball.radius > 0 && (x - ball.center).norm() + std::sqrt(r2) <= ball.radius)) return;
   const bool tagged = !piece.halfspace_tag.empty();
   for (std::size_t k = 0; k < piece.halfspaces.size(); ++k) {
     if (cell.empty()) break;
@@ -350,6 +375,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   const ConvexPiece<D>& piece = domain.pieces().front();
   // Non-convex: the power cell is first built in the domain's bounding box.
   const ConvexPiece<D> bounding{domain.bounding_box(), {}, domain.bounding_box().measure()};
+  const InnerBall<D> ball = inner_ball<D>(convex ? piece : bounding);
   const int n = int(sites.cols());
   const double w_max = weights.size() ? weights.maxCoeff() : 0.0;
   const Grid<D> grid(sites, options.points_per_bucket);
@@ -381,7 +407,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
       block.part.clear();
       for (int at = b * kBlock, end = std::min(n, (b + 1) * kBlock); at < end; ++at) {
         const int i = order[at];
-        build_cell<D>(at, grid, slots, w_max, convex ? piece : bounding, s);
+        build_cell<D>(at, grid, slots, w_max, convex ? piece : bounding, ball, s);
         Info& info = info_[i];
         info.block = b;
         info.first_vertex = int(block.vertex.size());
