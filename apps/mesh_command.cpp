@@ -209,9 +209,9 @@ Action add_mesh_command(CLI::App& app) {
   cmd->add_option("--beta", o->mesher.beta, "Weight perturbation factor")->check(at_least(0))->capture_default_str();
   cmd->add_option("--position-iterations", o->mesher.position_iterations, "MCM cap, positions")->check(at_least(0))->capture_default_str();
   cmd->add_option("--weight-iterations", o->mesher.weight_iterations, "MCM cap, positions+weights")->check(at_least(0))->capture_default_str();
-  cmd->add_option("--mcm-trials", o->mesher.mcm_trials, "MCM perturbations searched side by side per round (1: the paper's chain)")
+  cmd->add_option("--mcm-trials", o->mesher.mcm_trials, "Perturbations each MCM iteration searches side by side (1: the paper's chain)")
       ->check(at_least(1))->capture_default_str();
-  cmd->add_option("--max-rejections", o->mesher.max_rejections, "MCM stops after this many rejections")->check(at_least(1))->capture_default_str();
+  cmd->add_option("--max-rejections", o->mesher.max_rejections, "MCM stops after this many rejected perturbations in a row")->check(at_least(1))->capture_default_str();
   cmd->add_option("--lbfgs-iterations", o->mesher.local.max_iterations, "L-BFGS iterations per local search")->check(at_least(1))->capture_default_str();
   cmd->add_option("--batch-lbfgs-iterations", o->mesher.batch_lbfgs_iterations,
                   "L-BFGS iterations after intermediate batches (0: as --lbfgs-iterations)")->check(at_least(0))->capture_default_str();

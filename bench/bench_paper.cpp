@@ -219,7 +219,7 @@ int main(int argc, char** argv) {
     std::printf("Median over seeds %llu..%llu: stages of the run of median energy, median total time.\n\n", seed,
                 seed + seeds - 1);
   std::printf("| fig | f | domain | n | init | E after init (s) | E after positions (s) | E after positions+weights (s) | E after polish (s) | total s | paper s | speed-up | paper's pipeline E (ours / it) | paper E | empty |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : kCases) {
     if ((c.dim == 3) != three || (only && std::strcmp(c.figure, only))) continue;
     for (Init init : compare ? std::vector<Init>{Init::paper, Init::metric} : std::vector<Init>{Init::paper}) {

@@ -67,14 +67,13 @@ struct State {
   long evaluations = 0;  // diagrams computed (Lloyd steps of the metric initialization not counted)
 };
 
-// Energy threads of each of `concurrent` trials run side by side.
-int threads_per_trial(int requested, int concurrent) {
+// The threads a run may use: `requested`, or all of OpenMP's (0).
+int total_threads(int requested) {
 #ifdef _OPENMP
-  const int total = requested > 0 ? requested : omp_get_max_threads();
+  return requested > 0 ? requested : omp_get_max_threads();
 #else
-  const int total = requested > 0 ? requested : 1;
+  return requested > 0 ? requested : 1;
 #endif
-  return std::max(1, total / concurrent);
 }
 
 template <int D>
@@ -374,8 +373,8 @@ class Mesher {
     const int count = o_.mcm_trials;
     for (int iteration = 1; iteration <= cap && rejections < o_.max_rejections; ++iteration) {
       for (int t = 0; t < count; ++t) perturb(trials_[t], with_weights);
-      const int concurrent = std::min(count, threads_per_trial(requested, 1));
-      const int threads = threads_per_trial(requested, concurrent);
+      const int concurrent = std::min(count, total_threads(requested));
+      const int threads = std::max(1, total_threads(requested) / concurrent);  // each trial's
       // An exception may not leave a parallel region: the first trial's is
       // rethrown after it (a NaN of f, say, is the same error either way).
       std::vector<std::exception_ptr> failure(count);
