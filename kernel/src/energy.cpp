@@ -33,6 +33,7 @@ struct EnergyEvaluator<D>::Scratch {
   QuadraturePoints points;
   std::vector<double> f, rho;
   std::vector<int> facet_end;  // end of each facet's points in `points`
+  std::vector<int> partner;    // per facet of the cell (see evaluate, pass 2)
   // First bad sample seen by this thread (lowest cell index wins at the end).
   int bad_cell = std::numeric_limits<int>::max();
   std::string bad_what;
@@ -112,6 +113,12 @@ void EnergyEvaluator<D>::for_each_cell(const std::vector<int>& order, int thread
 #endif
 }
 
+// 2D: a facet is a few points, and finding the neighbour's side of it cost
+// more than sampling it twice (4% slower per evaluation, 800 cells); 3D: a
+// facet is ~20 points (5% faster). See pass 2.
+template <int D>
+constexpr bool kFacetsFromBothSides = D == 2;
+
 template <int D>
 void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D>& sites,
                                   const ScalarField& f, const ScalarField* rho,
@@ -170,15 +177,45 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
   for (int i = 0; i < n; ++i) result.energy += result.cell_energy[i];
   if (!options.gradient) return;
 
-  // Pass 2: facet integrals of the jump of the local error, from each side.
+  // Pass 2: facet integrals of the jump of the local error,
+  //   jump = integral of (e_i - e_j),  moment = integral of (e_i - e_j) (x - x_i),
+  // on each facet V_ij. In 3D a facet is sampled once, by its lower-index
+  // cell i, which also gives cell j its integrals: -jump and
+  // -(moment + jump (x_i - x_j)) (sampling both sides doubled the facet
+  // points, 2/5 of all points). Each facet slot (facet_start_[i] + k for facet
+  // k of cell i) receives its cell's gradient terms; j's share of all of i's
+  // facets on j goes to j's first facet on i, written only by i. A facet on a
+  // lower-index cell that has none back (rounding, at a vanishing facet) is
+  // sampled by its own side, as is every facet in 2D (kFacetsFromBothSides).
+  facet_start_.resize(n + 1);
+  facet_start_[0] = 0;
+  for (int i = 0; i < n; ++i) facet_start_[i + 1] = facet_start_[i] + diagram.facet_count(i);
+  facet_dx_.assign(facet_start_[n], Vec<D>::Zero());
+  facet_dw_.assign(facet_start_[n], 0.0);
   for_each_cell(order, threads, [&](Scratch& s, int i) {
     const CellView<D> cell = diagram.cell(i);
     if (cell.empty || i > s.bad_cell) return;
+    // partner[k]: the slot of j's first facet on i, -1 if j has none, -2 if
+    // the facet is not sampled here (boundary, empty neighbour, or sampled by j).
+    s.partner.resize(cell.facet_count);
     s.points.clear();
     s.facet_end.clear();
     for (int k = 0; k < cell.facet_count; ++k) {
       const int j = cell.facet[k].neighbor;
-      if (j >= 0 && !diagram.cell(j).empty) append_facet_points<D>(cell, k, segment_rule, facet_rule, s.points);
+      int partner = -2;
+      if (j >= 0 && j != i && !diagram.empty(j) && !kFacetsFromBothSides<D>) {
+        const CellView<D> other = diagram.cell(j);
+        int back = 0;
+        while (back < other.facet_count && other.facet[back].neighbor != i) ++back;
+        if (back < other.facet_count)
+          partner = j > i ? facet_start_[j] + back : -2;
+        else
+          partner = -1;
+      } else if (j >= 0 && j != i && !diagram.empty(j)) {
+        partner = -1;
+      }
+      s.partner[k] = partner;
+      if (partner != -2) append_facet_points<D>(cell, k, segment_rule, facet_rule, s.points);
       s.facet_end.push_back(s.points.size());
     }
     if (s.points.size() == 0) return;
@@ -188,15 +225,12 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
     }
     const Vec<D> x_i = sites.col(i);
     const LinearFit<D>& P_i = result.fit[i];
-    Vec<D> dx = Vec<D>::Zero();
-    double dw = 0;
     int q = 0;
     for (int k = 0; k < cell.facet_count; ++k) {
       const int end = s.facet_end[k];
-      if (q == end) continue;
+      if (s.partner[k] == -2) continue;
       const int j = cell.facet[k].neighbor;
       const LinearFit<D>& P_j = result.fit[j];
-      const double inverse_distance = 1 / (sites.col(j) - x_i).norm();
       Vec<D> moment = Vec<D>::Zero();
       double jump = 0;
       for (; q < end; ++q) {
@@ -206,13 +240,27 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
         jump += w;
         moment += w * (x - x_i);
       }
-      dx += inverse_distance * moment;
-      dw += 0.5 * inverse_distance * jump;
+      const Vec<D> x_j = sites.col(j);
+      const double inverse_distance = 1 / (x_j - x_i).norm();
+      facet_dx_[facet_start_[i] + k] = inverse_distance * moment;
+      facet_dw_[facet_start_[i] + k] = 0.5 * inverse_distance * jump;
+      if (s.partner[k] >= 0) {
+        facet_dx_[s.partner[k]] -= inverse_distance * (moment + jump * (x_i - x_j));
+        facet_dw_[s.partner[k]] -= 0.5 * inverse_distance * jump;
+      }
+    }
+  });
+  throw_first_bad("on a facet of ");
+  for_each_cell(order, threads, [&](Scratch&, int i) {
+    Vec<D> dx = Vec<D>::Zero();
+    double dw = 0;
+    for (int g = facet_start_[i]; g < facet_start_[i + 1]; ++g) {
+      dx += facet_dx_[g];
+      dw += facet_dw_[g];
     }
     result.position_gradient.col(i) = dx;
     result.weight_gradient[i] = dw;
   });
-  throw_first_bad("on a facet of ");
 }
 
 template <int D>

@@ -481,24 +481,6 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
       if (facet.neighbor >= 0 && info_[facet.neighbor].vertex_count == 0) facet.neighbor = kDomainBoundary;
 }
 
-template <int D>
-CellView<D> PowerDiagram<D>::cell(int i) const {
-  const Info& info = info_[i];
-  const Block& block = block_[info.block];
-  CellView<D> view;
-  view.empty = info.vertex_count == 0;
-  view.degenerate = info.degenerate;
-  view.measure = info.measure;
-  view.centroid = info.centroid;
-  view.vertex_count = info.vertex_count;
-  view.vertex = block.vertex.data() + info.first_vertex;
-  view.facet_count = info.facet_count;
-  view.facet = block.facet.data() + info.first_facet;
-  view.loop = block.loop.data() + info.first_loop;
-  view.part_count = info.part_count;
-  view.parts = info.part_count > 1 ? block.part.data() + info.first_part : nullptr;
-  return view;
-}
 
 template <int D>
 int PowerDiagram<D>::empty_count() const {

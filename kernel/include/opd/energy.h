@@ -73,6 +73,10 @@ class EnergyEvaluator {
   template <class Body>
   void for_each_cell(const std::vector<int>& order, int threads, Body&& body);
   std::vector<std::unique_ptr<Scratch>> scratch_;  // one per thread, reused
+  // Gradient terms per facet, facet_start_[i] + k for facet k of cell i (see evaluate).
+  std::vector<int> facet_start_;
+  std::vector<Vec<D>> facet_dx_;
+  std::vector<double> facet_dw_;
 };
 
 // Convenience: the diagram of (sites, weights) in `domain`, then its energy.

@@ -104,6 +104,8 @@ class PowerDiagram {
 
   int size() const { return int(info_.size()); }
   CellView<D> cell(int i) const;
+  bool empty(int i) const { return info_[i].vertex_count == 0; }  // cell(i).empty, cheaply
+  int facet_count(int i) const { return info_[i].facet_count; }   // cell(i).facet_count
   int empty_count() const;
   int degenerate_count() const;  // cells with CellView::degenerate set
   // The order in which cells were built (spatially coherent: neighbouring cells
@@ -137,6 +139,26 @@ class PowerDiagram {
   std::vector<double> slot_weight_;         // weights in the grid's slot order
   std::vector<std::uint8_t> slot_hidden_;   // sites hidden by an exact duplicate, slot order
 };
+
+// Inline: the energy asks for a neighbour's view once per facet.
+template <int D>
+inline CellView<D> PowerDiagram<D>::cell(int i) const {
+  const Info& info = info_[i];
+  const Block& block = block_[info.block];
+  CellView<D> view;
+  view.empty = info.vertex_count == 0;
+  view.degenerate = info.degenerate;
+  view.measure = info.measure;
+  view.centroid = info.centroid;
+  view.vertex_count = info.vertex_count;
+  view.vertex = block.vertex.data() + info.first_vertex;
+  view.facet_count = info.facet_count;
+  view.facet = block.facet.data() + info.first_facet;
+  view.loop = block.loop.data() + info.first_loop;
+  view.part_count = info.part_count;
+  view.parts = info.part_count > 1 ? block.part.data() + info.first_part : nullptr;
+  return view;
+}
 
 using PowerDiagram2 = PowerDiagram<2>;
 using PowerDiagram3 = PowerDiagram<3>;
