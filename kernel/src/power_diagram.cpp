@@ -63,6 +63,10 @@ constexpr int kTrialFace = -2;
 // Below this many sites the duplicate scan runs on one thread.
 constexpr int kParallelSlots = 20000;
 constexpr double kTrialBoxBuckets = 2.0;
+// A piece with at most this many half-spaces has all of them clipped before
+// the sites when a cell outgrows its trial box; one with more (a 128-gon),
+// only those near the site.
+constexpr std::size_t kAllPlanesFirst = 32;
 
 // Per-site data in the grid's slot order, so a cell's neighbours are read
 // from contiguous memory.
@@ -97,14 +101,12 @@ std::size_t order_nearest_first(std::vector<std::pair<double, int>>& candidates)
   return sorted;
 }
 
-// Clips the box [lo, hi] (local coordinates) by the bisectors of every site
-// that can cut it, found ring by ring in the grid.
+// Clips s.cell (local coordinates) by the bisectors of every site that can
+// cut it, found ring by ring in the grid.
 template <int D>
-void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Vec<D>& lo, const Vec<D>& hi,
-                   const int* face_tag, const Grid<D>& grid, const SlotData& slots, double w_max,
-                   Scratch<D>& s) {
+void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid, const SlotData& slots,
+                   double w_max, Scratch<D>& s) {
   auto& cell = s.cell;
-  cell.reset(lo, hi, face_tag);
   // No site farther than `reach` can cut the cell: a site j cuts at vertex v
   // only if |v-x_j|^2 - w_j < |v-x_i|^2 - w_i; with R = max |v - x_i| and
   // |v - x_j| >= |x_j - x_i| - R this needs |x_j - x_i| < R + sqrt(R^2 + w_max - w_i).
@@ -182,6 +184,38 @@ template <int D>
 void clip_by_piece(const Vec<D>& x, const ConvexPiece<D>& piece, bool with_box, CellOf<D>& cell,
                    const InnerBall<D>& ball = InnerBall<D>());
 
+// A convex superset of a domain, tighter than its bounding box: the box cut
+// by the planes normal to the diagonal directions (2D: 2, 3D: 10) that
+// support the pieces' boxes. An L-shaped part's is its convex hull; in its
+// box, cells along the inner faces reached across the empty corner.
+template <int D>
+ConvexPiece<D> convex_superset(const Domain<D>& domain) {
+  std::vector<Vec<D>> directions;
+  if constexpr (D == 2) {
+    directions = {Vec2(1, 1), Vec2(1, -1)};
+  } else {
+    directions = {Vec3(1, 1, 0), Vec3(1, -1, 0), Vec3(1, 0, 1), Vec3(1, 0, -1), Vec3(0, 1, 1),
+                  Vec3(0, 1, -1), Vec3(1, 1, 1),  Vec3(1, 1, -1), Vec3(1, -1, 1), Vec3(-1, 1, 1)};
+  }
+  const Box<D>& box = domain.bounding_box();
+  const double margin = 1e-9 * (box.hi - box.lo).norm();
+  std::vector<HalfSpace<D>> planes;
+  for (Vec<D> d : directions) {
+    d.normalize();
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const ConvexPiece<D>& piece : domain.pieces())
+      for (int corner = 0; corner < (1 << D); ++corner) {
+        Vec<D> c;
+        for (int a = 0; a < D; ++a) c[a] = (corner >> a) & 1 ? piece.box.hi[a] : piece.box.lo[a];
+        lo = std::min(lo, d.dot(c));
+        hi = std::max(hi, d.dot(c));
+      }
+    planes.push_back(HalfSpace<D>{d, hi + margin});
+    planes.push_back(HalfSpace<D>{-d, -lo + margin});
+  }
+  return ConvexPiece<D>(box, std::move(planes), box.measure());
+}
+
 // Builds the cell of the site in grid slot `slot_i` in `s.cell` (local coordinates, origin at the site).
 template <int D>
 void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w_max,
@@ -211,11 +245,26 @@ void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
     hi = piece.box.hi - x;
     std::fill(face_tag, face_tag + 2 * D, kDomainBoundary);
   }
-  clip_by_sites<D>(slot_i, x, w_i, lo, hi, face_tag, grid, slots, w_max, s);
+  cell.reset(lo, hi, face_tag);
+  clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, s);
   // An empty trial says nothing: the cell may lie away from its site.
-  if (cell.empty() || cell.has_tag(kTrialFace))
-    clip_by_sites<D>(slot_i, x, w_i, piece.box.lo - x, piece.box.hi - x, nullptr, grid, slots,
-                     w_max, s);
+  if (cell.empty() || cell.has_tag(kTrialFace)) {
+    // The cell reaches past the trial box, where there may be no sites to
+    // bound it (outside the domain): clip by the piece's planes near the site
+    // first, so the security radius does not span the whole box (Fig. 11's
+    // bracket: 12% of its cells took 55% of the site clipping so). Any
+    // subset of them is valid: every one holds the piece.
+    cell.reset(piece.box.lo - x, piece.box.hi - x, nullptr);
+    const double near = 2 * half;
+    const bool tagged = !piece.halfspace_tag.empty();
+    for (std::size_t k = 0; k < piece.halfspaces.size() && !cell.empty(); ++k) {
+      const HalfSpace<D>& h = piece.halfspaces[k];
+      const double offset = h.offset - h.normal.dot(x);
+      if (offset < near || piece.halfspaces.size() <= kAllPlanesFirst)
+        cell.clip(h.normal, offset, tagged ? piece.halfspace_tag[k] : kDomainBoundary);
+    }
+    if (!cell.empty()) clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, s);
+  }
   clip_by_piece<D>(x, piece, false, cell, ball);
 }
 
@@ -339,6 +388,23 @@ bool may_cross_boundary(const CellOf<D>& cell, const Vec<D>& x, const Box<D>& bo
   return false;
 }
 
+// Whether one of the piece's half-spaces has the whole cell (local
+// coordinates around x) outside it: then the cell has no part in the piece,
+// found without copying and clipping the cell (a cell straddling the
+// boundary of a meshed domain overlaps the boxes of several pieces, most of
+// which it does not meet).
+template <int D>
+bool outside_piece(const CellOf<D>& cell, const Vec<D>& x, const ConvexPiece<D>& piece, double tolerance) {
+  const int n = cell.vertex_count();
+  for (const HalfSpace<D>& h : piece.halfspaces) {
+    const double offset = h.offset - h.normal.dot(x);
+    int k = 0;
+    while (k < n && h.normal.dot(cell.vertex(k)) - offset > tolerance) ++k;
+    if (k == n) return true;
+  }
+  return false;
+}
+
 // Fills `slots`. A site is hidden if an exact duplicate is heavier, or as heavy
 // with a lower index: its cell is empty and it never constrains another cell
 // (its dominating twin imposes the same or a stronger constraint). Duplicates
@@ -373,8 +439,8 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   validate<D>(sites, weights);
   const bool convex = domain.pieces().size() == 1;
   const ConvexPiece<D>& piece = domain.pieces().front();
-  // Non-convex: the power cell is first built in the domain's bounding box.
-  const ConvexPiece<D> bounding{domain.bounding_box(), {}, domain.bounding_box().measure()};
+  // Non-convex: the power cell is first built in a convex superset of the domain.
+  const ConvexPiece<D> bounding = convex ? ConvexPiece<D>() : convex_superset<D>(domain);
   const InnerBall<D> ball = inner_ball<D>(convex ? piece : bounding);
   const int n = int(sites.cols());
   const double w_max = weights.size() ? weights.maxCoeff() : 0.0;
@@ -447,7 +513,9 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
         // Straddles the boundary: one part per overlapping piece, in piece order.
         domain.piece_index().overlapping(box, s.found);
         Vec<D> moment = Vec<D>::Zero();
+        const double tolerance = 1e-12 * std::sqrt(s.cell.max_squared_radius());
         for (int k : s.found) {
+          if (outside_piece<D>(s.cell, x, domain.pieces()[k], tolerance)) continue;
           s.part = s.cell;
           clip_by_piece<D>(x, domain.pieces()[k], true, s.part);
           if (s.part.empty()) continue;
