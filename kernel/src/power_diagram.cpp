@@ -63,9 +63,8 @@ constexpr int kTrialFace = -2;
 // Below this many sites the duplicate scan runs on one thread.
 constexpr int kParallelSlots = 20000;
 constexpr double kTrialBoxBuckets = 2.0;
-// A piece with at most this many half-spaces has all of them clipped before
-// the sites when a cell outgrows its trial box; one with more (a 128-gon),
-// only those near the site.
+// A piece with at most this many half-spaces has them clipped before the
+// sites when a cell outgrows its trial box (see build_cell).
 constexpr std::size_t kAllPlanesFirst = 32;
 
 // Per-site data in the grid's slot order, so a cell's neighbours are read
@@ -250,19 +249,14 @@ void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
   // An empty trial says nothing: the cell may lie away from its site.
   if (cell.empty() || cell.has_tag(kTrialFace)) {
     // The cell reaches past the trial box, where there may be no sites to
-    // bound it (outside the domain): clip by the piece's planes near the site
-    // first, so the security radius does not span the whole box (Fig. 11's
-    // bracket: 12% of its cells took 55% of the site clipping so). Any
-    // subset of them is valid: every one holds the piece.
+    // bound it (outside the domain). A piece of few half-spaces (a non-convex
+    // domain's convex superset) is clipped by them first, so the security
+    // radius does not span its whole box (Fig. 11's bracket: 12% of its cells
+    // took 55% of the site clipping so). Not a ball's 320 or a disk's 128:
+    // every later clip of the cell would pay for their facets (13% more
+    // instructions on Fig. 10, all of them or those the trial cell crosses).
     cell.reset(piece.box.lo - x, piece.box.hi - x, nullptr);
-    const double near = 2 * half;
-    const bool tagged = !piece.halfspace_tag.empty();
-    for (std::size_t k = 0; k < piece.halfspaces.size() && !cell.empty(); ++k) {
-      const HalfSpace<D>& h = piece.halfspaces[k];
-      const double offset = h.offset - h.normal.dot(x);
-      if (offset < near || piece.halfspaces.size() <= kAllPlanesFirst)
-        cell.clip(h.normal, offset, tagged ? piece.halfspace_tag[k] : kDomainBoundary);
-    }
+    if (piece.halfspaces.size() <= kAllPlanesFirst) clip_by_piece<D>(x, piece, false, cell);
     if (!cell.empty()) clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, s);
   }
   clip_by_piece<D>(x, piece, false, cell, ball);
