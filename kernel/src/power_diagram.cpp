@@ -253,8 +253,9 @@ void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
     // domain's convex superset) is clipped by them first, so the security
     // radius does not span its whole box (Fig. 11's bracket: 12% of its cells
     // took 55% of the site clipping so). Not a ball's 320 or a disk's 128:
-    // every later clip of the cell would pay for their facets (13% more
-    // instructions on Fig. 10, all of them or those the trial cell crosses).
+    // every later clip of the cell pays for the facets they add (Fig. 10:
+    // 5-13% more instructions, with all of them, those the trial cell
+    // crosses, or the 26 facing most along the axes and diagonals).
     cell.reset(piece.box.lo - x, piece.box.hi - x, nullptr);
     if (piece.halfspaces.size() <= kAllPlanesFirst) clip_by_piece<D>(x, piece, false, cell);
     if (!cell.empty()) clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, s);
@@ -542,7 +543,6 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
     for (Facet& facet : block_[b].facet)
       if (facet.neighbor >= 0 && info_[facet.neighbor].vertex_count == 0) facet.neighbor = kDomainBoundary;
 }
-
 
 template <int D>
 int PowerDiagram<D>::empty_count() const {
