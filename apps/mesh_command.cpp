@@ -159,7 +159,7 @@ int run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   nlohmann::ordered_json stages = nlohmann::json::array();
   for (const MeshStage& s : r.stages)
     stages.push_back({{"name", s.name}, {"seconds", s.seconds}, {"energy", s.energy},
-                      {"accepted", s.accepted}, {"rejected", s.rejected}, {"evaluations", s.evaluations}});
+                      {"accepted", s.accepted}, {"rejected", s.rejected}, {"cut", s.cut}, {"evaluations", s.evaluations}});
   report["stages"] = stages;
   report["total_seconds"] = seconds();
   report["threads"] = o.threads;
@@ -211,6 +211,8 @@ Action add_mesh_command(CLI::App& app) {
   cmd->add_option("--weight-iterations", o->mesher.weight_iterations, "MCM cap, positions+weights")->check(at_least(0))->capture_default_str();
   cmd->add_option("--mcm-trials", o->mesher.mcm_trials, "Perturbations each MCM iteration searches side by side (1: the paper's chain)")
       ->check(at_least(1))->capture_default_str();
+  cmd->add_flag("--cut-losers,!--no-cut-losers", o->mesher.mcm_cut_losers,
+                "Stop an MCM trial at another's end if it is higher there (default)");
   cmd->add_option("--max-rejections", o->mesher.max_rejections, "MCM stops after this many rejected perturbations in a row")->check(at_least(1))->capture_default_str();
   cmd->add_option("--lbfgs-iterations", o->mesher.local.max_iterations, "L-BFGS iterations per local search")->check(at_least(1))->capture_default_str();
   cmd->add_option("--batch-lbfgs-iterations", o->mesher.batch_lbfgs_iterations,

@@ -46,7 +46,9 @@ struct Objective {
   double best = std::numeric_limits<double>::infinity();
   int evaluations = 0;
 
+  struct Stop {};  // `proceed` said no
   double energy_at(const Eigen::VectorXd& x, Eigen::VectorXd* grad) {
+    if (evaluations > 0 && options.proceed && !options.proceed(evaluations, best)) throw Stop{};
     const Eigen::Map<const Points<D>> sites(x.data(), D, n);
     const Eigen::VectorXd weights = options.optimize_weights ? Eigen::VectorXd(weight_scale * x.tail(n)) : fixed_weights;
     diagram.compute(sites, weights, domain, DiagramOptions{options.energy.threads, 2.0});
@@ -63,6 +65,8 @@ struct Objective {
     if (result.energy < best) {
       best = result.energy;
       best_x = x;
+      if (options.snapshots)
+        options.snapshots->push_back(SearchSnapshot{evaluations, best, x.head(D * n), weights});
     }
     return result.energy / energy_scale;
   }
@@ -127,6 +131,8 @@ LocalSearchResult local_search(Points<D>& sites, Eigen::VectorXd& weights, const
     try {
       out.iterations += attempt.minimize(objective, x, fx, lower, upper);
       break;  // converged or out of iterations
+    } catch (const typename Objective<D>::Stop&) {
+      break;
     } catch (const std::runtime_error&) {
       out.line_search_failed = true;
     } catch (const std::logic_error&) {

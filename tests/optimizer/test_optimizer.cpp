@@ -278,6 +278,49 @@ class FailingField final : public ScalarField {
 
 }  // namespace
 
+TEST_CASE("losing MCM trials are cut the same way in lockstep and afterwards, whatever the thread count") {
+  // Lockstep runs when every trial has a thread (2 trials on 2 threads, 3 on
+  // 3); otherwise the trials run to their ends and are cut back from their
+  // snapshots. Both must give the same sites, cuts and evaluation counts.
+  const auto f = make_builtin_field("cubic2");
+  const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
+  for (const int trials : {2, 3}) {
+    MesherOptions o;
+    o.n_sites = 120;
+    o.mcm_trials = trials;
+    o.position_iterations = 4;
+    o.weight_iterations = 2;
+    o.local.max_iterations = 60;
+    std::vector<MeshResult<2>> runs;
+    for (const int threads : {1, 2, 3}) {
+      o.local.energy.threads = threads;
+      runs.push_back(optimal_power_diagram<2>(square, *f, nullptr, o));
+    }
+    int cuts = 0;
+    for (const MeshStage& stage : runs[0].stages) cuts += stage.cut;
+    CAPTURE(trials);
+    CHECK(cuts > 0);  // else this test exercises nothing
+    for (std::size_t r = 1; r < runs.size(); ++r) {
+      CAPTURE(r);
+      CHECK((runs[0].sites - runs[r].sites).cwiseAbs().maxCoeff() == 0);
+      CHECK((runs[0].weights - runs[r].weights).cwiseAbs().maxCoeff() == 0);
+      REQUIRE(runs[0].stages.size() == runs[r].stages.size());
+      for (std::size_t k = 0; k < runs[0].stages.size(); ++k) {
+        CHECK(runs[0].stages[k].cut == runs[r].stages[k].cut);
+        CHECK(runs[0].stages[k].evaluations == runs[r].stages[k].evaluations);
+        CHECK(runs[0].stages[k].accepted == runs[r].stages[k].accepted);
+      }
+    }
+    // Off, nothing is cut.
+    o.local.energy.threads = 2;
+    o.mcm_cut_losers = false;
+    const MeshResult<2> uncut = optimal_power_diagram<2>(square, *f, nullptr, o);
+    int uncut_cuts = 0;
+    for (const MeshStage& stage : uncut.stages) uncut_cuts += stage.cut;
+    CHECK(uncut_cuts == 0);
+  }
+}
+
 TEST_CASE("a NaN of f inside concurrent MCM trials is reported as the field's error") {
   const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
   MesherOptions o;

@@ -1,6 +1,9 @@
 // L-BFGS-B local search of the OPD energy over site positions (and weights).
 #pragma once
 
+#include <functional>
+#include <vector>
+
 #include <Eigen/Core>
 
 #include "opd/domain.h"
@@ -8,6 +11,13 @@
 #include "opd/scalar_field.h"
 
 namespace opd {
+
+// The best point of a local search at some moment (see LocalSearchOptions::snapshots).
+struct SearchSnapshot {
+  int evaluations = 0;             // evaluations done when this point was the best
+  double energy = 0;
+  Eigen::VectorXd positions, weights;  // positions column-major (D per site)
+};
 
 struct LocalSearchOptions {
   bool optimize_weights = false;
@@ -25,6 +35,14 @@ struct LocalSearchOptions {
   // of the MCM stages' evaluations on them (bench_paper, Figs 8 and 9a).
   int max_line_search = 8;
   EnergyOptions energy;
+  // If set, asked before every evaluation after the first with the
+  // evaluations done and the lowest energy seen: false ends the search there
+  // (its result is the best point seen). The Monte-Carlo trials use it to
+  // stop a losing trial (mesher.cpp).
+  std::function<bool(int evaluations, double best)> proceed;
+  // If set, gets the best point each time it improves (Monte-Carlo trials on
+  // one thread roll a trial back to where the concurrent run stopped it).
+  std::vector<SearchSnapshot>* snapshots = nullptr;
   void check() const;              // throws std::invalid_argument
 };
 

@@ -49,6 +49,9 @@ struct MesherOptions {
   // iterations, `max_rejections` rejected perturbations (a rejected iteration
   // adds mcm_trials). Results depend on this, not on the thread count.
   int mcm_trials = 2;
+  // A trial still running when another has stopped lower is stopped there
+  // (mesher.cpp, search_trials): the iteration does not wait for a loser.
+  bool mcm_cut_losers = true;
   int position_iterations = 20;      // MCM cap, position stage
   int weight_iterations = 5;         // MCM cap, position+weight stage
   // L-BFGS iterations of the local search after each MCM perturbation (0: as
@@ -93,6 +96,7 @@ struct MeshStage {
   double seconds = 0;
   double energy = 0;   // after the stage
   int accepted = 0, rejected = 0;
+  int cut = 0;          // MCM trials stopped because another had stopped lower
   int evaluations = 0;  // energy evaluations (one power diagram each)
 };
 
