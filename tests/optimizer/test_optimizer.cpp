@@ -210,16 +210,25 @@ TEST_CASE("rewriting a power diagram into a box keeps every cell") {
   for (int i = 0; i < 60; ++i) CHECK(after.cell(i).measure == doctest::Approx(before.cell(i).measure).epsilon(1e-9));
 }
 
+// A schedule short enough for a unit test: 2 position+weight iterations,
+// 60 L-BFGS iterations per search.
+namespace {
+MesherOptions short_schedule(int n_sites, int position_iterations) {
+  MesherOptions o;
+  o.n_sites = n_sites;
+  o.position_iterations = position_iterations;
+  o.weight_iterations = 2;
+  o.local.max_iterations = 60;
+  return o;
+}
+}  // namespace
+
 TEST_CASE("the driver: stage energies never rise, deterministic across thread counts, cancellable") {
   const auto f = make_builtin_field("aniso100");
   const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
   for (const Init init : {Init::paper, Init::metric}) {
-    MesherOptions o;
-    o.n_sites = 80;
+    MesherOptions o = short_schedule(80, 3);
     o.init = init;
-    o.position_iterations = 3;
-    o.weight_iterations = 2;
-    o.local.max_iterations = 60;
     std::vector<MeshProgress> trace;
     o.progress = [&](const MeshProgress& p) {
       trace.push_back(p);
@@ -285,12 +294,8 @@ TEST_CASE("losing MCM trials are cut the same way in lockstep and afterwards, wh
   const auto f = make_builtin_field("cubic2");
   const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
   for (const int trials : {2, 3}) {
-    MesherOptions o;
-    o.n_sites = 120;
+    MesherOptions o = short_schedule(120, 4);
     o.mcm_trials = trials;
-    o.position_iterations = 4;
-    o.weight_iterations = 2;
-    o.local.max_iterations = 60;
     std::vector<MeshResult<2>> runs;
     for (const int threads : {1, 2, 3}) {
       o.local.energy.threads = threads;
