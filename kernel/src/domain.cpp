@@ -25,11 +25,43 @@ Domain<E> make_domain(ConvexPiece<E> piece, std::string description) {
   d.measure_ = piece.measure;
   d.description_ = std::move(description);
   d.pieces_.push_back(std::move(piece));
+  d.superset_ = d.pieces_.front();
   d.piece_index_ = BoxIndex<E>({d.box_});
   return d;
 }
 
 namespace {
+
+// A convex superset of a domain, tighter than its bounding box: the box cut
+// by the planes normal to the diagonal directions (2D: 2, 3D: 10) that
+// support the pieces' boxes. An L-shaped part's is its convex hull; in its
+// box, power cells along the inner faces reached across the empty corner.
+template <int D>
+ConvexPiece<D> diagonal_superset(const Box<D>& box, const std::vector<ConvexPiece<D>>& pieces) {
+  std::vector<Vec<D>> directions;
+  if constexpr (D == 2) {
+    directions = {Vec2(1, 1), Vec2(1, -1)};
+  } else {
+    directions = {Vec3(1, 1, 0), Vec3(1, -1, 0), Vec3(1, 0, 1), Vec3(1, 0, -1), Vec3(0, 1, 1),
+                  Vec3(0, 1, -1), Vec3(1, 1, 1),  Vec3(1, 1, -1), Vec3(1, -1, 1), Vec3(-1, 1, 1)};
+  }
+  const double margin = 1e-9 * (box.hi - box.lo).norm();
+  std::vector<HalfSpace<D>> planes;
+  for (Vec<D> d : directions) {
+    d.normalize();
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const ConvexPiece<D>& piece : pieces)
+      for (int corner = 0; corner < (1 << D); ++corner) {
+        Vec<D> c;
+        for (int a = 0; a < D; ++a) c[a] = (corner >> a) & 1 ? piece.box.hi[a] : piece.box.lo[a];
+        lo = std::min(lo, d.dot(c));
+        hi = std::max(hi, d.dot(c));
+      }
+    planes.push_back(HalfSpace<D>{d, hi + margin});
+    planes.push_back(HalfSpace<D>{-d, -lo + margin});
+  }
+  return ConvexPiece<D>(box, std::move(planes), box.measure());
+}
 
 template <int D>
 std::string format_vec(const Vec<D>& v) {
@@ -114,6 +146,7 @@ Domain<D> Domain<D>::from_pieces(std::vector<ConvexPiece<D>> pieces, std::vector
     boxes.push_back(b);
   }
   d.boundary_index_ = BoxIndex<D>(boxes);
+  d.superset_ = pieces.size() == 1 ? pieces.front() : diagonal_superset<D>(d.box_, pieces);
   d.pieces_ = std::move(pieces);
   d.boundary_ = std::move(boundary);
   d.description_ = std::move(description);

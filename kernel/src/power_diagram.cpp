@@ -183,38 +183,6 @@ template <int D>
 void clip_by_piece(const Vec<D>& x, const ConvexPiece<D>& piece, bool with_box, CellOf<D>& cell,
                    const InnerBall<D>& ball = InnerBall<D>());
 
-// A convex superset of a domain, tighter than its bounding box: the box cut
-// by the planes normal to the diagonal directions (2D: 2, 3D: 10) that
-// support the pieces' boxes. An L-shaped part's is its convex hull; in its
-// box, cells along the inner faces reached across the empty corner.
-template <int D>
-ConvexPiece<D> convex_superset(const Domain<D>& domain) {
-  std::vector<Vec<D>> directions;
-  if constexpr (D == 2) {
-    directions = {Vec2(1, 1), Vec2(1, -1)};
-  } else {
-    directions = {Vec3(1, 1, 0), Vec3(1, -1, 0), Vec3(1, 0, 1), Vec3(1, 0, -1), Vec3(0, 1, 1),
-                  Vec3(0, 1, -1), Vec3(1, 1, 1),  Vec3(1, 1, -1), Vec3(1, -1, 1), Vec3(-1, 1, 1)};
-  }
-  const Box<D>& box = domain.bounding_box();
-  const double margin = 1e-9 * (box.hi - box.lo).norm();
-  std::vector<HalfSpace<D>> planes;
-  for (Vec<D> d : directions) {
-    d.normalize();
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (const ConvexPiece<D>& piece : domain.pieces())
-      for (int corner = 0; corner < (1 << D); ++corner) {
-        Vec<D> c;
-        for (int a = 0; a < D; ++a) c[a] = (corner >> a) & 1 ? piece.box.hi[a] : piece.box.lo[a];
-        lo = std::min(lo, d.dot(c));
-        hi = std::max(hi, d.dot(c));
-      }
-    planes.push_back(HalfSpace<D>{d, hi + margin});
-    planes.push_back(HalfSpace<D>{-d, -lo + margin});
-  }
-  return ConvexPiece<D>(box, std::move(planes), box.measure());
-}
-
 // Builds the cell of the site in grid slot `slot_i` in `s.cell` (local coordinates, origin at the site).
 template <int D>
 void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w_max,
@@ -433,10 +401,9 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   options.check();
   validate<D>(sites, weights);
   const bool convex = domain.pieces().size() == 1;
-  const ConvexPiece<D>& piece = domain.pieces().front();
-  // Non-convex: the power cell is first built in a convex superset of the domain.
-  const ConvexPiece<D> bounding = convex ? ConvexPiece<D>() : convex_superset<D>(domain);
-  const InnerBall<D> ball = inner_ball<D>(convex ? piece : bounding);
+  // Cells are first built in a convex piece holding the domain (the domain itself if convex).
+  const ConvexPiece<D>& shell = domain.convex_superset();
+  const InnerBall<D> ball = inner_ball<D>(shell);
   const int n = int(sites.cols());
   const double w_max = weights.size() ? weights.maxCoeff() : 0.0;
   const Grid<D> grid(sites, options.points_per_bucket);
@@ -468,7 +435,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
       block.part.clear();
       for (int at = b * kBlock, end = std::min(n, (b + 1) * kBlock); at < end; ++at) {
         const int i = order[at];
-        build_cell<D>(at, grid, slots, w_max, convex ? piece : bounding, ball, s);
+        build_cell<D>(at, grid, slots, w_max, shell, ball, s);
         Info& info = info_[i];
         info.block = b;
         info.first_vertex = int(block.vertex.size());

@@ -59,6 +59,10 @@ class Domain {
   const std::string& description() const { return description_; }
   bool is_convex() const { return pieces_.size() == 1; }
   bool contains(const Vec<D>& x) const;  // closed domain; indexed, fast for many pieces
+  // A convex piece holding the domain, where power cells are first built: the
+  // domain itself if convex, else its box cut by the planes normal to the
+  // diagonal directions that support the pieces (an L's convex hull).
+  const ConvexPiece<D>& convex_superset() const { return superset_; }
 
   // Spatial indexes of the pieces' boxes and of the boundary faces' boxes (the
   // latter empty for a convex domain).
@@ -79,6 +83,7 @@ class Domain {
 
  private:
   std::vector<ConvexPiece<D>> pieces_;
+  ConvexPiece<D> superset_;
   Box<D> box_;
   double measure_ = 0;
   std::string description_;
