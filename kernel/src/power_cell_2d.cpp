@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace opd {
 namespace {
@@ -10,11 +11,20 @@ namespace {
 constexpr double kOnLine = 1e-14;
 }  // namespace
 
+void PowerCell2::reserve(int capacity) {
+  if (int(vertex_.size()) >= capacity) return;
+  for (auto* v : {&vertex_, &next_vertex_}) v->resize(capacity);
+  for (auto* t : {&tag_, &next_tag_}) t->resize(capacity);
+  side_.resize(capacity);
+}
+
+void PowerCell2::set_radius(double radius2) {
+  radius2_ = radius2;
+  on_line_ = kOnLine * std::sqrt(radius2);
+}
+
 void PowerCell2::reset(const Vec2& lo, const Vec2& hi, const int* face_tag) {
-  if (vertex_.size() < 8) {
-    vertex_.resize(8);
-    tag_.resize(8);
-  }
+  reserve(16);
   vertex_[0] = Vec2(lo.x(), lo.y());
   vertex_[1] = Vec2(hi.x(), lo.y());
   vertex_[2] = Vec2(hi.x(), hi.y());
@@ -23,67 +33,74 @@ void PowerCell2::reset(const Vec2& lo, const Vec2& hi, const int* face_tag) {
   const int face_of_edge[4] = {2, 1, 3, 0};
   for (int k = 0; k < 4; ++k) tag_[k] = face_tag ? face_tag[face_of_edge[k]] : kDomainBoundary;
   size_ = 4;
-  radius2_ = 0;
-  for (int k = 0; k < 4; ++k) radius2_ = std::max(radius2_, vertex_[k].squaredNorm());
+  double r2 = 0;
+  for (int k = 0; k < 4; ++k) r2 = std::max(r2, vertex_[k].squaredNorm());
+  set_radius(r2);
 }
 
 bool PowerCell2::clip(const Vec2& normal, double offset, int tag) {
   const int n = size_;
   if (n == 0) return false;
-  if (int(side_.size()) < n) side_.resize(2 * n);
+  // Most clips of a cell cut nothing (5.7 of 12.7 cut, Fig. 9a's optimized
+  // sites): that answer costs one pass of dot products.
+  const Vec2* v = vertex_.data();
+  double* side = side_.data();
+  const double nx = normal.x(), ny = normal.y();
+  double highest = -std::numeric_limits<double>::infinity();
+  for (int k = 0; k < n; ++k) {
+    side[k] = nx * v[k].x() + ny * v[k].y() - offset;
+    highest = std::max(highest, side[k]);
+  }
   // A vertex within rounding of the line counts as on it: the line then passes
   // through the vertex instead of cutting off a sliver edge of length ~1e-16
   // (which would make the vertex list, and the fan over it, flicker).
-  const double on_line = kOnLine * std::sqrt(radius2_);
+  if (highest <= on_line_) return false;
   int outside = 0;
   for (int k = 0; k < n; ++k) {
-    double s = normal.dot(vertex_[k]) - offset;
-    if (std::abs(s) <= on_line) s = 0;
-    side_[k] = s;
-    outside += s > 0;
+    if (std::abs(side[k]) <= on_line_) side[k] = 0;
+    outside += side[k] > 0;
   }
-  if (outside == 0) return false;
   if (outside == n) {
     make_empty();
     return true;
   }
   // Sutherland–Hodgman on a convex polygon; each emitted vertex carries the tag
   // of the edge that leaves it. A convex polygon gains at most one vertex.
-  if (int(next_vertex_.size()) < n + 1) {
-    next_vertex_.resize(2 * n + 2);
-    next_tag_.resize(2 * n + 2);
-  }
+  reserve(n + 2);
+  v = vertex_.data();
+  side = side_.data();
   Vec2* out = next_vertex_.data();
   int* out_tag = next_tag_.data();
+  const int* in_tag = tag_.data();
   int m = 0;
   double r2 = 0;
-  auto emit = [&](const Vec2& v, int t) {
-    out[m] = v;
+  auto emit = [&](const Vec2& p, int t) {
+    out[m] = p;
     out_tag[m++] = t;
-    r2 = std::max(r2, v.squaredNorm());
+    r2 = std::max(r2, p.squaredNorm());
   };
   for (int k = 0; k < n; ++k) {
     const int k1 = k + 1 == n ? 0 : k + 1;
-    const double s0 = side_[k], s1 = side_[k1];
+    const double s0 = side[k], s1 = side[k1];
     if (s0 <= 0) {
       if (s1 <= 0) {
-        emit(vertex_[k], tag_[k]);
+        emit(v[k], in_tag[k]);
       } else if (s0 == 0) {  // leaves exactly at vertex k: it starts the new edge
-        emit(vertex_[k], tag);
+        emit(v[k], tag);
       } else {
-        emit(vertex_[k], tag_[k]);
+        emit(v[k], in_tag[k]);
         // s0 < 0 < s1: the denominator cannot vanish and t lies in (0, 1).
-        emit(vertex_[k] + (s0 / (s0 - s1)) * (vertex_[k1] - vertex_[k]), tag);
+        emit(v[k] + (s0 / (s0 - s1)) * (v[k1] - v[k]), tag);
       }
     } else if (s1 < 0) {  // re-enters strictly inside edge k
-      emit(vertex_[k] + (s0 / (s0 - s1)) * (vertex_[k1] - vertex_[k]), tag_[k]);
+      emit(v[k] + (s0 / (s0 - s1)) * (v[k1] - v[k]), in_tag[k]);
     }
     // s0 > 0, s1 == 0: vertex k1 is emitted by the next step.
   }
   vertex_.swap(next_vertex_);
   tag_.swap(next_tag_);
   size_ = m;
-  radius2_ = r2;
+  set_radius(r2);
   if (m < 3) make_empty();
   return true;
 }

@@ -55,6 +55,7 @@ struct Scratch {
   std::vector<std::pair<double, int>> candidates;
   std::vector<int> facet_plane, facet_size, loop_vertex;
   std::vector<int> found;  // pieces or boundary faces near the cell
+  std::vector<int> hinted; // slots of the hints clipped (see clip_by_sites)
 };
 
 // Tag of the trial box's faces (never a site id, never kDomainBoundary), and
@@ -73,6 +74,19 @@ struct SlotData {
   std::vector<double>& weight;
   std::vector<std::uint8_t>& hidden;  // hidden by an exact duplicate (see fill_slots)
 };
+
+// A cell's neighbours in the previous diagram (site ids, possibly stale or
+// out of range: any set of sites is a correct start, see clip_by_sites).
+struct Hints {
+  const int* site = nullptr;
+  int count = 0;
+  const std::vector<int>* slot_of = nullptr;  // site id -> slot
+};
+
+// After its hints, a cell whose reach is within this many bucket widths takes
+// the sites within reach in one unsorted scan: it is (nearly) final, so the
+// order of the remaining clips does not shrink it further.
+constexpr double kHintedReachBuckets = 2.0;
 
 // Orders (squared distance, slot) pairs so the nearest come first, and
 // returns how many lead in sorted order: all of a short list, else the
@@ -101,34 +115,84 @@ std::size_t order_nearest_first(std::vector<std::pair<double, int>>& candidates)
 }
 
 // Clips s.cell (local coordinates) by the bisectors of every site that can
-// cut it, found ring by ring in the grid.
+// cut it: first by its hints, then by the sites within the security radius,
+// found in one scan if the hints made the cell small, else ring by ring
+// nearest first. Clipping by any sites leaves a superset of the cell, so
+// wrong or stale hints cost time, never correctness.
 template <int D>
 void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid, const SlotData& slots,
-                   double w_max, Scratch<D>& s) {
+                   double w_max, const Hints& hints, Scratch<D>& s) {
   auto& cell = s.cell;
   // No site farther than `reach` can cut the cell: a site j cuts at vertex v
   // only if |v-x_j|^2 - w_j < |v-x_i|^2 - w_i; with R = max |v - x_i| and
   // |v - x_j| >= |x_j - x_i| - R this needs |x_j - x_i| < R + sqrt(R^2 + w_max - w_i).
   // A relative margin keeps rounding on the safe side (extra clips are no-ops).
-  double reach2 = 0, radius = 0;
+  double reach = 0, reach2 = 0, radius = 0;
   auto update_reach = [&] {
     const double r2 = cell.max_squared_radius();
     radius = std::sqrt(r2);
-    const double reach = radius + std::sqrt(r2 + (w_max - w_i));
+    reach = radius + std::sqrt(r2 + (w_max - w_i));
     reach2 = reach * reach * (1 + 1e-10);
   };
   update_reach();
+  const Vec<D>* point = &grid.point(0);
+  const std::uint8_t* hidden = slots.hidden.data();
+  // Clips by the site in `slot` (at squared distance d2); false once the cell is empty.
+  auto clip_by = [&](int slot, double d2) {
+    if (d2 == 0) return true;  // a duplicate that i hides: its constraint is void
+    const double w_j = slots.weight[slot];
+    // The bisector is at distance `offset` from the site; the cell lies in the
+    // ball of radius R around it, so an offset beyond R cannot cut.
+    const double length = std::sqrt(d2);
+    // w_i - w_j first: weights far larger than d2 (all near 1e6, say) then differ
+    // exactly instead of rounding d2 away.
+    const double offset = (d2 + (w_i - w_j)) / (2 * length);
+    if (offset > radius * (1 + 1e-10)) return true;
+    const Vec<D> e = point[slot] - x;
+    if (cell.clip(e / length, offset, grid.point_index(slot))) {
+      if (cell.empty()) return false;
+      update_reach();
+    }
+    return true;
+  };
 
+  s.hinted.clear();
+  const int n = int(slots.hidden.size());
+  for (int h = 0; h < hints.count; ++h) {
+    const int j = hints.site[h];
+    if (j < 0 || j >= n) continue;
+    const int slot = (*hints.slot_of)[j];
+    if (slot == slot_i || hidden[slot]) continue;
+    s.hinted.push_back(slot);
+    if (!clip_by(slot, (point[slot] - x).squaredNorm())) return;
+  }
   const auto center = grid.bucket_of(x);
+  if (!s.hinted.empty() && reach <= kHintedReachBuckets * grid.bucket_size()) {
+    s.candidates.clear();
+    grid.for_each_run(x, center, 0, 1 << 28, reach * (1 + 1e-10), [&](int begin, int end) {
+      for (int slot = begin; slot < end; ++slot) {
+        if (slot == slot_i || hidden[slot]) continue;
+        const double d2 = (point[slot] - x).squaredNorm();
+        if (d2 <= reach2) s.candidates.emplace_back(d2, slot);
+      }
+    });
+    for (const auto& [d2, slot] : s.candidates) {
+      if (d2 > reach2 || std::find(s.hinted.begin(), s.hinted.end(), slot) != s.hinted.end()) continue;
+      if (!clip_by(slot, d2)) return;
+    }
+    return;
+  }
   for (int ring = 0;; ++ring) {
     s.candidates.clear();
-    auto gather = [&](int slot) {
-      if (slot == slot_i || slots.hidden[slot]) return;
-      const double d2 = (grid.point(slot) - x).squaredNorm();
-      if (d2 <= reach2) s.candidates.emplace_back(d2, slot);
-    };
-    grid.for_each_in_ring(x, center, ring, reach2, gather);
-    if (ring == 0) grid.for_each_in_ring(x, center, ++ring, reach2, gather);  // sort rings 0 and 1 together
+    const int first = ring;
+    if (ring == 0) ring = 1;  // rings 0 and 1 are sorted together
+    grid.for_each_run(x, center, first, ring, reach * (1 + 1e-10), [&](int begin, int end) {
+      for (int slot = begin; slot < end; ++slot) {
+        if (slot == slot_i || hidden[slot]) continue;
+        const double d2 = (point[slot] - x).squaredNorm();
+        if (d2 <= reach2) s.candidates.emplace_back(d2, slot);
+      }
+    });
     const std::size_t sorted = order_nearest_first(s.candidates);
     for (std::size_t k = 0; k < s.candidates.size(); ++k) {
       const auto [d2, slot] = s.candidates[k];
@@ -136,22 +200,8 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
         if (k < sorted) break;  // so is every later one (see order_nearest_first)
         continue;
       }
-      const double w_j = slots.weight[slot];
-      if (d2 == 0) continue;  // a duplicate that i hides: its constraint is void
-      // The bisector is at distance `offset` from the site; the cell lies in the
-      // ball of radius R around it, so an offset beyond R cannot cut.
-      const double length = std::sqrt(d2);
-      // w_i - w_j first: weights far larger than d2 (all near 1e6, say) then differ
-      // exactly instead of rounding d2 away.
-      const double offset = (d2 + (w_i - w_j)) / (2 * length);
-      if (offset > radius * (1 + 1e-10)) continue;
-      const Vec<D> e = grid.point(slot) - x;
-      if (cell.clip(e / length, offset, grid.point_index(slot))) {
-        if (cell.empty()) break;
-        update_reach();
-      }
+      if (!clip_by(slot, d2)) return;
     }
-    if (cell.empty()) break;
     const double clearance = grid.ring_clearance(x, center, ring);
     if (clearance == std::numeric_limits<double>::infinity() || clearance * clearance > reach2) break;
   }
@@ -186,7 +236,7 @@ void clip_by_piece(const Vec<D>& x, const ConvexPiece<D>& piece, bool with_box, 
 // Builds the cell of the site in grid slot `slot_i` in `s.cell` (local coordinates, origin at the site).
 template <int D>
 void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w_max,
-                const ConvexPiece<D>& piece, const InnerBall<D>& ball, Scratch<D>& s) {
+                const ConvexPiece<D>& piece, const InnerBall<D>& ball, const Hints& hints, Scratch<D>& s) {
   auto& cell = s.cell;
   if (slots.hidden[slot_i]) {
     cell.make_empty();
@@ -213,7 +263,7 @@ void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
     std::fill(face_tag, face_tag + 2 * D, kDomainBoundary);
   }
   cell.reset(lo, hi, face_tag);
-  clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, s);
+  clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, s);
   // An empty trial says nothing: the cell may lie away from its site.
   if (cell.empty() || cell.has_tag(kTrialFace)) {
     // The cell reaches past the trial box, where there may be no sites to
@@ -226,7 +276,7 @@ void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
     // crosses, or the 26 facing most along the axes and diagonals).
     cell.reset(piece.box.lo - x, piece.box.hi - x, nullptr);
     if (piece.halfspaces.size() <= kAllPlanesFirst) clip_by_piece<D>(x, piece, false, cell);
-    if (!cell.empty()) clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, s);
+    if (!cell.empty()) clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, s);
   }
   clip_by_piece<D>(x, piece, false, cell, ball);
 }
@@ -385,10 +435,13 @@ void fill_slots(const Eigen::VectorXd& weights, const Grid<D>& grid, int n, cons
   for (int k = 0; k < n; ++k) {
     const Vec<D> x = grid.point(k);
     const int i = grid.point_index(k);
-    grid.for_each_in_ring(x, grid.bucket_of(x), 0, 0.0, [&](int slot) {
-      if (slot == k || grid.point(slot) != x) return;
-      const double w_i = slots.weight[k], w_j = slots.weight[slot];
-      if (w_j > w_i || (w_j == w_i && grid.point_index(slot) < i)) slots.hidden[k] = 1;
+    const auto center = grid.bucket_of(x);
+    grid.for_each_run(x, center, 0, 0, 0.0, [&](int begin, int end) {
+      for (int slot = begin; slot < end; ++slot) {
+        if (slot == k || grid.point(slot) != x) continue;
+        const double w_i = slots.weight[k], w_j = slots.weight[slot];
+        if (w_j > w_i || (w_j == w_i && grid.point_index(slot) < i)) slots.hidden[k] = 1;
+      }
     });
   }
 }
@@ -400,6 +453,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
                               const Domain<D>& domain, const DiagramOptions& options) {
   options.check();
   validate<D>(sites, weights);
+  take_hints();
   const bool convex = domain.pieces().size() == 1;
   // Cells are first built in a convex piece holding the domain (the domain itself if convex).
   const ConvexPiece<D>& shell = domain.convex_superset();
@@ -412,6 +466,9 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   // worth waking it for (thread_count.h).
   const int threads = thread_count<D>(options.threads, n, (n + kBlock - 1) / kBlock);
   fill_slots<D>(weights, grid, n, slots, threads);
+  slot_of_.resize(n);
+  for (int k = 0; k < n; ++k) slot_of_[grid.point_index(k)] = k;
+  const int hinted_cells = int(hint_start_.size()) - 1;
 
   info_.resize(n);
   order_ = grid.bucket_order();
@@ -435,7 +492,13 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
       block.part.clear();
       for (int at = b * kBlock, end = std::min(n, (b + 1) * kBlock); at < end; ++at) {
         const int i = order[at];
-        build_cell<D>(at, grid, slots, w_max, shell, ball, s);
+        Hints hints;
+        if (i < hinted_cells) {
+          hints.site = hint_.data() + hint_start_[i];
+          hints.count = hint_start_[i + 1] - hint_start_[i];
+          hints.slot_of = &slot_of_;
+        }
+        build_cell<D>(at, grid, slots, w_max, shell, ball, hints, s);
         Info& info = info_[i];
         info.block = b;
         info.first_vertex = int(block.vertex.size());
@@ -509,6 +572,23 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   for (int b = 0; b < blocks; ++b)
     for (Facet& facet : block_[b].facet)
       if (facet.neighbor >= 0 && info_[facet.neighbor].vertex_count == 0) facet.neighbor = kDomainBoundary;
+}
+
+// The neighbours of every cell of the diagram as it stands, before compute()
+// reuses its storage.
+template <int D>
+void PowerDiagram<D>::take_hints() {
+  const int m = size();
+  hint_start_.resize(m + 1);
+  hint_.clear();
+  hint_start_[0] = 0;
+  for (int i = 0; i < m; ++i) {
+    const Info& info = info_[i];
+    const Facet* facet = info.facet_count ? block_[info.block].facet.data() + info.first_facet : nullptr;
+    for (int k = 0; k < info.facet_count; ++k)
+      if (facet[k].neighbor >= 0) hint_.push_back(facet[k].neighbor);
+    hint_start_[i + 1] = int(hint_.size());
+  }
 }
 
 template <int D>

@@ -80,10 +80,14 @@ std::map<int, double> facets_of(const CellView<D>& c) {
   return m;
 }
 
+// `reused`: a diagram that already holds other cells (compute() then starts
+// each cell from its old neighbours); a fresh one if null.
 template <int D>
-void compare_with_oracle(const Config<D>& c, const Domain<D>& domain, const std::string& what) {
+void compare_with_oracle(const Config<D>& c, const Domain<D>& domain, const std::string& what,
+                         PowerDiagram<D>* reused = nullptr) {
   CAPTURE(what);
-  PowerDiagram<D> diagram;
+  PowerDiagram<D> fresh;
+  PowerDiagram<D>& diagram = reused ? *reused : fresh;
   diagram.compute(c.sites, c.weights, domain);
   const auto expected = run_oracle<D>(c, domain);
   const int n = int(c.sites.cols());
@@ -190,6 +194,36 @@ Config<D> lattice(int per_axis, double spacing, const Vec<D>& origin) {
 
 TEST_CASE("2D cells match the brute-force oracle on random configurations") { random_suite<2>(240, 60); }
 TEST_CASE("3D cells match the brute-force oracle on random configurations") { random_suite<3>(160, 40); }
+
+// compute() clips each cell first by its neighbours in the diagram's previous
+// cells. Those may belong to nearby sites (an optimizer's step), to unrelated
+// ones, or to more sites than there are now: the cells must not depend on it.
+template <int D>
+void reused_suite(const Domain<D>& domain, int rounds) {
+  std::mt19937_64 rng(7 + D);
+  std::normal_distribution<double> jitter(0, 1);
+  PowerDiagram<D> diagram;
+  for (int round = 0; round < rounds; ++round) {
+    CAPTURE(round);
+    const int n = 10 + int(rng() % 60);
+    const double spread = std::array<double, 3>{0.0, 0.5, 3.0}[round % 3];
+    Config<D> c = random_config<D>(rng, n, domain.bounding_box(), spread, 0.05);
+    compare_with_oracle<D>(c, domain, "unrelated hints", &diagram);
+    compare_with_oracle<D>(c, domain, "the same sites again", &diagram);
+    const double h = std::pow(domain.measure() / n, 1.0 / D);
+    for (int i = 0; i < n; ++i) {
+      for (int a = 0; a < D; ++a) c.sites(a, i) += 0.2 * h * jitter(rng);
+      c.weights[i] += 0.1 * spread * h * h * jitter(rng);
+    }
+    compare_with_oracle<D>(c, domain, "sites moved a little", &diagram);
+  }
+}
+
+TEST_CASE("a reused diagram (cells started from the previous neighbours) matches the oracle") {
+  for (const Domain2& domain : test_domains<2>()) reused_suite<2>(domain, 12);
+  for (const Domain3& domain : test_domains<3>()) reused_suite<3>(domain, 6);
+  reused_suite<2>(polygon_file_domain(std::string(OPD_TEST_DATA) + "/l_shape.polygon"), 8);
+}
 
 TEST_CASE("regular lattices (co-circular / co-spherical sites) match the oracle") {
   compare_with_oracle<2>(lattice<2>(8, 0.125, Vec2(0.0625, 0.0625)), Domain2::box(Vec2(0, 0), Vec2(1, 1)),

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdlib>
+#include <limits>
 #include <vector>
 
 #include "opd/geometry.h"
@@ -30,12 +32,15 @@ class Grid {
   const Vec<D>& point(int slot) const { return sorted_point_[slot]; }
   const std::vector<int>& bucket_order() const { return sorted_index_; }
 
-  // Visits every point of the buckets at Chebyshev distance exactly `ring`
-  // from bucket `center` (the bucket of p) whose box is within squared
-  // distance `max_distance2` of p, as visit(slot) (see point_index, point).
+  // Calls visit(begin, end) for runs of consecutive slots that together hold
+  // the points of every bucket at Chebyshev distance first..last from bucket
+  // `center` (the bucket of p), leaving out rows and columns of buckets
+  // farther than `reach` from p along an axis. A run is a row of buckets along
+  // axis 0: their points are consecutive slots, so the caller scans plain
+  // memory instead of bucket after bucket.
   template <class Visit>
-  void for_each_in_ring(const Vec<D>& p, const Index& center, int ring, double max_distance2,
-                        Visit&& visit) const;
+  void for_each_run(const Vec<D>& p, const Index& center, int first, int last, double reach,
+                    Visit&& visit) const;
 
   // Lower bound on the distance from p (in bucket `center`) to any point not
   // in rings 0..ring; +infinity when those rings cover the whole grid.
@@ -43,8 +48,7 @@ class Grid {
 
  private:
   int linear(const Index& b) const;
-  template <class Visit>
-  void visit_bucket(int bucket, Visit& visit) const;
+  int index_along(int axis, double coordinate) const;  // bucket index, clamped like bucket_of
 
   Vec<D> origin_;
   double bucket_size_ = 1;
@@ -56,57 +60,38 @@ class Grid {
 
 template <int D>
 template <class Visit>
-void Grid<D>::visit_bucket(int bucket, Visit& visit) const {
-  for (int k = bucket_start_[bucket], end = bucket_start_[bucket + 1]; k < end; ++k)
-    visit(k);
-}
-
-template <int D>
-template <class Visit>
-void Grid<D>::for_each_in_ring(const Vec<D>& p, const Index& center, int ring,
-                               double max_distance2, Visit&& visit) const {
-  if (ring == 0) {
-    visit_bucket(linear(center), visit);
-    return;
-  }
+void Grid<D>::for_each_run(const Vec<D>& p, const Index& center, int first, int last, double reach,
+                           Visit&& visit) const {
+  if (!(reach >= 0)) reach = std::numeric_limits<double>::infinity();
   Index lo, hi;
   for (int a = 0; a < D; ++a) {
-    lo[a] = std::max(center[a] - ring, 0);
-    hi[a] = std::min(center[a] + ring, resolution_[a] - 1);
+    lo[a] = std::max(center[a] - last, index_along(a, p[a] - reach));
+    hi[a] = std::min(center[a] + last, index_along(a, p[a] + reach));
   }
-  // Squared distance from p to the slab of bucket index b along axis a.
-  auto gap2 = [&](int a, int b) {
-    const double low = origin_[a] + b * bucket_size_;
-    const double g = std::max({0.0, low - p[a], p[a] - (low + bucket_size_)});
-    return g * g;
-  };
-  // On the ring's shell at least one coordinate is at distance exactly `ring`;
-  // rows along axis 0 are either wholly on the shell or touch it at their ends.
-  auto row = [&](Index b, bool whole, double rest2) {
-    if (rest2 > max_distance2) return;
-    auto visit_at = [&](int x) {
-      b[0] = x;
-      if (rest2 + gap2(0, x) <= max_distance2) visit_bucket(linear(b), visit);
+  // A row at Chebyshev distance `rest` over axes 1.. is wholly in the rings
+  // if rest >= first, else only its two ends are.
+  auto row = [&](Index b, int rest) {
+    b[0] = 0;
+    const int base = linear(b);
+    auto run = [&](int x0, int x1) {
+      x0 = std::max(x0, lo[0]);
+      x1 = std::min(x1, hi[0]);
+      if (x0 <= x1) visit(bucket_start_[base + x0], bucket_start_[base + x1 + 1]);
     };
-    if (whole) {
-      for (int x = lo[0]; x <= hi[0]; ++x) visit_at(x);
+    if (rest >= first) {
+      run(center[0] - last, center[0] + last);
     } else {
-      if (center[0] - ring >= 0) visit_at(center[0] - ring);
-      if (center[0] + ring < resolution_[0]) visit_at(center[0] + ring);
+      run(center[0] - last, center[0] - first);
+      run(center[0] + first, center[0] + last);
     }
   };
   Index b = center;
   if constexpr (D == 2) {
-    for (b[1] = lo[1]; b[1] <= hi[1]; ++b[1])
-      row(b, std::abs(b[1] - center[1]) == ring, gap2(1, b[1]));
+    for (b[1] = lo[1]; b[1] <= hi[1]; ++b[1]) row(b, std::abs(b[1] - center[1]));
   } else {
-    for (b[2] = lo[2]; b[2] <= hi[2]; ++b[2]) {
-      const bool z_shell = std::abs(b[2] - center[2]) == ring;
-      const double z2 = gap2(2, b[2]);
-      if (z2 > max_distance2) continue;
+    for (b[2] = lo[2]; b[2] <= hi[2]; ++b[2])
       for (b[1] = lo[1]; b[1] <= hi[1]; ++b[1])
-        row(b, z_shell || std::abs(b[1] - center[1]) == ring, z2 + gap2(1, b[1]));
-    }
+        row(b, std::max(std::abs(b[2] - center[2]), std::abs(b[1] - center[1])));
   }
 }
 

@@ -22,7 +22,10 @@ class PowerCell2 {
   // Keeps { y : normal . y <= offset }; edges created on the line get `tag`.
   // Vertices exactly on the line are kept. Returns true if the cell changed.
   bool clip(const Vec2& normal, double offset, int tag);
-  void make_empty() { size_ = 0; radius2_ = 0; }
+  void make_empty() {
+    size_ = 0;
+    radius2_ = on_line_ = 0;
+  }
 
   bool empty() const { return size_ == 0; }
   int size() const { return size_; }
@@ -35,12 +38,17 @@ class PowerCell2 {
   Vec2 centroid() const;  // local coordinates; undefined if empty
 
  private:
-  // Buffers only grow; the first size_ entries are the polygon.
+  void set_radius(double radius2);
+  void reserve(int capacity);
+
+  // Buffers only grow, all to the same capacity (at least size_ + 1: a clip
+  // adds at most one vertex); the first size_ entries are the polygon.
   std::vector<Vec2> vertex_, next_vertex_;
   std::vector<int> tag_, next_tag_;
   std::vector<double> side_;  // signed distance of each vertex to the clip line
   int size_ = 0;
   double radius2_ = 0;
+  double on_line_ = 0;  // distance to a clip line below which a vertex is on it
 };
 
 }  // namespace opd

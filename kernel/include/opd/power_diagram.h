@@ -133,8 +133,15 @@ class PowerDiagram {
     std::vector<int> loop;
     std::vector<CellPart<D>> part;
   };
+  void take_hints();
+
   std::vector<Info> info_;
   std::vector<int> order_;
+  // Each cell's neighbours in the previous compute() (hint_start_[i] ..
+  // hint_start_[i + 1] in hint_), clipped first: an optimizer moves sites a
+  // little per step, so they make the cell (nearly) final at once.
+  std::vector<int> hint_start_, hint_;
+  std::vector<int> slot_of_;                // each site's slot in the grid
   std::vector<Block> block_;
   std::vector<double> slot_weight_;         // weights in the grid's slot order
   std::vector<std::uint8_t> slot_hidden_;   // sites hidden by an exact duplicate, slot order
