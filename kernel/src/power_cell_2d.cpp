@@ -105,6 +105,15 @@ bool PowerCell2::clip(const Vec2& normal, double offset, int tag) {
   return true;
 }
 
+void PowerCell2::start_at_lowest_neighbor() {
+  int lowest = -1;
+  for (int k = 0; k < size_; ++k)
+    if (tag_[k] >= 0 && (lowest < 0 || tag_[k] < tag_[lowest])) lowest = k;
+  if (lowest <= 0) return;
+  std::rotate(vertex_.begin(), vertex_.begin() + lowest, vertex_.begin() + size_);
+  std::rotate(tag_.begin(), tag_.begin() + lowest, tag_.begin() + size_);
+}
+
 bool PowerCell2::has_tag(int tag) const {
   return std::find(tag_.begin(), tag_.begin() + size_, tag) != tag_.begin() + size_;
 }

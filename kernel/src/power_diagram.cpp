@@ -83,6 +83,11 @@ struct Hints {
   const std::vector<int>* slot_of = nullptr;  // site id -> slot
 };
 
+// 2D only: a 3D cell's vertex and facet order (its quadrature fans) follow its
+// clips, and the energy of given sites must not depend on the diagram's past.
+template <int D>
+constexpr bool kUseHints = D == 2;
+
 // After its hints, a cell whose reach is within this many bucket widths takes
 // the sites within reach in one unsorted scan: it is (nearly) final, so the
 // order of the remaining clips does not shrink it further.
@@ -279,6 +284,9 @@ void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
     if (!cell.empty()) clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, s);
   }
   clip_by_piece<D>(x, piece, false, cell, ball);
+  // The fan the quadrature uses starts at vertex 0: make it a function of the
+  // cell, not of the order of its clips (which its hints change).
+  if constexpr (D == 2) cell.start_at_lowest_neighbor();
 }
 
 // Clips `cell` (local coordinates around x) by the piece's half-spaces, and by
@@ -453,7 +461,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
                               const Domain<D>& domain, const DiagramOptions& options) {
   options.check();
   validate<D>(sites, weights);
-  take_hints();
+  if constexpr (kUseHints<D>) take_hints();
   const bool convex = domain.pieces().size() == 1;
   // Cells are first built in a convex piece holding the domain (the domain itself if convex).
   const ConvexPiece<D>& shell = domain.convex_superset();
@@ -493,7 +501,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
       for (int at = b * kBlock, end = std::min(n, (b + 1) * kBlock); at < end; ++at) {
         const int i = order[at];
         Hints hints;
-        if (i < hinted_cells) {
+        if (kUseHints<D> && i < hinted_cells) {
           hints.site = hint_.data() + hint_start_[i];
           hints.count = hint_start_[i + 1] - hint_start_[i];
           hints.slot_of = &slot_of_;

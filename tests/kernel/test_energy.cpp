@@ -356,6 +356,34 @@ TEST_CASE("energy and gradient are identical for 1 and 2 threads") {
         energy_of<2>(c2, cube<2>(-1, 1), formula, nullptr, 6, 2).energy);
 }
 
+// A reused PowerDiagram starts 2D cells from their previous neighbours: the
+// cells, and the quadrature fans over them, must come out the same (up to
+// rounding) as from a fresh diagram, or a reported energy would not be
+// reproducible from the sites alone. Coarse cells and a non-polynomial f make
+// the quadrature error large enough (1e-3 here) to show another fan.
+TEST_CASE("the energy of given sites does not depend on what the diagram held before") {
+  const auto f = make_builtin_field("sincos");
+  const Domain<2> domain = cube<2>(-1, 1);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> jitter(0, 1);
+  Config<2> c = jittered<2>(7, -1, 1, 31, 0.3);
+  PowerDiagram<2> reused;
+  EnergyEvaluator<2> evaluator;
+  EnergyResult<2> result;
+  EnergyOptions options;
+  for (int step = 0; step < 20; ++step) {
+    CAPTURE(step);
+    for (int i = 0; i < c.sites.cols(); ++i) c.sites.col(i) += 0.03 * Vec2(jitter(rng), jitter(rng));
+    c.sites = c.sites.cwiseMax(-1).cwiseMin(1);
+    reused.compute(c.sites, c.weights, domain);
+    evaluator.evaluate(reused, c.sites, *f, nullptr, options, result);
+    const EnergyResult<2> fresh = opd_energy<2>(c.sites, c.weights, domain, *f, nullptr, options);
+    CHECK(std::abs(result.energy - fresh.energy) <= 1e-12 * fresh.energy);
+    CHECK((result.position_gradient - fresh.position_gradient).cwiseAbs().maxCoeff() <=
+          1e-9 * fresh.position_gradient.cwiseAbs().maxCoeff());
+  }
+}
+
 TEST_CASE("bad fields and options give clear errors") {
   const Config<2> c2 = jittered<2>(4, -1, 1, 40);
   const auto f = make_builtin_field("x2y2");

@@ -22,6 +22,10 @@ class PowerCell2 {
   // Keeps { y : normal . y <= offset }; edges created on the line get `tag`.
   // Vertices exactly on the line are kept. Returns true if the cell changed.
   bool clip(const Vec2& normal, double offset, int tag);
+  // Rotates the vertex list so that edge 0 is the one of the lowest neighbour
+  // tag (>= 0), if any: the same polygon then has the same vertex 0 whatever
+  // order it was clipped in (a neighbour is one edge of a convex cell).
+  void start_at_lowest_neighbor();
   void make_empty() {
     size_ = 0;
     radius2_ = on_line_ = 0;
