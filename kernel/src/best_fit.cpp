@@ -7,7 +7,7 @@ namespace opd {
 
 template <int D>
 BestFitPlane<D>::BestFitPlane(const Vec<D>& center, double scale)
-    : center_(center), scale_(scale > 0 ? scale : 1.0) {}
+    : center_(center), scale_(scale > 0 ? scale : 1.0), inverse_scale_(1 / scale_) {}
 
 template <int D>
 LinearFit<D> BestFitPlane<D>::solve() const {

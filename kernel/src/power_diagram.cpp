@@ -173,18 +173,16 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   }
   const auto center = grid.bucket_of(x);
   if (!s.hinted.empty() && reach <= kHintedReachBuckets * grid.bucket_size()) {
-    s.candidates.clear();
+    // Clipped as found: reach only shrinks, and no order shrinks it faster now.
+    bool alive = true;
     grid.for_each_run(x, center, 0, 1 << 28, reach * (1 + 1e-10), [&](int begin, int end) {
-      for (int slot = begin; slot < end; ++slot) {
+      for (int slot = begin; slot < end && alive; ++slot) {
         if (slot == slot_i || hidden[slot]) continue;
         const double d2 = (point[slot] - x).squaredNorm();
-        if (d2 <= reach2) s.candidates.emplace_back(d2, slot);
+        if (d2 > reach2 || std::find(s.hinted.begin(), s.hinted.end(), slot) != s.hinted.end()) continue;
+        alive = clip_by(slot, d2);
       }
     });
-    for (const auto& [d2, slot] : s.candidates) {
-      if (d2 > reach2 || std::find(s.hinted.begin(), s.hinted.end(), slot) != s.hinted.end()) continue;
-      if (!clip_by(slot, d2)) return;
-    }
     return;
   }
   for (int ring = 0;; ++ring) {

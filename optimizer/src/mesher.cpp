@@ -349,11 +349,29 @@ class Mesher {
   }
 
   // MCM trials stop short of convergence: converge the result.
+  // A diagram reused for other sites before can give the same sites' energy
+  // 1e-16 apart (2D cells start from their old neighbours, power_diagram.h):
+  // unless the search found a lower energy, the state stays as it was.
   void polish() {
     const int threads = o_.local.energy.threads;
-    search(state_, true, threads);
-    analyze(state_, threads);
-    energy_value_ = state_.energy.energy;
+    State<D>& s = state_;
+    const Points<D> sites = s.sites;
+    const Eigen::VectorXd weights = s.weights;
+    search(s, true, threads);
+    if (s.sites != sites || s.weights != weights) {
+      PowerDiagram<D> diagram = s.diagram;
+      EnergyResult<D> energy = s.energy;
+      std::vector<CellShape<D>> shapes = s.shapes;
+      analyze(s, threads);
+      if (!(s.energy.energy < energy_value_)) {
+        s.sites = sites;
+        s.weights = weights;
+        std::swap(s.diagram, diagram);
+        std::swap(s.energy, energy);
+        std::swap(s.shapes, shapes);
+      }
+    }
+    energy_value_ = s.energy.energy;
     report(0);
   }
 
@@ -534,7 +552,8 @@ class Mesher {
   // schedule and the draws depend on mcm_trials only, never on the thread count.
   void monte_carlo(bool with_weights, int cap, MeshStage& stage) {
     const int requested = o_.local.energy.threads;
-    analyze(state_, requested);
+    // The state was analyzed by the stage before (initialize, or settle of an
+    // accepted trial); analyzing it again could move its energy by rounding.
     energy_value_ = state_.energy.energy;
     trials_.resize(o_.mcm_trials);
     int rejections = 0;

@@ -30,7 +30,7 @@ class BestFitPlane {
   void add(const Vec<D>& x, double weight, double f) {
     double basis[D + 1];
     basis[0] = 1;
-    for (int a = 0; a < D; ++a) basis[a + 1] = (x[a] - center_[a]) / scale_;
+    for (int a = 0; a < D; ++a) basis[a + 1] = (x[a] - center_[a]) * inverse_scale_;
     for (int i = 0; i < D + 1; ++i) {
       const double wb = weight * basis[i];
       rhs_[i] += wb * f;
@@ -45,7 +45,7 @@ class BestFitPlane {
 
  private:
   Vec<D> center_;
-  double scale_;
+  double scale_, inverse_scale_;
   Eigen::Matrix<double, D + 1, D + 1> normal_ = Eigen::Matrix<double, D + 1, D + 1>::Zero();
   Eigen::Matrix<double, D + 1, 1> rhs_ = Eigen::Matrix<double, D + 1, 1>::Zero();
 };
