@@ -28,6 +28,9 @@ std::vector<double> measure_opd(long n, bool weighted, int threads, int runs) {
   PowerDiagram<D> diagram;
   std::vector<double> rates;
   for (int r = 0; r < runs; ++r) {
+    // A fresh diagram each run: a reused one would start 2D cells from the
+    // previous run's neighbours (power_diagram.h), the same sites' best case.
+    diagram = PowerDiagram<D>();
     const double start = now();
     diagram.compute(sites, s.weights, domain, DiagramOptions{threads, 2.0});
     rates.push_back(n / seconds_since(start));

@@ -36,6 +36,7 @@ Rates measure(long n, const ScalarField& f, int threads, int runs) {
   options.threads = threads;
   std::vector<double> integrate, total;
   for (int r = 0; r < runs; ++r) {
+    diagram = PowerDiagram<D>();  // fresh: no hints from the previous run (see bench_cells)
     const double t0 = now();
     diagram.compute(sites, s.weights, domain, DiagramOptions{threads, 2.0});
     const double t1 = now();

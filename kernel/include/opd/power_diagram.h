@@ -98,7 +98,11 @@ class PowerDiagram {
  public:
   // Validates the input (finite, sizes, at least one site; empty `weights` means
   // all zero) and computes every cell. Throws std::invalid_argument naming the
-  // problem. Reusing one PowerDiagram reuses its storage.
+  // problem. Reusing one PowerDiagram reuses its storage, and in 2D starts
+  // each cell from its neighbours of the previous call (when the sites moved
+  // a little, the rest of the search needs no sorted ring scans): the cells
+  // are the same, their coordinates equal to a fresh diagram's up to
+  // rounding (1e-16).
   void compute(const Points<D>& sites, const Eigen::VectorXd& weights, const Domain<D>& domain,
                const DiagramOptions& options = {});
 
@@ -137,7 +141,7 @@ class PowerDiagram {
 
   std::vector<Info> info_;
   std::vector<int> order_;
-  // Each cell's neighbours in the previous compute() (hint_start_[i] ..
+  // 2D: each cell's neighbours in the previous compute() (hint_start_[i] ..
   // hint_start_[i + 1] in hint_), clipped first: an optimizer moves sites a
   // little per step, so they make the cell (nearly) final at once.
   std::vector<int> hint_start_, hint_;
