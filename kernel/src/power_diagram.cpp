@@ -267,21 +267,28 @@ void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
   }
   cell.reset(lo, hi, face_tag);
   clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, s);
+  // The piece before the test: a cell on the domain's boundary then loses the
+  // trial faces outside the domain (T ∩ P ∩ Ω with no face on T is P ∩ Ω, all
+  // three convex). Tested after the sites only, the disk's and the ball's
+  // boundary cells all took the second pass (Fig. 8: 1.6 us per cell against
+  // 1.0 in a box; Fig. 10: 50-90 us against ~11).
+  if (!cell.empty()) clip_by_piece<D>(x, piece, false, cell, ball);
   // An empty trial says nothing: the cell may lie away from its site.
   if (cell.empty() || cell.has_tag(kTrialFace)) {
     // The cell reaches past the trial box, where there may be no sites to
-    // bound it (outside the domain). A piece of few half-spaces (a non-convex
-    // domain's convex superset) is clipped by them first, so the security
-    // radius does not span its whole box (Fig. 11's bracket: 12% of its cells
-    // took 55% of the site clipping so). Not a ball's 320 or a disk's 128:
-    // every later clip of the cell pays for the facets they add (Fig. 10:
-    // 5-13% more instructions, with all of them, those the trial cell
-    // crosses, or the 26 facing most along the axes and diagonals).
+    // bound it (outside the domain's convex superset). A piece of few
+    // half-spaces (a non-convex domain's convex superset) is clipped by them
+    // first, so the security radius does not span its whole box (Fig. 11's
+    // bracket: 12% of its cells took 55% of the site clipping so). Not a
+    // ball's 320 or a disk's 128: every later clip of the cell pays for the
+    // facets they add (Fig. 10: 5-13% more instructions, with all of them,
+    // those the trial cell crosses, or the 26 facing most along the axes and
+    // diagonals).
     cell.reset(piece.box.lo - x, piece.box.hi - x, nullptr);
     if (piece.halfspaces.size() <= kAllPlanesFirst) clip_by_piece<D>(x, piece, false, cell);
     if (!cell.empty()) clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, s);
+    clip_by_piece<D>(x, piece, false, cell, ball);
   }
-  clip_by_piece<D>(x, piece, false, cell, ball);
   // The fan the quadrature uses starts at vertex 0: make it a function of the
   // cell, not of the order of its clips (which its hints change).
   if constexpr (D == 2) cell.start_at_lowest_neighbor();
