@@ -348,10 +348,10 @@ class Mesher {
     }
   }
 
-  // MCM trials stop short of convergence: converge the result.
-  // A diagram reused for other sites before can give the same sites' energy
-  // 1e-16 apart (2D cells start from their old neighbours, power_diagram.h):
-  // unless the search found a lower energy, the state stays as it was.
+  // MCM trials stop short of convergence: converge the result. Unless the
+  // search found a lower energy the state stays as it was, not re-analyzed: a
+  // diagram reused for other sites can give the same sites' energy 1e-16
+  // apart (2D cells start from their old neighbours, power_diagram.h).
   void polish() {
     const int threads = o_.local.energy.threads;
     State<D>& s = state_;
