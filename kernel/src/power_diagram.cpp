@@ -172,16 +172,22 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     if (!clip_by(slot, (point[slot] - x).squaredNorm())) return;
   }
   const auto center = grid.bucket_of(x);
-  if (!s.hinted.empty() && reach <= kHintedReachBuckets * grid.bucket_size()) {
-    // Clipped as found: reach only shrinks, and no order shrinks it faster now.
-    bool alive = true;
-    grid.for_each_run(x, center, 0, 1 << 28, reach * (1 + 1e-10), [&](int begin, int end) {
-      for (int slot = begin; slot < end && alive; ++slot) {
+  // Calls visit(slot, d2) for every other visible site of rings first..last
+  // within reach (its current value), until visit returns false.
+  auto scan = [&](int first, int last, auto&& visit) {
+    bool more = true;
+    grid.for_each_run(x, center, first, last, reach * (1 + 1e-10), [&](int begin, int end) {
+      for (int slot = begin; slot < end && more; ++slot) {
         if (slot == slot_i || hidden[slot]) continue;
         const double d2 = (point[slot] - x).squaredNorm();
-        if (d2 > reach2 || std::find(s.hinted.begin(), s.hinted.end(), slot) != s.hinted.end()) continue;
-        alive = clip_by(slot, d2);
+        if (d2 <= reach2) more = visit(slot, d2);
       }
+    });
+  };
+  if (!s.hinted.empty() && reach <= kHintedReachBuckets * grid.bucket_size()) {
+    // Clipped as found: reach only shrinks, and no order shrinks it faster now.
+    scan(0, 1 << 28, [&](int slot, double d2) {
+      return std::find(s.hinted.begin(), s.hinted.end(), slot) != s.hinted.end() || clip_by(slot, d2);
     });
     return;
   }
@@ -189,12 +195,9 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     s.candidates.clear();
     const int first = ring;
     if (ring == 0) ring = 1;  // rings 0 and 1 are sorted together
-    grid.for_each_run(x, center, first, ring, reach * (1 + 1e-10), [&](int begin, int end) {
-      for (int slot = begin; slot < end; ++slot) {
-        if (slot == slot_i || hidden[slot]) continue;
-        const double d2 = (point[slot] - x).squaredNorm();
-        if (d2 <= reach2) s.candidates.emplace_back(d2, slot);
-      }
+    scan(first, ring, [&](int slot, double d2) {
+      s.candidates.emplace_back(d2, slot);
+      return true;
     });
     const std::size_t sorted = order_nearest_first(s.candidates);
     for (std::size_t k = 0; k < s.candidates.size(); ++k) {
@@ -269,9 +272,8 @@ void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
   clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, s);
   // The piece before the test: a cell on the domain's boundary then loses the
   // trial faces outside the domain (T ∩ P ∩ Ω with no face on T is P ∩ Ω, all
-  // three convex). Tested after the sites only, the disk's and the ball's
-  // boundary cells all took the second pass (Fig. 8: 1.6 us per cell against
-  // 1.0 in a box; Fig. 10: 50-90 us against ~11).
+  // three convex). Tested after the sites only, the disk's boundary cells all
+  // took the second pass (Fig. 8: 1.6 us per cell against 1.0 in a box).
   if (!cell.empty()) clip_by_piece<D>(x, piece, false, cell, ball);
   // An empty trial says nothing: the cell may lie away from its site.
   if (cell.empty() || cell.has_tag(kTrialFace)) {
@@ -479,8 +481,10 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   // worth waking it for (thread_count.h).
   const int threads = thread_count<D>(options.threads, n, (n + kBlock - 1) / kBlock);
   fill_slots<D>(weights, grid, n, slots, threads);
-  slot_of_.resize(n);
-  for (int k = 0; k < n; ++k) slot_of_[grid.point_index(k)] = k;
+  if constexpr (kUseHints<D>) {
+    slot_of_.resize(n);
+    for (int k = 0; k < n; ++k) slot_of_[grid.point_index(k)] = k;
+  }
   const int hinted_cells = int(hint_start_.size()) - 1;
 
   info_.resize(n);
