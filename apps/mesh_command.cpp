@@ -215,11 +215,14 @@ Action add_mesh_command(CLI::App& app) {
                 "Stop an MCM trial at another's end if it is higher there (default)");
   cmd->add_option("--max-rejections", o->mesher.max_rejections, "MCM stops after this many rejected perturbations in a row")->check(at_least(1))->capture_default_str();
   cmd->add_option("--lbfgs-iterations", o->mesher.local.max_iterations, "L-BFGS iterations per local search")->check(at_least(1))->capture_default_str();
+  cmd->add_option("--lbfgs-history", o->mesher.local.history, "L-BFGS memory (correction pairs)")->check(at_least(1))->capture_default_str();
   cmd->add_option("--batch-lbfgs-iterations", o->mesher.batch_lbfgs_iterations,
                   "L-BFGS iterations after intermediate batches (0: as --lbfgs-iterations)")->check(at_least(0))->capture_default_str();
   cmd->add_option("--mcm-relative-decrease", o->mesher.mcm_relative_decrease,
-                  "MCM trials stop when E fell by less than this fraction over the last 10 L-BFGS iterations (0: converge)")
+                  "MCM trials stop when E fell by less than this fraction over the last --mcm-decrease-window L-BFGS iterations (0: converge)")
       ->check(at_least(0))->capture_default_str();
+  cmd->add_option("--mcm-decrease-window", o->mesher.mcm_decrease_window, "L-BFGS iterations the MCM trials' decrease is measured over")
+      ->check(at_least(1))->capture_default_str();
   cmd->add_flag("--polish,!--no-polish", o->mesher.polish, "Converge the result after the MCM stages (default)");
   cmd->add_option("--mcm-lbfgs-iterations", o->mesher.mcm_lbfgs_iterations,
                   "L-BFGS iterations after MCM perturbations (0: as --lbfgs-iterations)")->check(at_least(0))->capture_default_str();

@@ -67,8 +67,13 @@ struct MesherOptions {
   // result: the next perturbation moves every site anyway, so their
   // convergence tails (150 L-BFGS iterations, the last 100 worth 0.1-0.5%)
   // were mostly wasted. Every trial stops by the same rule, so the comparison
-  // stays fair; `polish` converges the final state.
-  double mcm_relative_decrease = 1e-4;
+  // stays fair; `polish` converges the final state. 3e-4 against 1e-4
+  // (single thread, seeds 1-6; Figs 7 and 14 seeds 1-4): evaluations -16% on
+  // 1c, -4% on 8, -21% on 9a, -8% on 9b, -3% on 7, -15% on 14, mean energies
+  // -1.0% (9b) to +0.25% (14). Looser is not better everywhere: 3e-3 saved
+  // 21-38% on the 500-800-site rows at their energies, but the 2000-site rows,
+  // whose stages end at the iteration cap, ended 5-6% higher (1.2e-3: 2%).
+  double mcm_relative_decrease = 3e-4;
   int mcm_decrease_window = 10;
   bool polish = true;                // a full local search (positions and weights) after the MCM stages
   // L-BFGS iterations after each intermediate batch of the initialization (0:
