@@ -56,6 +56,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -580,11 +581,10 @@ const SimplexRule& tetrahedron_rule(int degree) {
 const SegmentRule& gauss_legendre(int points) {
   if (points < 1 || points > kMaxGaussLegendrePoints)
     bad_argument("gauss_legendre", "point count", points, 1, kMaxGaussLegendrePoints);
-  static const std::vector<SegmentRule> rules = [] {
-    std::vector<SegmentRule> all;
-    for (int n = 1; n <= kMaxGaussLegendrePoints; ++n) all.push_back(detail::gauss_jacobi(n, 0));
-    return all;
-  }();
+  // Each rule on first use: all 64 up front cost ~0.15 s at every start.
+  static std::array<SegmentRule, kMaxGaussLegendrePoints> rules;
+  static std::array<std::once_flag, kMaxGaussLegendrePoints> built;
+  std::call_once(built[points - 1], [points] { rules[points - 1] = detail::gauss_jacobi(points, 0); });
   return rules[points - 1];
 }
 

@@ -408,6 +408,21 @@ class Mesher {
       local.relative_decrease = o_.mcm_relative_decrease;
       local.decrease_window = o_.mcm_decrease_window;
     }
+    if (o_.mcm_tail > 0) {
+      proceed = [inner = std::move(proceed), best_after = std::vector<double>(), tail = o_.mcm_tail,
+                 w = o_.mcm_decrease_window](int k, double best) mutable {
+        best_after.push_back(best);
+        const int m = int(best_after.size());
+        if (m > 2 * w) {
+          const double recent = best_after[m - 1 - w] - best, before = best_after[m - 1 - 2 * w] - best_after[m - 1 - w];
+          if (recent < before) {
+            const double q = recent / before;
+            if (recent * q / (1 - q) < tail * best) return false;
+          }
+        }
+        return !inner || inner(k, best);
+      };
+    }
     local.proceed = std::move(proceed);
     local.snapshots = snapshots;
     return search(trial, with_weights, threads, o_.mcm_lbfgs_iterations, &local);

@@ -75,6 +75,7 @@ struct MesherOptions {
   // whose stages end at the iteration cap, ended 5-6% higher (1.2e-3: 2%).
   double mcm_relative_decrease = 3e-4;
   int mcm_decrease_window = 10;
+  double mcm_tail = 0;
   bool polish = true;                // a full local search (positions and weights) after the MCM stages
   // L-BFGS iterations after each intermediate batch of the initialization (0:
   // as `local`); the last batch always gets `local`'s. The next batch splits
