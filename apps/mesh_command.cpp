@@ -221,7 +221,9 @@ Action add_mesh_command(CLI::App& app) {
   cmd->add_option("--mcm-relative-decrease", o->mesher.mcm_relative_decrease,
                   "MCM trials stop when E fell by less than this fraction over the last --mcm-decrease-window L-BFGS iterations (0: converge)")
       ->check(at_least(0))->capture_default_str();
-  cmd->add_option("--mcm-tail", o->mesher.mcm_tail, "tail rule")->check(at_least(0))->capture_default_str();
+  cmd->add_option("--mcm-remaining-decrease", o->mesher.mcm_remaining_fraction,
+                  "MCM trials also stop when the decrease still to come, extrapolated from the last two windows, is below this fraction of E (0: off)")
+      ->check(at_least(0))->capture_default_str();
   cmd->add_option("--mcm-decrease-window", o->mesher.mcm_decrease_window, "L-BFGS iterations the MCM trials' decrease is measured over")
       ->check(at_least(1))->capture_default_str();
   cmd->add_flag("--polish,!--no-polish", o->mesher.polish, "Converge the result after the MCM stages (default)");

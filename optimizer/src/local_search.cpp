@@ -13,9 +13,19 @@ void LocalSearchOptions::check() const {
   if (decrease_window < 1) throw std::invalid_argument("local search: decrease_window must be >= 1");
   if (history < 1) throw std::invalid_argument("local search: history must be >= 1");
   if (max_line_search < 1) throw std::invalid_argument("local search: max_line_search must be >= 1");
-  if (!(relative_decrease >= 0) || !(epsilon >= 0))
+  if (!(relative_decrease >= 0) || !(epsilon >= 0) || !(remaining_fraction >= 0))
     throw std::invalid_argument("local search: tolerances must be >= 0");
   energy.check();
+}
+
+double remaining_decrease(const std::vector<double>& best, int window) {
+  const int m = int(best.size());
+  if (window < 1 || m <= 2 * window) return std::numeric_limits<double>::infinity();
+  const double recent = best[m - 1 - window] - best[m - 1];
+  const double before = best[m - 1 - 2 * window] - best[m - 1 - window];
+  if (!(recent < before)) return std::numeric_limits<double>::infinity();
+  const double q = recent / before;
+  return recent * q / (1 - q);
 }
 
 namespace {
@@ -44,10 +54,14 @@ struct Objective {
   EnergyResult<D> result;
   Eigen::VectorXd best_x;
   double best = std::numeric_limits<double>::infinity();
+  std::vector<double> best_after;  // best after 1, 2, ... evaluations (for remaining_fraction)
   int evaluations = 0;
 
-  struct Stop {};  // `proceed` said no
+  struct Stop {};  // `proceed` said no, or too little is left to gain
   double energy_at(const Eigen::VectorXd& x, Eigen::VectorXd* grad) {
+    if (evaluations > 0 && options.remaining_fraction > 0 &&
+        remaining_decrease(best_after, options.decrease_window) < options.remaining_fraction * best)
+      throw Stop{};
     if (evaluations > 0 && options.proceed && !options.proceed(evaluations, best)) throw Stop{};
     const Eigen::Map<const Points<D>> sites(x.data(), D, n);
     const Eigen::VectorXd weights = options.optimize_weights ? Eigen::VectorXd(weight_scale * x.tail(n)) : fixed_weights;
@@ -68,6 +82,7 @@ struct Objective {
       if (options.snapshots)
         options.snapshots->push_back(SearchSnapshot{evaluations, best, x.head(D * n), weights});
     }
+    if (options.remaining_fraction > 0) best_after.push_back(best);
     return result.energy / energy_scale;
   }
   double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& grad) { return energy_at(x, &grad); }

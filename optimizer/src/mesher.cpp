@@ -31,8 +31,9 @@ void MesherOptions::check() const {
     throw std::invalid_argument("mesher: global_fraction must be in [0, 0.5)");
   if (!(max_frame_stretch >= 1)) throw std::invalid_argument("mesher: max_frame_stretch must be >= 1");
   if (mcm_trials < 1) throw std::invalid_argument("mesher: mcm_trials must be >= 1");
-  if (!(mcm_relative_decrease >= 0) || mcm_decrease_window < 1)
-    throw std::invalid_argument("mesher: mcm_relative_decrease must be >= 0 and mcm_decrease_window >= 1");
+  if (!(mcm_relative_decrease >= 0) || !(mcm_remaining_fraction >= 0) || mcm_decrease_window < 1)
+    throw std::invalid_argument(
+        "mesher: mcm_relative_decrease and mcm_remaining_fraction must be >= 0, mcm_decrease_window >= 1");
   if (max_rejections < 1 || position_iterations < 0 || weight_iterations < 0 || mcm_lbfgs_iterations < 0 ||
       batch_lbfgs_iterations < 0)
     throw std::invalid_argument("mesher: bad MCM limits");
@@ -408,20 +409,9 @@ class Mesher {
       local.relative_decrease = o_.mcm_relative_decrease;
       local.decrease_window = o_.mcm_decrease_window;
     }
-    if (o_.mcm_tail > 0) {
-      proceed = [inner = std::move(proceed), best_after = std::vector<double>(), tail = o_.mcm_tail,
-                 w = o_.mcm_decrease_window](int k, double best) mutable {
-        best_after.push_back(best);
-        const int m = int(best_after.size());
-        if (m > 2 * w) {
-          const double recent = best_after[m - 1 - w] - best, before = best_after[m - 1 - 2 * w] - best_after[m - 1 - w];
-          if (recent < before) {
-            const double q = recent / before;
-            if (recent * q / (1 - q) < tail * best) return false;
-          }
-        }
-        return !inner || inner(k, best);
-      };
+    if (o_.mcm_remaining_fraction > 0) {
+      local.remaining_fraction = o_.mcm_remaining_fraction;
+      local.decrease_window = o_.mcm_decrease_window;
     }
     local.proceed = std::move(proceed);
     local.snapshots = snapshots;

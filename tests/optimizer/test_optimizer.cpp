@@ -88,6 +88,43 @@ TEST_CASE("local search lowers the energy from a random start, and never raises 
   CHECK(local_search<3>(x3, w3, cube, *g, nullptr, LocalSearchOptions{}).energy < 0.8 * start3);
 }
 
+TEST_CASE("the remaining decrease of a geometric tail is what is left of it") {
+  // E_k = E_inf + c r^k: after any k the estimate is exactly E_k - E_inf.
+  const double e_inf = 2.5, c = 0.7, r = 0.9;
+  const int window = 4;
+  std::vector<double> best;
+  for (int k = 0; k < 20; ++k) {
+    best.push_back(e_inf + c * std::pow(r, k));
+    const double left = remaining_decrease(best, window);
+    if (k < 2 * window) {
+      CHECK(left == std::numeric_limits<double>::infinity());  // too few values
+    } else {
+      CHECK(left == doctest::Approx(best.back() - e_inf).epsilon(1e-9));
+    }
+  }
+  // A decrease that is not slowing down has no finite tail; a stall has none left.
+  const std::vector<double> linear{10, 9, 8, 7, 6};
+  CHECK(remaining_decrease(linear, 2) == std::numeric_limits<double>::infinity());
+  const std::vector<double> stalled{10, 9, 8, 8, 8};
+  CHECK(remaining_decrease(stalled, 2) == 0);
+}
+
+TEST_CASE("a local search with a remaining-decrease stop ends sooner, at most that fraction higher") {
+  const auto f = make_builtin_field("x2y2");
+  const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
+  const Points<2> start = random_sites<2>(square, 200, 4);
+  LocalSearchOptions o;
+  o.decrease_window = 10;
+  Points<2> full = start, cut = start;
+  Eigen::VectorXd w_full = Eigen::VectorXd::Zero(200), w_cut = w_full;
+  const LocalSearchResult a = local_search<2>(full, w_full, square, *f, nullptr, o);
+  o.remaining_fraction = 1e-3;
+  const LocalSearchResult b = local_search<2>(cut, w_cut, square, *f, nullptr, o);
+  CHECK(b.evaluations < a.evaluations);
+  CHECK(b.energy >= a.energy * (1 - 1e-12));
+  CHECK(b.energy < a.energy * 1.02);  // the extrapolation is an estimate: a loose bound
+}
+
 TEST_CASE("a long thin cell is split across its short axis") {
   const Domain2 strip = Domain2::box(Vec2(0, 0), Vec2(4, 0.5));
   Points<2> one(2, 1);
@@ -404,5 +441,11 @@ TEST_CASE("bad mesher options are rejected") {
   CHECK_THROWS_AS(parse_init("best"), std::invalid_argument);
   o = MesherOptions{};
   o.local.max_iterations = 0;
+  CHECK_THROWS_AS(o.check(), std::invalid_argument);
+  o = MesherOptions{};
+  o.mcm_remaining_fraction = -1;
+  CHECK_THROWS_AS(o.check(), std::invalid_argument);
+  o = MesherOptions{};
+  o.local.remaining_fraction = std::nan("");
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
 }

@@ -28,6 +28,12 @@ struct LocalSearchOptions {
   // projected gradient of E / E_start is below `epsilon`.
   double relative_decrease = 1e-7;
   int decrease_window = 3;
+  // Also stop once the decrease still to come, extrapolated as a geometric
+  // tail from the last two windows of `decrease_window` evaluations (see
+  // remaining_decrease), is below this fraction of the best energy (0: off).
+  // Unlike `relative_decrease` it waits for a slowly converging search (many
+  // sites, a wide range of cell sizes) however small each window's decrease.
+  double remaining_fraction = 0;
   double epsilon = 1e-7;
   // Energy evaluations per line search. A Wolfe step is usually found in 1-3;
   // the searches that fail (kinks where cells change neighbours) fail anyway,
@@ -52,6 +58,13 @@ struct LocalSearchResult {
   int evaluations = 0;
   bool line_search_failed = false;  // stopped by LBFGSpp; the best point seen is kept
 };
+
+// The decrease still to come after best[m-1] if the search goes on as over
+// its last 2 * window values: the last window fell by `recent`, the one
+// before by `before`; a geometric sequence with ratio q = recent / before per
+// window has recent * q / (1 - q) left. Infinity while the decrease is not
+// slowing down (or fewer than 2 * window + 1 values).
+double remaining_decrease(const std::vector<double>& best, int window);
 
 // Minimizes E over the positions (kept in the domain's bounding box) and, if
 // asked, the weights. Weights are optimized as w / h with h the mean site

@@ -75,7 +75,17 @@ struct MesherOptions {
   // whose stages end at the iteration cap, ended 5-6% higher (1.2e-3: 2%).
   double mcm_relative_decrease = 3e-4;
   int mcm_decrease_window = 10;
-  double mcm_tail = 0;
+  // A trial also stops once the decrease still to come, extrapolated from its
+  // last two windows (local_search.h, remaining_fraction), is below this
+  // fraction of its energy (0: off). The 500-800-site rows mostly converge
+  // geometrically, and their tails are cut short; the 2000-site rows, whose
+  // trials still fall steadily at their 150 iterations, are left alone (a
+  // looser relative_decrease stops those too, see above). Against 3e-4 alone
+  // (single thread, seeds 1-6): evaluations -29% on Fig. 1c, -37% on 8, -25% on
+  // 9a, -29% on 9b, mean energies +0.6%, +0.25%, +0.2%, +0.04%; Figs 7 and 14
+  // (seeds 1-4 and 3-4) within their seed-to-seed spread. 3e-3: up to -47%,
+  // but +1.8% on 9a.
+  double mcm_remaining_fraction = 1e-3;
   bool polish = true;                // a full local search (positions and weights) after the MCM stages
   // L-BFGS iterations after each intermediate batch of the initialization (0:
   // as `local`); the last batch always gets `local`'s. The next batch splits
