@@ -77,10 +77,11 @@ struct MesherOptions {
   int mcm_decrease_window = 10;
   // A trial also stops once the decrease still to come, extrapolated from its
   // last two windows (local_search.h, remaining_fraction), is below this
-  // fraction of its energy (0: off). The 500-800-site rows mostly converge
-  // geometrically, and their tails are cut short; the 2000-site rows, whose
-  // trials still fall steadily at their 150 iterations, are left alone (a
-  // looser relative_decrease stops those too, see above). Against 3e-4 alone
+  // fraction of its energy (0: off). It cuts searches whose decrease slows
+  // geometrically (Figs 1c, 8, 9a, 9b; 10,000 sites on 100x^2+y^2: trials of
+  // 22 evaluations, the earliest it can act, at a lower final energy) and leaves
+  // alone those still falling steadily at their cap (Figs 7 and 14, 2000
+  // sites), which a looser relative_decrease stops too (see above). Against 3e-4 alone
   // (single thread, seeds 1-6): evaluations -29% on Fig. 1c, -37% on 8, -25% on
   // 9a, -29% on 9b, mean energies +0.6%, +0.25%, +0.2%, +0.04%; Figs 7 and 14
   // (seeds 1-4 and 3-4) within their seed-to-seed spread. 3e-3: up to -47%,
