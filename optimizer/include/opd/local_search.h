@@ -31,8 +31,8 @@ struct LocalSearchOptions {
   // Also stop once the decrease still to come, extrapolated as a geometric
   // tail from the last two windows of `decrease_window` evaluations (see
   // remaining_decrease), is below this fraction of the best energy (0: off).
-  // Unlike `relative_decrease` it waits for a slowly converging search (many
-  // sites, a wide range of cell sizes) however small each window's decrease.
+  // Unlike `relative_decrease` it lets a search go on whose decrease is not
+  // slowing down, however small each window's decrease.
   double remaining_fraction = 0;
   double epsilon = 1e-7;
   // Energy evaluations per line search. A Wolfe step is usually found in 1-3;

@@ -72,7 +72,7 @@ struct MesherOptions {
   // 1c, -4% on 8, -21% on 9a, -8% on 9b, -3% on 7, -15% on 14, mean energies
   // -1.0% (9b) to +0.25% (14). Looser is not better everywhere: 3e-3 saved
   // 21-38% on the 500-800-site rows at their energies, but the 2000-site rows,
-  // whose stages end at the iteration cap, ended 5-6% higher (1.2e-3: 2%).
+  // whose trials still fall steadily at their cap, ended 5-6% higher (1.2e-3: 2%).
   double mcm_relative_decrease = 3e-4;
   int mcm_decrease_window = 10;
   // A trial also stops once the decrease still to come, extrapolated from its
@@ -81,11 +81,11 @@ struct MesherOptions {
   // geometrically (Figs 1c, 8, 9a, 9b; 10,000 sites on 100x^2+y^2: trials of
   // 22 evaluations, the earliest it can act, at a lower final energy) and leaves
   // alone those still falling steadily at their cap (Figs 7 and 14, 2000
-  // sites), which a looser relative_decrease stops too (see above). Against 3e-4 alone
-  // (single thread, seeds 1-6): evaluations -29% on Fig. 1c, -37% on 8, -25% on
-  // 9a, -29% on 9b, mean energies +0.6%, +0.25%, +0.2%, +0.04%; Figs 7 and 14
-  // (seeds 1-4 and 3-4) within their seed-to-seed spread. 3e-3: up to -47%,
-  // but +1.8% on 9a.
+  // sites), which a looser relative_decrease stops too (see above). Against
+  // 3e-4 alone (single thread, seeds 1-6): evaluations -29% on Fig. 1c, -37%
+  // on 8, -25% on 9a, -29% on 9b, mean energies +0.6%, +0.25%, +0.2%, +0.04%;
+  // Figs 7 and 14 (seeds 1-4) within their seed-to-seed spread. 3e-3: up to
+  // -47%, but +1.8% on 9a.
   double mcm_remaining_fraction = 1e-3;
   bool polish = true;                // a full local search (positions and weights) after the MCM stages
   // L-BFGS iterations after each intermediate batch of the initialization (0:
