@@ -405,14 +405,9 @@ class Mesher {
                                  std::function<bool(int, double)> proceed,
                                  std::vector<SearchSnapshot>* snapshots) const {
     LocalSearchOptions local = o_.local;
-    if (o_.mcm_relative_decrease > 0) {
-      local.relative_decrease = o_.mcm_relative_decrease;
-      local.decrease_window = o_.mcm_decrease_window;
-    }
-    if (o_.mcm_remaining_fraction > 0) {
-      local.remaining_fraction = o_.mcm_remaining_fraction;
-      local.decrease_window = o_.mcm_decrease_window;
-    }
+    if (o_.mcm_relative_decrease > 0) local.relative_decrease = o_.mcm_relative_decrease;
+    local.remaining_fraction = o_.mcm_remaining_fraction;
+    if (o_.mcm_relative_decrease > 0 || o_.mcm_remaining_fraction > 0) local.decrease_window = o_.mcm_decrease_window;
     local.proceed = std::move(proceed);
     local.snapshots = snapshots;
     return search(trial, with_weights, threads, o_.mcm_lbfgs_iterations, &local);
