@@ -25,6 +25,18 @@ CLI::Validator at_least(double minimum) {
       name.str());
 }
 
+CLI::Validator positive_fraction() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size()) return "\"" + text + "\" is not a number";
+        if (!(v > 0 && v <= 1)) return text + " is not in (0, 1]";
+        return "";
+      },
+      "in (0, 1]");
+}
+
 const char* const kDomainHelp =
     "box:x0,x1,y0,y1[,z0,z1] | disk:cx,cy,r[,segments] | ball:cx,cy,cz,r[,level] | polygon:FILE | mesh:FILE";
 

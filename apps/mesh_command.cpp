@@ -213,6 +213,9 @@ Action add_mesh_command(CLI::App& app) {
       ->check(at_least(1))->capture_default_str();
   cmd->add_flag("--cut-losers,!--no-cut-losers", o->mesher.mcm_cut_losers,
                 "Stop an MCM trial at another's end if it is higher there (default)");
+  cmd->add_option("--mcm-rejection-shrink", o->mesher.mcm_rejection_shrink,
+                  "After a rejected MCM iteration the next perturbation is this much smaller (1: the paper's)")
+      ->check(positive_fraction())->capture_default_str();
   cmd->add_option("--max-rejections", o->mesher.max_rejections, "MCM stops after this many rejected perturbations in a row")->check(at_least(1))->capture_default_str();
   cmd->add_option("--lbfgs-iterations", o->mesher.local.max_iterations, "L-BFGS iterations per local search")->check(at_least(1))->capture_default_str();
   cmd->add_option("--lbfgs-history", o->mesher.local.history, "L-BFGS memory (correction pairs)")->check(at_least(1))->capture_default_str();

@@ -30,6 +30,8 @@ void MesherOptions::check() const {
   if (!(global_fraction >= 0 && global_fraction < 0.5))
     throw std::invalid_argument("mesher: global_fraction must be in [0, 0.5)");
   if (!(max_frame_stretch >= 1)) throw std::invalid_argument("mesher: max_frame_stretch must be >= 1");
+  if (!(mcm_rejection_shrink > 0 && mcm_rejection_shrink <= 1))
+    throw std::invalid_argument("mesher: mcm_rejection_shrink must be in (0, 1]");
   if (mcm_trials < 1) throw std::invalid_argument("mesher: mcm_trials must be >= 1");
   if (!(mcm_relative_decrease >= 0) || !(mcm_remaining_fraction >= 0) || mcm_decrease_window < 1)
     throw std::invalid_argument(
@@ -378,14 +380,14 @@ class Mesher {
 
   // One MCM perturbation of the current state into `trial`: perturb globally
   // (remove the lowest-error sites, split the highest-error cells), then
-  // locally.
-  void perturb(State<D>& trial, bool with_weights) {
+  // locally; `scale` multiplies the number of global moves, lambda and beta.
+  void perturb(State<D>& trial, bool with_weights, double scale) {
     const State<D>& s = state_;
     trial.sites = s.sites;
     trial.weights = s.weights;
     const int n = int(s.sites.cols());
     const std::vector<int> order = by_error_descending(s);
-    const int moves = n >= 4 ? std::max(1, int(std::lround(o_.global_fraction * n))) : 0;
+    const int moves = n >= 4 ? std::max(1, int(std::lround(o_.global_fraction * scale * n))) : 0;
     for (int k = 0; k < moves; ++k) {
       const int host = order[k], removed = order[n - 1 - k];
       Vec<D> a, b;
@@ -394,10 +396,10 @@ class Mesher {
       trial.sites.col(removed) = b;
       trial.weights[removed] = s.weights[host];
     }
-    perturb_positions<D>(trial.sites, s.shapes, o_.lambda, domain_.bounding_box(), random_);
+    perturb_positions<D>(trial.sites, s.shapes, scale * o_.lambda, domain_.bounding_box(), random_);
     if (with_weights)
       for (int i = 0; i < n; ++i)
-        trial.weights[i] += o_.beta * s.shapes[i].short_length * s.shapes[i].short_length * (2 * random_.uniform() - 1);
+        trial.weights[i] += scale * o_.beta * s.shapes[i].short_length * s.shapes[i].short_length * (2 * random_.uniform() - 1);
   }
 
   // A trial's local search; `proceed` and `snapshots` as in LocalSearchOptions.
@@ -550,6 +552,8 @@ class Mesher {
   // seeds 4-9); rejections count perturbations, so a stage ends after as many
   // rejected ones as the paper's (two rejected iterations for three). The
   // schedule and the draws depend on mcm_trials only, never on the thread count.
+  // After each rejected iteration the perturbations shrink by
+  // mcm_rejection_shrink, back to full size after an accepted one.
   void monte_carlo(bool with_weights, int cap, MeshStage& stage) {
     const int requested = o_.local.energy.threads;
     // The state was analyzed by the stage before (initialize, or settle of an
@@ -557,9 +561,10 @@ class Mesher {
     energy_value_ = state_.energy.energy;
     trials_.resize(o_.mcm_trials);
     int rejections = 0;
+    double scale = 1;
     const int count = o_.mcm_trials;
     for (int iteration = 1; iteration <= cap && rejections < o_.max_rejections; ++iteration) {
-      for (int t = 0; t < count; ++t) perturb(trials_[t], with_weights);
+      for (int t = 0; t < count; ++t) perturb(trials_[t], with_weights, scale);
       search_trials(with_weights, requested, stage);
       int best = -1;
       for (int t = 0; t < count; ++t) {
@@ -576,9 +581,11 @@ class Mesher {
         std::swap(state_.shapes, trials_[best].shapes);
         energy_value_ = state_.energy.energy;
         rejections = 0;
+        scale = 1;
         ++stage.accepted;
       } else {
         rejections += count;
+        scale *= o_.mcm_rejection_shrink;
         ++stage.rejected;
       }
       report(iteration);

@@ -446,6 +446,13 @@ TEST_CASE("bad mesher options are rejected") {
   o.mcm_remaining_fraction = -1;
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
   o = MesherOptions{};
+  o.mcm_rejection_shrink = 0;
+  CHECK_THROWS_AS(o.check(), std::invalid_argument);
+  o.mcm_rejection_shrink = 1.5;
+  CHECK_THROWS_AS(o.check(), std::invalid_argument);
+  o.mcm_rejection_shrink = std::nan("");
+  CHECK_THROWS_AS(o.check(), std::invalid_argument);
+  o = MesherOptions{};
   o.local.remaining_fraction = std::nan("");
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
 }

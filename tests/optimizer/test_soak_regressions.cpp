@@ -31,6 +31,7 @@ MesherOptions soak_options(int seed, int n_sites, int batches, int position_iter
   o.mcm_trials = 1;
   o.mcm_relative_decrease = 0;
   o.mcm_remaining_fraction = 0;
+  o.mcm_rejection_shrink = 1;
   o.polish = false;
   return o;
 }

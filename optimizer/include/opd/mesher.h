@@ -43,6 +43,18 @@ struct MesherOptions {
   SplitAxis split_axis = SplitAxis::long_axis;
   double beta = 0.1;                 // weight perturbation, times the short-axis length squared
   double global_fraction = 0.01;     // sites removed / cells split by a global perturbation
+  // After a rejected MCM iteration the next perturbation is this much smaller
+  // (the number of global moves, lambda and beta; again after each further
+  // rejection, full size after an acceptance); 1: the paper's. A stage that
+  // cannot recover from the full perturbation then still makes progress:
+  // Fig. 7 (cells over a x7 size range) stopped after two accepted position
+  // iterations on 4 of 6 seeds, its 20 global moves too destructive for its
+  // trials to catch up with the current state. 0.5 against 1 (single thread,
+  // seeds 1-6): mean energies -3.9% on Fig. 7 at 1.67x the evaluations, -0.75%
+  // on 1c (+9%), -0.27% on 8 (+4%), -0.5% on 9a (+7%), -0.6% on 9b (-1%). Shrinking
+  // only lambda and beta did nothing on Fig. 7 (+0.9%): the global moves are
+  // what a stuck stage cannot recover from.
+  double mcm_rejection_shrink = 0.5;
   int max_rejections = 3;            // MCM stops after this many rejected perturbations in a row
   // Perturbations of the same state each MCM iteration tries, searched side
   // by side, the lowest kept (if lower): 1 is the paper's chain. Caps count
