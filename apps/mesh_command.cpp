@@ -37,6 +37,7 @@ struct MeshCommandOptions {
   unsigned long long seed = 1;
   bool quiet = false, svg_sites = false;
   std::string split = "long";
+  std::string solver = "projected";
   MesherOptions mesher;
 };
 
@@ -105,6 +106,7 @@ int run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   m.seed = o.seed;
   m.init = parse_init(o.init);
   m.split_axis = o.split == "short" ? SplitAxis::short_axis : SplitAxis::long_axis;
+  m.local.solver = o.solver == "lbfgsb" ? Solver::lbfgsb : Solver::projected;
   m.local.energy.threads = o.threads;
   m.local.energy.quadrature_degree = o.quadrature;
   m.check();
@@ -218,6 +220,8 @@ Action add_mesh_command(CLI::App& app) {
       ->check(positive_fraction())->capture_default_str();
   cmd->add_option("--max-rejections", o->mesher.max_rejections, "MCM stops after this many rejected perturbations in a row")->check(at_least(1))->capture_default_str();
   cmd->add_option("--lbfgs-iterations", o->mesher.local.max_iterations, "L-BFGS iterations per local search")->check(at_least(1))->capture_default_str();
+  cmd->add_option("--solver", o->solver, "Local search: projected (L-BFGS, projected onto the box) | lbfgsb (LBFGSpp's L-BFGS-B)")
+      ->check(CLI::IsMember({"projected", "lbfgsb"}))->capture_default_str();
   cmd->add_option("--lbfgs-history", o->mesher.local.history, "L-BFGS memory (correction pairs)")->check(at_least(1))->capture_default_str();
   cmd->add_option("--batch-lbfgs-iterations", o->mesher.batch_lbfgs_iterations,
                   "L-BFGS iterations after intermediate batches (0: as --lbfgs-iterations)")->check(at_least(0))->capture_default_str();

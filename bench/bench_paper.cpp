@@ -109,6 +109,7 @@ MeshResult<D> mesh(const Case& c, Init init, bool quick, bool frame, bool paper_
     o.mcm_relative_decrease = 0;
     o.mcm_remaining_fraction = 0;
     o.mcm_rejection_shrink = 1;
+    o.local.solver = Solver::lbfgsb;
     o.polish = false;
   }
   if (quick) o.position_iterations = 3, o.weight_iterations = 1;

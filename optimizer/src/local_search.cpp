@@ -6,6 +6,8 @@
 
 #include <LBFGSB.h>
 
+#include "opd/projected_lbfgs.h"
+
 namespace opd {
 
 void LocalSearchOptions::check() const {
@@ -124,6 +126,12 @@ LocalSearchResult local_search(Points<D>& sites, Eigen::VectorXd& weights, const
   const double start = objective.energy_at(x, nullptr);
   objective.energy_scale = start > 0 ? start : 1.0;
 
+  ProjectedLbfgsParam projected;
+  projected.history = options.history;
+  projected.epsilon = options.epsilon;
+  projected.past = options.decrease_window;
+  projected.delta = options.relative_decrease;
+  projected.max_line_search = options.max_line_search;
   LBFGSpp::LBFGSBParam<double> param;
   param.m = options.history;
   param.epsilon = options.epsilon;
@@ -139,12 +147,16 @@ LocalSearchResult local_search(Points<D>& sites, Eigen::VectorXd& weights, const
   const int budget = 2 * options.max_iterations;
   double last = objective.best;
   for (int restart = 0; start > 0 && restart < kMaxRestarts && objective.evaluations < budget; ++restart) {
-    param.max_iterations = std::max(1, options.max_iterations - out.iterations);
-    LBFGSpp::LBFGSBSolver<double> attempt(param);
+    param.max_iterations = projected.max_iterations = std::max(1, options.max_iterations - out.iterations);
     x = objective.best_x;
     double fx = 0;
     try {
-      out.iterations += attempt.minimize(objective, x, fx, lower, upper);
+      if (options.solver == Solver::lbfgsb) {
+        LBFGSpp::LBFGSBSolver<double> attempt(param);
+        out.iterations += attempt.minimize(objective, x, fx, lower, upper);
+      } else {
+        out.iterations += projected_lbfgs(objective, x, fx, lower, upper, projected);
+      }
       break;  // converged or out of iterations
     } catch (const typename Objective<D>::Stop&) {
       break;

@@ -19,8 +19,13 @@ struct SearchSnapshot {
   Eigen::VectorXd positions, weights;  // positions column-major (D per site)
 };
 
+// projected: L-BFGS with projection onto the box (projected_lbfgs.h);
+// lbfgsb: LBFGSpp's L-BFGS-B.
+enum class Solver { projected, lbfgsb };
+
 struct LocalSearchOptions {
   bool optimize_weights = false;
+  Solver solver = Solver::projected;
   int max_iterations = 150;
   int history = 8;                 // L-BFGS memory
   // Stop when the energy dropped by less than `relative_decrease` times the
