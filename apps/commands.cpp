@@ -25,6 +25,18 @@ CLI::Validator at_least(double minimum) {
       name.str());
 }
 
+CLI::Validator positive() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size()) return "\"" + text + "\" is not a number";
+        if (!(v > 0)) return text + " is not > 0";
+        return "";
+      },
+      "> 0");
+}
+
 CLI::Validator positive_fraction() {
   return CLI::Validator(
       [](std::string& text) -> std::string {

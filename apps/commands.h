@@ -61,7 +61,8 @@ void with_sites_on_domain(const SitesInput& input, Run&& run) {
 // reads ("-n: 0 is less than 1"), unlike CLI11's range checks, which print the
 // largest double in full.
 CLI::Validator at_least(double minimum);
-// The same for a factor in (0, 1].
+// The same for a number > 0 (inf allowed), and for a factor in (0, 1].
+CLI::Validator positive();
 CLI::Validator positive_fraction();
 
 

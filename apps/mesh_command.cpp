@@ -37,7 +37,7 @@ struct MeshCommandOptions {
   unsigned long long seed = 1;
   bool quiet = false, svg_sites = false;
   std::string split = "long";
-  std::string solver = "projected";
+  std::string solver = "auto";
   MesherOptions mesher;
 };
 
@@ -106,7 +106,7 @@ int run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   m.seed = o.seed;
   m.init = parse_init(o.init);
   m.split_axis = o.split == "short" ? SplitAxis::short_axis : SplitAxis::long_axis;
-  m.local.solver = o.solver == "lbfgsb" ? Solver::lbfgsb : Solver::projected;
+  m.local.solver = o.solver == "lbfgsb" ? Solver::lbfgsb : o.solver == "projected" ? Solver::projected : Solver::automatic;
   m.local.energy.threads = o.threads;
   m.local.energy.quadrature_degree = o.quadrature;
   m.check();
@@ -220,8 +220,11 @@ Action add_mesh_command(CLI::App& app) {
       ->check(positive_fraction())->capture_default_str();
   cmd->add_option("--max-rejections", o->mesher.max_rejections, "MCM stops after this many rejected perturbations in a row")->check(at_least(1))->capture_default_str();
   cmd->add_option("--lbfgs-iterations", o->mesher.local.max_iterations, "L-BFGS iterations per local search")->check(at_least(1))->capture_default_str();
-  cmd->add_option("--solver", o->solver, "Local search: projected (L-BFGS, projected onto the box) | lbfgsb (LBFGSpp's L-BFGS-B)")
-      ->check(CLI::IsMember({"projected", "lbfgsb"}))->capture_default_str();
+  cmd->add_option("--solver", o->solver, "Local search: projected (L-BFGS projected onto the box) | lbfgsb (LBFGSpp's L-BFGS-B) | auto (projected in 2D, lbfgsb in 3D)")
+      ->check(CLI::IsMember({"auto", "projected", "lbfgsb"}))->capture_default_str();
+  cmd->add_option("--lbfgs-max-move", o->mesher.local.max_move,
+                  "Projected L-BFGS: no step moves a site by more than this many mean site spacings")
+      ->check(positive())->capture_default_str();
   cmd->add_option("--lbfgs-history", o->mesher.local.history, "L-BFGS memory (correction pairs)")->check(at_least(1))->capture_default_str();
   cmd->add_option("--batch-lbfgs-iterations", o->mesher.batch_lbfgs_iterations,
                   "L-BFGS iterations after intermediate batches (0: as --lbfgs-iterations)")->check(at_least(0))->capture_default_str();

@@ -14,6 +14,7 @@ void LocalSearchOptions::check() const {
   if (max_iterations < 1) throw std::invalid_argument("local search: max_iterations must be >= 1");
   if (decrease_window < 1) throw std::invalid_argument("local search: decrease_window must be >= 1");
   if (history < 1) throw std::invalid_argument("local search: history must be >= 1");
+  if (!(max_move > 0)) throw std::invalid_argument("local search: max_move must be > 0");
   if (max_line_search < 1) throw std::invalid_argument("local search: max_line_search must be >= 1");
   if (!(relative_decrease >= 0) || !(epsilon >= 0) || !(remaining_fraction >= 0))
     throw std::invalid_argument("local search: tolerances must be >= 0");
@@ -132,6 +133,7 @@ LocalSearchResult local_search(Points<D>& sites, Eigen::VectorXd& weights, const
   projected.past = options.decrease_window;
   projected.delta = options.relative_decrease;
   projected.max_line_search = options.max_line_search;
+  projected.max_move = options.max_move * spacing;
   LBFGSpp::LBFGSBParam<double> param;
   param.m = options.history;
   param.epsilon = options.epsilon;
@@ -151,7 +153,7 @@ LocalSearchResult local_search(Points<D>& sites, Eigen::VectorXd& weights, const
     x = objective.best_x;
     double fx = 0;
     try {
-      if (options.solver == Solver::lbfgsb) {
+      if (options.solver == Solver::lbfgsb || (options.solver == Solver::automatic && D == 3)) {
         LBFGSpp::LBFGSBSolver<double> attempt(param);
         out.iterations += attempt.minimize(objective, x, fx, lower, upper);
       } else {

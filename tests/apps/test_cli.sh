@@ -250,6 +250,8 @@ grep -q "usage: opd mesh" "$work/err" && pass || fail "n < 1: usage of opd mesh"
 expect 2 "usage: opd mesh" -- "$opd" mesh --quadrature x -o "$work/bad"
 expect 2 "mcm-rejection-shrink: 0 is not in (0, 1]" -- "$opd" mesh --mcm-rejection-shrink 0 -o "$work/bad"
 expect 2 "mcm-rejection-shrink: nan is not in (0, 1]" -- "$opd" mesh --mcm-rejection-shrink nan -o "$work/bad"
+expect 2 "lbfgs-max-move: 0 is not > 0" -- "$opd" mesh --lbfgs-max-move 0 -o "$work/bad"
+expect 2 "solver: abc not in {auto,projected,lbfgsb}" -- "$opd" mesh --solver abc -o "$work/bad"
 expect 2 "usage: opd cells" -- "$opd" cells --domain box:0,1,0,1
 expect 2 'unknown command "frobnicate"' -- "$opd" frobnicate
 expect 1 "position 4" -- "$opd" mesh -n 10 --f "x^2+*y" --quiet -o "$work/bad"

@@ -446,6 +446,9 @@ TEST_CASE("bad mesher options are rejected") {
   o.mcm_remaining_fraction = -1;
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
   o = MesherOptions{};
+  o.local.max_move = 0;
+  CHECK_THROWS_AS(o.check(), std::invalid_argument);
+  o = MesherOptions{};
   o.mcm_rejection_shrink = 0;
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
   o.mcm_rejection_shrink = 1.5;

@@ -5,7 +5,9 @@
 
 #include <cmath>
 #include <limits>
+#include <algorithm>
 #include <stdexcept>
+#include <vector>
 
 #include "opd/projected_lbfgs.h"
 
@@ -120,4 +122,33 @@ TEST_CASE("projected L-BFGS stops on a small decrease, and throws when no step d
   x = Eigen::VectorXd::Constant(3, 1.0);
   CHECK_THROWS_AS(projected_lbfgs(wrong, x, fx, lower, upper, ProjectedLbfgsParam{}), std::runtime_error);
   CHECK(x == Eigen::VectorXd::Constant(3, 1.0));  // left at the last accepted iterate
+}
+
+TEST_CASE("projected L-BFGS never moves a variable by more than max_move in one step") {
+  Separable f;
+  f.a = Eigen::VectorXd::LinSpaced(6, 1.0, 50.0);
+  f.c = Eigen::VectorXd::LinSpaced(6, -3.0, 4.0);
+  std::vector<Eigen::VectorXd> evaluated;
+  auto recorded = [&](const Eigen::VectorXd& y, Eigen::VectorXd& g) {
+    evaluated.push_back(y);
+    return f(y, g);
+  };
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(6), lower = Eigen::VectorXd::Constant(6, -inf),
+                  upper = Eigen::VectorXd::Constant(6, inf);
+  ProjectedLbfgsParam p;
+  p.max_move = 0.1;
+  p.epsilon = 1e-10;
+  p.max_iterations = 1000;
+  double fx = 0;
+  projected_lbfgs(recorded, x, fx, lower, upper, p);
+  CHECK((x - f.c).lpNorm<Eigen::Infinity>() < 1e-8);
+  // Every point is tried from an earlier one (its step's start) at most max_move away.
+  bool within = true;
+  for (std::size_t k = 1; k < evaluated.size(); ++k) {
+    double nearest = inf;
+    for (std::size_t j = 0; j < k; ++j) nearest = std::min(nearest, (evaluated[k] - evaluated[j]).lpNorm<Eigen::Infinity>());
+    within = within && nearest <= p.max_move * (1 + 1e-12);
+  }
+  CHECK(within);
+  CHECK(evaluated.size() >= 40);  // 4 units away at 0.1 per step
 }

@@ -20,12 +20,17 @@ struct SearchSnapshot {
 };
 
 // projected: L-BFGS with projection onto the box (projected_lbfgs.h);
-// lbfgsb: LBFGSpp's L-BFGS-B.
-enum class Solver { projected, lbfgsb };
+// lbfgsb: LBFGSpp's L-BFGS-B; automatic: projected in 2D, lbfgsb in 3D. In 2D
+// the projected search costs less per iteration (LBFGS-B's breakpoint sort,
+// Cauchy point and subspace minimization were ~13% of a Fig. 7 run) at equal
+// energies; in 3D its trials run longer: 16-23% more evaluations on Figs 10
+// and 12b (seeds 1-2, at energies 0.5% lower), where the iteration's own cost
+// is negligible next to a 3D diagram.
+enum class Solver { automatic, projected, lbfgsb };
 
 struct LocalSearchOptions {
   bool optimize_weights = false;
-  Solver solver = Solver::projected;
+  Solver solver = Solver::automatic;
   int max_iterations = 150;
   int history = 8;                 // L-BFGS memory
   // Stop when the energy dropped by less than `relative_decrease` times the
@@ -45,6 +50,9 @@ struct LocalSearchOptions {
   // and each costs this many evaluations before the restart: 30 spent a third
   // of the MCM stages' evaluations on them (bench_paper, Figs 8 and 9a).
   int max_line_search = 8;
+  // Solver::projected: no step moves a site (or a weight / h) by more than
+  // this many mean site spacings h.
+  double max_move = 0.25;
   EnergyOptions energy;
   // If set, asked before every evaluation after the first with the
   // evaluations done and the lowest energy seen: false ends the search there

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -23,6 +24,10 @@ struct ProjectedLbfgsParam {
   double delta = 0;         //   over the last `past` iterations (delta 0: never)
   int max_iterations = 100;
   int max_line_search = 8;  // evaluations per line search; more throws std::runtime_error
+  // No variable moves by more than this in one step (the first step of a
+  // search has no curvature to scale it: along the raw gradient it can throw
+  // one variable arbitrarily far).
+  double max_move = std::numeric_limits<double>::infinity();
 };
 
 // Minimizes f over lower <= x <= upper (infinite bounds allowed); f(x, grad)
@@ -71,6 +76,7 @@ int projected_lbfgs(Function& f, Eigen::VectorXd& x, double& fx, const Eigen::Ve
     }
     // Without memory the direction has no scale: a first step of unit length.
     double step = pairs > 0 ? 1.0 : std::min(1.0, 1.0 / d.norm());
+    step = std::min(step, p.max_move / d.lpNorm<Eigen::Infinity>());
     double trial_f = 0;
     bool accepted = false;
     for (int e = 0; e < p.max_line_search; ++e) {
