@@ -22,10 +22,12 @@ struct SearchSnapshot {
 // projected: L-BFGS with projection onto the box (projected_lbfgs.h);
 // lbfgsb: LBFGSpp's L-BFGS-B; automatic: projected in 2D, lbfgsb in 3D. In 2D
 // the projected search costs less per iteration (LBFGS-B's breakpoint sort,
-// Cauchy point and subspace minimization were ~13% of a Fig. 7 run) at equal
-// energies; in 3D its trials run longer: 16-23% more evaluations on Figs 10
-// and 12b (seeds 1-2, at energies 0.5% lower), where the iteration's own cost
-// is negligible next to a 3D diagram.
+// Cauchy point and subspace minimization were ~13% of a Fig. 7 run): against
+// lbfgsb (bench/compare_options.sh, seeds 1-6) 0.65-0.95x the time, mean
+// energies -0.7%..+0.1% on Figs 1b, 1c, 8, 9a, 9b, +0.9% on 14 and +2% on 7
+// (seeds 1-4). In 3D its trials run longer, 1.11-1.25x the evaluations on
+// Figs 10 and 12b (seeds 1-2, energies 0.2-0.7% lower), and the iteration's
+// own cost is negligible next to a 3D diagram.
 enum class Solver { automatic, projected, lbfgsb };
 
 struct LocalSearchOptions {

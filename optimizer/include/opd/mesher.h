@@ -49,8 +49,8 @@ struct MesherOptions {
   // cannot recover from the full perturbation then still makes progress:
   // Fig. 7 (cells over a x7 size range) stopped after two accepted position
   // iterations on 4 of 6 seeds, its 20 global moves too destructive for its
-  // trials to catch up with the current state. 0.5 against 1 (single thread,
-  // seeds 1-6): mean energies -3.9% on Fig. 7 at 1.67x the evaluations, -0.75%
+  // trials to catch up with the current state. 0.5 against 1 (L-BFGS-B,
+  // single thread, seeds 1-6): mean energies -3.9% on Fig. 7 at 1.67x the evaluations, -0.75%
   // on 1c (+9%), -0.27% on 8 (+4%), -0.5% on 9a (+7%), -0.6% on 9b (-1%). Shrinking
   // only lambda and beta did nothing on Fig. 7 (+0.9%): the global moves are
   // what a stuck stage cannot recover from.
