@@ -2,51 +2,42 @@
 #include "commands.h"
 
 #include <cstdlib>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 
 namespace opd::app {
 
-CLI::Validator at_least(double minimum) {
-  std::ostringstream name;
-  name << ">= " << minimum;
+namespace {
+
+// A CLI11 check that the text is a number v with accept(v); else the message
+// "TEXT " + complaint.
+CLI::Validator number_check(std::function<bool(double)> accept, const std::string& complaint,
+                            const std::string& name) {
   return CLI::Validator(
-      [minimum](std::string& text) -> std::string {
+      [accept, complaint](std::string& text) -> std::string {
         char* end = nullptr;
         const double v = std::strtod(text.c_str(), &end);
         if (text.empty() || end != text.c_str() + text.size()) return "\"" + text + "\" is not a number";
-        if (!(v >= minimum)) {
-          std::ostringstream m;
-          m << text << " is less than " << minimum;
-          return m.str();
-        }
-        return "";
+        return accept(v) ? "" : text + " " + complaint;
       },
-      name.str());
+      name);
+}
+
+}  // namespace
+
+CLI::Validator at_least(double minimum) {
+  std::ostringstream bound;
+  bound << minimum;
+  return number_check([minimum](double v) { return v >= minimum; }, "is less than " + bound.str(), ">= " + bound.str());
 }
 
 CLI::Validator positive() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        if (text.empty() || end != text.c_str() + text.size()) return "\"" + text + "\" is not a number";
-        if (!(v > 0)) return text + " is not > 0";
-        return "";
-      },
-      "> 0");
+  return number_check([](double v) { return v > 0; }, "is not > 0", "> 0");
 }
 
 CLI::Validator positive_fraction() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        if (text.empty() || end != text.c_str() + text.size()) return "\"" + text + "\" is not a number";
-        if (!(v > 0 && v <= 1)) return text + " is not in (0, 1]";
-        return "";
-      },
-      "in (0, 1]");
+  return number_check([](double v) { return v > 0 && v <= 1; }, "is not in (0, 1]", "in (0, 1]");
 }
 
 const char* const kDomainHelp =
