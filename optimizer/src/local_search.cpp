@@ -147,13 +147,14 @@ LocalSearchResult local_search(Points<D>& sites, Eigen::VectorXd& weights, const
   // smooth: cells appear and vanish). Restart from the best point with a fresh
   // memory while that still pays off, within the evaluation budget.
   const int budget = 2 * options.max_iterations;
+  const bool lbfgsb = options.solver == Solver::lbfgsb || (options.solver == Solver::automatic && D == 3);
   double last = objective.best;
   for (int restart = 0; start > 0 && restart < kMaxRestarts && objective.evaluations < budget; ++restart) {
     param.max_iterations = projected.max_iterations = std::max(1, options.max_iterations - out.iterations);
     x = objective.best_x;
     double fx = 0;
     try {
-      if (options.solver == Solver::lbfgsb || (options.solver == Solver::automatic && D == 3)) {
+      if (lbfgsb) {
         LBFGSpp::LBFGSBSolver<double> attempt(param);
         out.iterations += attempt.minimize(objective, x, fx, lower, upper);
       } else {

@@ -1,4 +1,4 @@
-// L-BFGS-B local search of the OPD energy over site positions (and weights).
+// L-BFGS local search of the OPD energy over site positions (and weights).
 #pragma once
 
 #include <functional>
