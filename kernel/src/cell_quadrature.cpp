@@ -35,25 +35,45 @@ void append_convex_points(const CellView<2>& cell, const SimplexRule& rule, Quad
   }
 }
 
+// A facet holding the apex would give flat tetrahedra.
+bool has_apex(const CellView<3>& cell, const Facet& facet) {
+  const int* loop = cell.loop + facet.first;
+  for (int k = 0; k < facet.size; ++k)
+    if (loop[k] == 0) return true;
+  return false;
+}
+
 void append_convex_points(const CellView<3>& cell, const SimplexRule& rule, QuadraturePoints& out) {
   const Vec3& apex = cell.vertex[0];
+  const int m = rule.size();
+  int tetrahedra = 0;
+  for (int f = 0; f < cell.facet_count; ++f)
+    if (!has_apex(cell, cell.facet[f])) tetrahedra += cell.facet[f].size - 2;
+  int at = out.extend(m * tetrahedra);
+  double* __restrict x = out.x.data();
+  double* __restrict y = out.y.data();
+  double* __restrict z = out.z.data();
+  double* __restrict w = out.weight.data();
+  const double *ra = rule.a.data(), *rb = rule.b.data(), *rc = rule.c.data(), *rw = rule.weight.data();
   for (int f = 0; f < cell.facet_count; ++f) {
     const Facet& facet = cell.facet[f];
+    if (has_apex(cell, facet)) continue;
     const int* loop = cell.loop + facet.first;
-    bool has_apex = false;
-    for (int k = 0; k < facet.size; ++k) has_apex |= loop[k] == 0;
-    if (has_apex) continue;  // its tetrahedra would be flat
-    const Vec3& p0 = cell.vertex[loop[0]];
+    const Vec3 e1 = cell.vertex[loop[0]] - apex;
     for (int k = 1; k + 1 < facet.size; ++k) {
-      const Vec3 e1 = p0 - apex, e2 = cell.vertex[loop[k]] - apex, e3 = cell.vertex[loop[k + 1]] - apex;
+      const Vec3 e2 = cell.vertex[loop[k]] - apex, e3 = cell.vertex[loop[k + 1]] - apex;
       const double volume = e1.dot(e2.cross(e3)) / 6;  // positive: loops are outward
       if (!(volume > 0)) continue;
-      for (int q = 0; q < rule.size(); ++q) {
-        const Vec3 p = apex + rule.a[q] * e1 + rule.b[q] * e2 + rule.c[q] * e3;
-        push(out, p.x(), p.y(), p.z(), volume * rule.weight[q]);
+      for (int q = 0; q < m; ++q) {
+        x[at + q] = apex.x() + ra[q] * e1.x() + rb[q] * e2.x() + rc[q] * e3.x();
+        y[at + q] = apex.y() + ra[q] * e1.y() + rb[q] * e2.y() + rc[q] * e3.y();
+        z[at + q] = apex.z() + ra[q] * e1.z() + rb[q] * e2.z() + rc[q] * e3.z();
+        w[at + q] = volume * rw[q];
       }
+      at += m;
     }
   }
+  out.shrink(at);
 }
 
 void append_convex_facet_points(const CellView<2>& cell, int f, const SegmentRule& segment,

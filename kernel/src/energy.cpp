@@ -31,7 +31,7 @@ double EnergyResult<D>::gradient_norm() const {
 template <int D>
 struct EnergyEvaluator<D>::Scratch {
   QuadraturePoints points;
-  std::vector<double> f, rho;
+  SampleBuffer f, rho;
   std::vector<int> facet_end;  // end of each facet's points in `points`
   std::vector<int> partner;    // per facet of the cell (see evaluate, pass 2)
   // First bad sample seen by this thread (lowest cell index wins at the end).
@@ -63,7 +63,7 @@ Vec<D> point_of(const QuadraturePoints& p, int q) {
 // bad sample (non-finite f or rho, negative rho).
 template <int D>
 bool sample(const ScalarField& f, const ScalarField* rho, const QuadraturePoints& p,
-            std::vector<double>& fv, std::vector<double>& rv, std::string& what, Vec3& where) {
+            SampleBuffer& fv, SampleBuffer& rv, std::string& what, Vec3& where) {
   const int n = p.size();
   fv.resize(n);
   rv.resize(n);

@@ -2,6 +2,7 @@
 // quadrature, central finite differences, invariances, and error paths.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -356,32 +357,44 @@ TEST_CASE("energy and gradient are identical for 1 and 2 threads") {
         energy_of<2>(c2, cube<2>(-1, 1), formula, nullptr, 6, 2).energy);
 }
 
-// A reused PowerDiagram starts 2D cells from their previous neighbours: the
+// A reused PowerDiagram starts cells from their previous neighbours: the
 // cells, and the quadrature fans over them, must come out the same (up to
 // rounding) as from a fresh diagram, or a reported energy would not be
 // reproducible from the sites alone. Coarse cells and a non-polynomial f make
-// the quadrature error large enough (1e-3 here) to show another fan.
-TEST_CASE("the energy of given sites does not depend on what the diagram held before") {
-  const auto f = make_builtin_field("sincos");
-  const Domain<2> domain = cube<2>(-1, 1);
+// the quadrature error large enough (1e-3 in 2D here) to show another fan;
+// in 3D the sites are moved enough to reorder most cells' clips.
+template <int D>
+void check_reuse(Config<D> c, const Domain<D>& domain, const ScalarField& f, double step_size) {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> jitter(0, 1);
-  Config<2> c = jittered<2>(7, -1, 1, 31, 0.3);
-  PowerDiagram<2> reused;
-  EnergyEvaluator<2> evaluator;
-  EnergyResult<2> result;
+  const Box<D>& box = domain.bounding_box();
+  PowerDiagram<D> reused;
+  EnergyEvaluator<D> evaluator;
+  EnergyResult<D> result;
   EnergyOptions options;
   for (int step = 0; step < 20; ++step) {
     CAPTURE(step);
-    for (int i = 0; i < c.sites.cols(); ++i) c.sites.col(i) += 0.03 * Vec2(jitter(rng), jitter(rng));
-    c.sites = c.sites.cwiseMax(-1).cwiseMin(1);
+    for (int i = 0; i < c.sites.cols(); ++i)
+      for (int a = 0; a < D; ++a)
+        c.sites(a, i) = std::clamp(c.sites(a, i) + step_size * jitter(rng), box.lo[a], box.hi[a]);
     reused.compute(c.sites, c.weights, domain);
-    evaluator.evaluate(reused, c.sites, *f, nullptr, options, result);
-    const EnergyResult<2> fresh = opd_energy<2>(c.sites, c.weights, domain, *f, nullptr, options);
+    evaluator.evaluate(reused, c.sites, f, nullptr, options, result);
+    const EnergyResult<D> fresh = opd_energy<D>(c.sites, c.weights, domain, f, nullptr, options);
     CHECK(std::abs(result.energy - fresh.energy) <= 1e-12 * fresh.energy);
     CHECK((result.position_gradient - fresh.position_gradient).cwiseAbs().maxCoeff() <=
           1e-9 * fresh.position_gradient.cwiseAbs().maxCoeff());
   }
+}
+
+TEST_CASE("the energy of given sites does not depend on what the diagram held before") {
+  const auto sincos = make_builtin_field("sincos");
+  check_reuse<2>(jittered<2>(7, -1, 1, 31, 0.3), cube<2>(-1, 1), *sincos, 0.03);
+  const FormulaField wavy("sin(3*x)*cos(2*y) + exp(z)");
+  check_reuse<3>(jittered<3>(4, -1, 1, 32, 0.3), cube<3>(-1, 1), wavy, 0.05);
+  check_reuse<3>(jittered<3>(4, -1, 1, 33, 0.3), ball_domain(Vec3(0, 0, 0), 1, 1), wavy, 0.05);
+  Config<3> c = jittered<3>(4, 0, 2, 34, 0.3);
+  for (int i = 0; i < c.sites.cols(); ++i) c.sites(2, i) *= 0.5;
+  check_reuse<3>(c, mesh_file_domain3(std::string(OPD_TEST_DATA) + "/lblock.msh"), wavy, 0.03);
 }
 
 TEST_CASE("bad fields and options give clear errors") {

@@ -7,6 +7,9 @@
 // A restricted cell of several convex parts is fanned part by part.
 #pragma once
 
+#include <memory>
+#include <new>
+#include <utility>
 #include <vector>
 
 #include "opd/power_diagram.h"
@@ -14,16 +17,56 @@
 
 namespace opd {
 
+// Leaves elements that a resize adds uninitialized (it value-initializes
+// nothing): buffers that are grown, then written in full. Zero-filling the
+// quadrature points first was 8% of a 3D evaluation's instructions.
+template <class T>
+struct UninitializedAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = UninitializedAllocator<U>;
+  };
+  UninitializedAllocator() = default;
+  template <class U>
+  UninitializedAllocator(const UninitializedAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+using SampleBuffer = std::vector<double, UninitializedAllocator<double>>;
+
 // Structure-of-arrays sample points with weights (quadrature weight times the
 // measure of the simplex). Buffers keep their capacity between uses.
 struct QuadraturePoints {
-  std::vector<double> x, y, z, weight;
+  SampleBuffer x, y, z, weight;
   int size() const { return int(weight.size()); }
   void clear() {
     x.clear();
     y.clear();
     z.clear();
     weight.clear();
+  }
+  // Makes room for `count` more points; returns the index of the first.
+  // (Filling them in place halved the cost of fanning a 3D cell against a
+  // push_back per coordinate.)
+  int extend(int count) {
+    const std::size_t first = weight.size();
+    x.resize(first + count);
+    y.resize(first + count);
+    z.resize(first + count);
+    weight.resize(first + count);
+    return int(first);
+  }
+  void shrink(int count) {  // drops the points from `count` on
+    x.resize(count);
+    y.resize(count);
+    z.resize(count);
+    weight.resize(count);
   }
 };
 

@@ -44,6 +44,7 @@ class PowerCell3 {
   bool empty() const { return triangle_.empty(); }
   int vertex_count() const { return int(triangle_.size()); }
   const Vec3& vertex(int t) const { return point_[t]; }
+  const int* vertex_planes(int t) const { return triangle_[t].plane; }  // the 3 planes through vertex t
   const std::vector<Plane>& planes() const { return planes_; }
 
   double max_squared_radius() const { return radius2_; }  // max |v|^2 over the vertices
