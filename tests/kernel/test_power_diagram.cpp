@@ -2,11 +2,13 @@
 // facet symmetry, thread independence and input validation.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "opd/mesh_reader.h"
 #include "opd/polygon_reader.h"
@@ -347,6 +349,12 @@ TEST_CASE("3D facet loops are outward oriented and close the cell") {
       if (facet.measure > 1e-12) CHECK(area_vector.dot(centre - cell.centroid) > 0);
     }
     CHECK(closure.norm() <= 1e-12);  // a closed surface has zero total area vector
+    // Vertex 0, the quadrature's apex, lies on the facets holding the most
+    // triangles: they need no tetrahedra.
+    std::vector<int> triangles(cell.vertex_count, 0);
+    for (int f = 0; f < cell.facet_count; ++f)
+      for (int k = 0; k < cell.facet[f].size; ++k) triangles[cell.loop[cell.facet[f].first + k]] += cell.facet[f].size - 2;
+    CHECK(triangles[0] == *std::max_element(triangles.begin(), triangles.end()));
   }
 }
 

@@ -2,7 +2,8 @@
 //
 // Cells are fanned from one of their own vertices (never from the site, which
 // may lie outside its cell): triangles (v0, v_k, v_k+1) in 2D, tetrahedra from
-// the cell's first vertex to a fan of every facet not containing it in 3D.
+// the cell's first vertex to a fan of every facet not containing it in 3D
+// (PowerDiagram puts first the vertex whose facets hold the most triangles).
 // Facets: Gauss–Legendre on 2D edges, a fan of triangles on 3D polygons.
 // A restricted cell of several convex parts is fanned part by part.
 #pragma once
