@@ -105,7 +105,7 @@ int run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   m.n_sites = o.n;
   m.seed = o.seed;
   m.init = parse_init(o.init);
-  m.split_axis = o.split == "short" ? SplitAxis::short_axis : SplitAxis::long_axis;
+  m.split_axis = o.split == "short" ? SplitAxis::short_axis : o.split == "long" ? SplitAxis::long_axis : SplitAxis::metric_axis;
   m.local.solver = o.solver == "lbfgsb" ? Solver::lbfgsb : o.solver == "projected" ? Solver::projected : Solver::automatic;
   m.local.energy.threads = o.threads;
   m.local.energy.quadrature_degree = o.quadrature;
@@ -205,8 +205,8 @@ Action add_mesh_command(CLI::App& app) {
   cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(at_least(0));
   cmd->add_option("--quadrature", o->quadrature, "Quadrature degree")->check(at_least(1))->capture_default_str();
   cmd->add_option("--batches", o->mesher.batches, "Initialization batches m")->check(at_least(1))->capture_default_str();
-  cmd->add_option("--split", o->split, "Site insertion axis: long | short (the paper's)")
-      ->check(CLI::IsMember({"long", "short"}))->capture_default_str();
+  cmd->add_option("--split", o->split, "Site insertion axis: long | short (the paper's) | metric (the long axis in f's metric)")
+      ->check(CLI::IsMember({"metric", "long", "short"}))->capture_default_str();
   cmd->add_option("--lambda", o->mesher.lambda, "Local perturbation factor")->check(at_least(0))->capture_default_str();
   cmd->add_option("--beta", o->mesher.beta, "Weight perturbation factor")->check(at_least(0))->capture_default_str();
   cmd->add_option("--position-iterations", o->mesher.position_iterations, "MCM cap, positions")->check(at_least(0))->capture_default_str();

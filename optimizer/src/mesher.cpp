@@ -196,6 +196,21 @@ class Mesher {
     s.evaluator.evaluate(s.diagram, s.sites, f_, rho_, e, s.energy);
     s.shapes.resize(s.sites.cols());
     for (int i = 0; i < s.sites.cols(); ++i) s.shapes[i] = cell_shape<D>(s.diagram.cell(i));
+    if (o_.split_axis == SplitAxis::metric_axis) set_metric_axes(s);
+  }
+
+  // Every cell's metric_axis, from f's Hessians at the centroids (one batch).
+  void set_metric_axes(State<D>& s) const {
+    const int n = int(s.sites.cols());
+    std::vector<double> x(n), y(n), z(n), h(6 * std::size_t(n));
+    for (int i = 0; i < n; ++i) {
+      x[i] = s.shapes[i].centroid[0];
+      y[i] = s.shapes[i].centroid[1];
+      z[i] = D == 3 ? s.shapes[i].centroid[D - 1] : 0.0;
+    }
+    f_.hessians(PointBatch{x.data(), y.data(), D == 3 ? z.data() : nullptr, n}, h.data());
+    for (int i = 0; i < n; ++i)
+      if (!s.diagram.cell(i).empty) s.shapes[i].metric_axis = metric_long_axis<D>(s.shapes[i], hessian_matrix<D>(&h[6 * i]));
   }
 
   // Indices sorted by cell error, largest first (ties by index: deterministic).

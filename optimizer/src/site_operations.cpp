@@ -72,7 +72,8 @@ CellShape<D> cell_shape(const CellView<D>& cell) {
       }
     }
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>> eigen(second / cell.measure);
+  shape.covariance = second / cell.measure;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>> eigen(shape.covariance);
   shape.short_axis = eigen.eigenvectors().col(0);
   shape.short_length = std::sqrt(12 * std::max(eigen.eigenvalues()[0], 0.0));
   shape.long_axis = eigen.eigenvectors().col(D - 1);
@@ -81,10 +82,30 @@ CellShape<D> cell_shape(const CellView<D>& cell) {
 }
 
 template <int D>
+Vec<D> metric_long_axis(const CellShape<D>& shape, const Eigen::Matrix<double, D, D>& hessian) {
+  using Matrix = Eigen::Matrix<double, D, D>;
+  if (!hessian.allFinite()) return shape.long_axis;
+  const Eigen::SelfAdjointEigenSolver<Matrix> h(hessian);
+  Vec<D> scale = h.eigenvalues().cwiseAbs();
+  const double top = scale.maxCoeff();
+  if (!(top > 0)) return shape.long_axis;
+  scale = (scale.array() + 0.01 * top).sqrt();
+  const Matrix& V = h.eigenvectors();
+  const Matrix S = V * scale.asDiagonal() * V.transpose();
+  const Eigen::SelfAdjointEigenSolver<Matrix> stretched(S * shape.covariance * S);
+  const Vec<D> axis = V * scale.cwiseInverse().asDiagonal() * V.transpose() * stretched.eigenvectors().col(D - 1);
+  const double length = axis.norm();
+  return length > 0 && std::isfinite(length) ? Vec<D>(axis / length) : shape.long_axis;
+}
+
+template <int D>
 void split_cell(const CellShape<D>& shape, SplitAxis axis, Vec<D>& site, Vec<D>& new_site) {
+  const bool metric_set = shape.metric_axis.squaredNorm() > 0;
+  const Vec<D>& direction = axis == SplitAxis::short_axis                 ? shape.short_axis
+                            : axis == SplitAxis::metric_axis && metric_set ? shape.metric_axis
+                                                                           : shape.long_axis;
   // A quarter of the short side either way: the new site starts next to the old one.
-  const Vec<D> offset = 0.25 * shape.short_length *
-                        (axis == SplitAxis::short_axis ? shape.short_axis : shape.long_axis);
+  const Vec<D> offset = 0.25 * shape.short_length * direction;
   site = shape.centroid - offset;
   new_site = shape.centroid + offset;
 }
@@ -154,6 +175,8 @@ template Vec2 Random::in_unit_ball<2>();
 template Vec3 Random::in_unit_ball<3>();
 template CellShape<2> cell_shape<2>(const CellView<2>&);
 template CellShape<3> cell_shape<3>(const CellView<3>&);
+template Vec2 metric_long_axis<2>(const CellShape<2>&, const Eigen::Matrix2d&);
+template Vec3 metric_long_axis<3>(const CellShape<3>&, const Eigen::Matrix3d&);
 template void split_cell<2>(const CellShape<2>&, SplitAxis, Vec2&, Vec2&);
 template void split_cell<3>(const CellShape<3>&, SplitAxis, Vec3&, Vec3&);
 template void split_weighted<2>(const PowerDiagram<2>&, const Points<2>&, const Eigen::VectorXd&, int, SplitAxis, Vec2&,

@@ -150,6 +150,35 @@ TEST_CASE("a long thin cell is split across its short axis") {
   CHECK(std::abs(a.x() - b.x()) == doctest::Approx(0.25));
   CHECK(std::abs(shape.long_axis.x()) == doctest::Approx(1.0));
   CHECK(shape.long_length == doctest::Approx(4.0));
+  // In f's metric, S = |H|^(1/2) with 1% of the top eigenvalue added: under
+  // H = diag(1, 900) the 4 x 0.5 strip measures 4 sqrt(10) = 12.6 by
+  // 0.5 sqrt(909) = 15.1, longest along y; under diag(1, 49) 4.9 by 3.5, and
+  // under diag(4, 1) or H = 0, along x. Negative eigenvalues count by their size.
+  const auto metric = [&](double hxx, double hyy, double hxy = 0) {
+    Eigen::Matrix2d H;
+    H << hxx, hxy, hxy, hyy;
+    return metric_long_axis<2>(shape, H);
+  };
+  CHECK(std::abs(metric(1, 900).y()) == doctest::Approx(1.0));
+  CHECK(std::abs(metric(-1, -900).y()) == doctest::Approx(1.0));
+  CHECK(std::abs(metric(4, 1).x()) == doctest::Approx(1.0));
+  CHECK(std::abs(metric(0, 0).x()) == doctest::Approx(1.0));
+  CHECK(std::abs(metric(1, 49).x()) == doctest::Approx(1.0));
+  CHECK(std::abs(metric(NAN, 1).x()) == doctest::Approx(1.0));
+  // A rotated metric: H with eigenvector (1, 1) / sqrt(2) of eigenvalue 200
+  // and (1, -1) / sqrt(2) of 0 makes the strip's x extent 10x longer along
+  // (1, 1) in metric units; the axis comes back in the domain's coordinates.
+  const Vec2 diagonal = metric(100, 100, 100);
+  CHECK(diagonal.norm() == doctest::Approx(1.0));
+  CHECK(diagonal.x() * diagonal.y() > 0);
+  CellShape<2> split_shape = shape;
+  split_shape.metric_axis = metric(1, 900);
+  split_cell<2>(split_shape, SplitAxis::metric_axis, a, b);
+  CHECK(std::abs(a.y() - b.y()) == doctest::Approx(0.25));  // a quarter of the short side each way
+  CHECK(a.x() == doctest::Approx(2.0));
+  split_shape.metric_axis.setZero();  // not set: the long axis
+  split_cell<2>(split_shape, SplitAxis::metric_axis, a, b);
+  CHECK(std::abs(a.x() - b.x()) == doctest::Approx(0.25));
   // 3D: a slab thin along z.
   const Domain3 slab = Domain3::box(Vec3(0, 0, 0), Vec3(2, 3, 0.3));
   Points<3> one3(3, 1);
@@ -261,11 +290,21 @@ MesherOptions short_schedule(int n_sites, int position_iterations) {
 }  // namespace
 
 TEST_CASE("the driver: stage energies never rise, deterministic across thread counts, cancellable") {
-  const auto f = make_builtin_field("aniso100");
+  const auto aniso = make_builtin_field("aniso100");
+  const auto quartic = make_builtin_field("x4y4");  // a metric that varies: --split metric differs from long
   const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
-  for (const Init init : {Init::paper, Init::metric}) {
+  struct Variant {
+    Init init;
+    SplitAxis split;
+    const ScalarField* f;
+  };
+  for (const Variant& v : {Variant{Init::paper, SplitAxis::long_axis, aniso.get()},
+                           Variant{Init::metric, SplitAxis::long_axis, aniso.get()},
+                           Variant{Init::paper, SplitAxis::metric_axis, quartic.get()}}) {
+    const ScalarField* f = v.f;
     MesherOptions o = short_schedule(80, 3);
-    o.init = init;
+    o.init = v.init;
+    o.split_axis = v.split;
     std::vector<MeshProgress> trace;
     o.progress = [&](const MeshProgress& p) {
       trace.push_back(p);
@@ -297,7 +336,7 @@ TEST_CASE("the driver: stage energies never rise, deterministic across thread co
   o.init = Init::paper;
   int calls = 0;
   o.progress = [&](const MeshProgress&) { return ++calls < 3; };
-  const MeshResult<2> stopped = optimal_power_diagram<2>(square, *f, nullptr, o);
+  const MeshResult<2> stopped = optimal_power_diagram<2>(square, *aniso, nullptr, o);
   CHECK(stopped.cancelled);
   CHECK(calls == 3);
   CHECK(std::isfinite(stopped.energy));

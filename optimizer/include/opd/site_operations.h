@@ -35,15 +35,29 @@ struct CellShape {
   double short_length = 0;               // sqrt(12 * smallest variance): the side of the equivalent box
   Vec<D> long_axis = Vec<D>::Unit(D - 1);  // unit eigenvector of the largest variance
   double long_length = 0;
+  Eigen::Matrix<double, D, D> covariance = Eigen::Matrix<double, D, D>::Zero();  // second moments / measure
+  // Where the cell is longest measured in f's metric (see metric_long_axis);
+  // zero until the caller sets it.
+  Vec<D> metric_axis = Vec<D>::Zero();
 };
 template <int D>
 CellShape<D> cell_shape(const CellView<D>& cell);
 
+// The direction along which the cell is longest in the metric |H| of f at its
+// centroid (H's eigenvalues made absolute, plus 1% of the largest so that a
+// flat direction of f stays finite): the largest eigenvector of S C S, with C
+// the cell's covariance and S = |H|^(1/2), mapped back by S^-1. The long axis
+// if H is zero or not finite.
+template <int D>
+Vec<D> metric_long_axis(const CellShape<D>& shape, const Eigen::Matrix<double, D, D>& hessian);
+
 // Splits a cell in two with two sites at centroid -/+ a quarter of its short
-// side along one principal axis: the short axis (the paper's insertion,
-// section 5.2: the new cells are thinner across it) or the long axis (the
-// new cells are rounder).
-enum class SplitAxis { short_axis, long_axis };
+// side along one axis: the short axis (the paper's insertion, section 5.2:
+// the new cells are thinner across it), the long axis (the new cells are
+// rounder), or the metric's long axis (the new cells are rounder in f's
+// metric, which is what optimal cells are; shape.metric_axis, the long axis
+// where it is not set).
+enum class SplitAxis { short_axis, long_axis, metric_axis };
 template <int D>
 void split_cell(const CellShape<D>& shape, SplitAxis axis, Vec<D>& site, Vec<D>& new_site);
 
@@ -57,6 +71,7 @@ void split_cell(const CellShape<D>& shape, SplitAxis axis, Vec<D>& site, Vec<D>&
 // above it: positive measure (a plane through a centroid leaves mass on both
 // sides), which split_cell's move (both sites into the cell, equal weights)
 // only gives when sites sit in their cells. d runs along split_cell's axis;
+// (the long axis for SplitAxis::metric_axis: no metric here);
 // its length is half of split_cell's step times the gauge's scale (site over
 // centroid distances to the neighbours), capped at a tenth of the distance to
 // the nearest other site and kept above 1e-3 of that step (why: see the .cpp).
