@@ -40,6 +40,8 @@ struct MesherOptions {
   // Site insertion: across which principal axis a chosen cell is split. The
   // paper displaces the new site along the short axis; along the long axis
   // measures lower energies here (bench_paper), so it is the default.
+  // metric_axis (the long axis in f's metric) gains on some rows and loses
+  // on others (README, "--split metric").
   SplitAxis split_axis = SplitAxis::long_axis;
   double beta = 0.1;                 // weight perturbation, times the short-axis length squared
   double global_fraction = 0.01;     // sites removed / cells split by a global perturbation

@@ -55,8 +55,8 @@ Vec<D> metric_long_axis(const CellShape<D>& shape, const Eigen::Matrix<double, D
 // side along one axis: the short axis (the paper's insertion, section 5.2:
 // the new cells are thinner across it), the long axis (the new cells are
 // rounder), or the metric's long axis (the new cells are rounder in f's
-// metric, which is what optimal cells are; shape.metric_axis, the long axis
-// where it is not set).
+// metric, the shape a quadratic model of f asks for; shape.metric_axis, the
+// long axis where it is not set).
 enum class SplitAxis { short_axis, long_axis, metric_axis };
 template <int D>
 void split_cell(const CellShape<D>& shape, SplitAxis axis, Vec<D>& site, Vec<D>& new_site);
@@ -70,11 +70,11 @@ void split_cell(const CellShape<D>& shape, SplitAxis axis, Vec<D>& site, Vec<D>&
 // keeps its cell's part below that plane and the new cell holds the part
 // above it: positive measure (a plane through a centroid leaves mass on both
 // sides), which split_cell's move (both sites into the cell, equal weights)
-// only gives when sites sit in their cells. d runs along split_cell's axis;
-// (the long axis for SplitAxis::metric_axis: no metric here);
-// its length is half of split_cell's step times the gauge's scale (site over
-// centroid distances to the neighbours), capped at a tenth of the distance to
-// the nearest other site and kept above 1e-3 of that step (why: see the .cpp).
+// only gives when sites sit in their cells. d runs along split_cell's axis
+// (the long axis for SplitAxis::metric_axis: no metric here); its length is
+// half of split_cell's step times the gauge's scale (site over centroid
+// distances to the neighbours), capped at a tenth of the distance to the
+// nearest other site and kept above 1e-3 of that step (why: see the .cpp).
 template <int D>
 void split_weighted(const PowerDiagram<D>& diagram, const Points<D>& sites, const Eigen::VectorXd& weights, int host,
                     SplitAxis axis, Vec<D>& new_site, double& new_weight);
