@@ -357,12 +357,14 @@ TEST_CASE("energy and gradient are identical for 1 and 2 threads") {
         energy_of<2>(c2, cube<2>(-1, 1), formula, nullptr, 6, 2).energy);
 }
 
-// A reused PowerDiagram starts cells from their previous neighbours: the
+// A reused PowerDiagram starts 2D cells from their previous neighbours: the
 // cells, and the quadrature fans over them, must come out the same (up to
 // rounding) as from a fresh diagram, or a reported energy would not be
 // reproducible from the sites alone. Coarse cells and a non-polynomial f make
-// the quadrature error large enough (1e-3 in 2D here) to show another fan;
-// in 3D the sites are moved enough to reorder most cells' clips.
+// the quadrature error large enough (1e-3 in 2D here) to show another fan.
+// 3D cells take no hints today; the 3D cases move sites enough to reorder
+// most cells' clips, so hints without a clip-independent fan fail them
+// (114 of 160 checks, when tried: see kUseHints in power_diagram.cpp).
 template <int D>
 void check_reuse(Config<D> c, const Domain<D>& domain, const ScalarField& f, double step_size) {
   std::mt19937_64 rng(5);
