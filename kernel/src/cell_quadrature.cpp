@@ -1,38 +1,33 @@
 #include "opd/cell_quadrature.h"
 
+#include <algorithm>
+
 namespace opd {
 namespace {
-
-void push(QuadraturePoints& out, double x, double y, double z, double w) {
-  out.x.push_back(x);
-  out.y.push_back(y);
-  out.z.push_back(z);
-  out.weight.push_back(w);
-}
-
-void append_triangle(const Vec3& p0, const Vec3& p1, const Vec3& p2, const SimplexRule& rule,
-                     QuadraturePoints& out) {
-  const Vec3 e1 = p1 - p0, e2 = p2 - p0;
-  const double area = 0.5 * e1.cross(e2).norm();
-  if (!(area > 0)) return;
-  for (int q = 0; q < rule.size(); ++q) {
-    const Vec3 p = p0 + rule.a[q] * e1 + rule.b[q] * e2;
-    push(out, p.x(), p.y(), p.z(), area * rule.weight[q]);
-  }
-}
 
 // The points of one convex part (a one-part view).
 void append_convex_points(const CellView<2>& cell, const SimplexRule& rule, QuadraturePoints& out) {
   const Vec2& p0 = cell.vertex[0];
+  const int m = rule.size();
+  int at = out.extend(m * std::max(cell.vertex_count - 2, 0));
+  double* __restrict x = out.x.data();
+  double* __restrict y = out.y.data();
+  double* __restrict z = out.z.data();
+  double* __restrict w = out.weight.data();
+  const double *ra = rule.a.data(), *rb = rule.b.data(), *rw = rule.weight.data();
   for (int k = 1; k + 1 < cell.vertex_count; ++k) {
     const Vec2 e1 = cell.vertex[k] - p0, e2 = cell.vertex[k + 1] - p0;
     const double area = 0.5 * (e1.x() * e2.y() - e1.y() * e2.x());
     if (!(area > 0)) continue;  // collinear vertices of a degenerate edge
-    for (int q = 0; q < rule.size(); ++q) {
-      const Vec2 p = p0 + rule.a[q] * e1 + rule.b[q] * e2;
-      push(out, p.x(), p.y(), 0.0, area * rule.weight[q]);
+    for (int q = 0; q < m; ++q) {
+      x[at + q] = p0.x() + ra[q] * e1.x() + rb[q] * e2.x();
+      y[at + q] = p0.y() + ra[q] * e1.y() + rb[q] * e2.y();
+      z[at + q] = 0.0;
+      w[at + q] = area * rw[q];
     }
+    at += m;
   }
+  out.shrink(at);
 }
 
 // A facet holding the apex would give flat tetrahedra.
@@ -82,9 +77,13 @@ void append_convex_facet_points(const CellView<2>& cell, int f, const SegmentRul
   const Vec2& a = cell.vertex[facet.first];
   const Vec2& b = cell.vertex[facet.first + 1 == cell.vertex_count ? 0 : facet.first + 1];
   if (!(facet.measure > 0)) return;
-  for (int q = 0; q < segment.size(); ++q) {
-    const Vec2 p = a + segment.t[q] * (b - a);
-    push(out, p.x(), p.y(), 0.0, facet.measure * segment.weight[q]);
+  const Vec2 e = b - a;
+  const int m = segment.size(), at = out.extend(m);
+  for (int q = 0; q < m; ++q) {
+    out.x[at + q] = a.x() + segment.t[q] * e.x();
+    out.y[at + q] = a.y() + segment.t[q] * e.y();
+    out.z[at + q] = 0.0;
+    out.weight[at + q] = facet.measure * segment.weight[q];
   }
 }
 
@@ -93,8 +92,26 @@ void append_convex_facet_points(const CellView<3>& cell, int f, const SegmentRul
   const Facet& facet = cell.facet[f];
   const int* loop = cell.loop + facet.first;
   const Vec3& p0 = cell.vertex[loop[0]];
-  for (int k = 1; k + 1 < facet.size; ++k)
-    append_triangle(p0, cell.vertex[loop[k]], cell.vertex[loop[k + 1]], triangle, out);
+  const int m = triangle.size();
+  int at = out.extend(m * std::max(facet.size - 2, 0));  // one resize per facet, not per triangle
+  double* __restrict x = out.x.data();
+  double* __restrict y = out.y.data();
+  double* __restrict z = out.z.data();
+  double* __restrict w = out.weight.data();
+  const double *ra = triangle.a.data(), *rb = triangle.b.data(), *rw = triangle.weight.data();
+  for (int k = 1; k + 1 < facet.size; ++k) {
+    const Vec3 e1 = cell.vertex[loop[k]] - p0, e2 = cell.vertex[loop[k + 1]] - p0;
+    const double area = 0.5 * e1.cross(e2).norm();
+    if (!(area > 0)) continue;
+    for (int q = 0; q < m; ++q) {
+      x[at + q] = p0.x() + ra[q] * e1.x() + rb[q] * e2.x();
+      y[at + q] = p0.y() + ra[q] * e1.y() + rb[q] * e2.y();
+      z[at + q] = p0.z() + ra[q] * e1.z() + rb[q] * e2.z();
+      w[at + q] = area * rw[q];
+    }
+    at += m;
+  }
+  out.shrink(at);
 }
 
 }  // namespace

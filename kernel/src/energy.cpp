@@ -1,4 +1,5 @@
 #include "opd/energy.h"
+#include "opd/best_fit.h"
 #include "opd/thread_count.h"
 
 #include <algorithm>
@@ -51,12 +52,13 @@ EnergyEvaluator<D>& EnergyEvaluator<D>::operator=(EnergyEvaluator&&) noexcept = 
 
 namespace {
 
+// v in 3D, (v, 0) in 2D.
 template <int D>
-Vec<D> point_of(const QuadraturePoints& p, int q) {
+Vec3 pad3(const Vec<D>& v) {
   if constexpr (D == 2)
-    return Vec2(p.x[q], p.y[q]);
+    return Vec3(v[0], v[1], 0);
   else
-    return Vec3(p.x[q], p.y[q], p.z[q]);
+    return v;
 }
 
 // Evaluates f (and rho) at all points; returns false and describes the first
@@ -65,14 +67,26 @@ template <int D>
 bool sample(const ScalarField& f, const ScalarField* rho, const QuadraturePoints& p,
             SampleBuffer& fv, SampleBuffer& rv, std::string& what, Vec3& where) {
   const int n = p.size();
-  fv.resize(n);
-  rv.resize(n);
+  if (fv.size() < std::size_t(n)) fv.resize(n);  // storage: entries from n on are stale
+  if (rv.size() < std::size_t(n)) rv.resize(n);
   const PointBatch batch{p.x.data(), p.y.data(), D == 3 ? p.z.data() : nullptr, n};
   f.values(batch, fv.data());
   if (rho)
     rho->values(batch, rv.data());
   else
-    std::fill(rv.begin(), rv.end(), 1.0);
+    std::fill(rv.begin(), rv.begin() + n, 1.0);
+  // One vectorized scan (v * 0 is NaN exactly when v is not finite); the
+  // per-point search below runs only when something is wrong. (A branch per
+  // point was 6% of a 3D evaluation.)
+  const double* fp = fv.data();
+  const double* rp = rv.data();
+  double poison = 0, lowest_rho = 0;
+  OPD_SIMD(reduction(+ : poison) reduction(min : lowest_rho))
+  for (int q = 0; q < n; ++q) {
+    poison += fp[q] * 0.0 + rp[q] * 0.0;
+    lowest_rho = rp[q] < lowest_rho ? rp[q] : lowest_rho;
+  }
+  if (poison == 0 && lowest_rho >= 0) return true;
   for (int q = 0; q < n; ++q) {
     const bool bad_f = !std::isfinite(fv[q]), bad_rho = !std::isfinite(rv[q]) || rv[q] < 0;
     if (!bad_f && !bad_rho) continue;
@@ -90,6 +104,51 @@ bool sample(const ScalarField& f, const ScalarField* rho, const QuadraturePoints
     return false;
   }
   return true;
+}
+
+// Over samples q in [begin, end) of a facet between cells i and j, with
+// e = rho (f - P)^2: jump = sum of weight (e_i - e_j), moment = sum of
+// weight (e_i - e_j) (x - x_i). One vectorized pass.
+template <int D>
+void facet_moments(const QuadraturePoints& p, const double* f, const double* rho, int begin, int end,
+                   const LinearFit<D>& P_i, const LinearFit<D>& P_j, const Vec<D>& x_i, double& jump,
+                   Vec<D>& moment) {
+  // P(x) = value + slope . (x - center), written out as LinearFit does.
+  const Vec3 ci = pad3<D>(P_i.center), gi = pad3<D>(P_i.slope), cj = pad3<D>(P_j.center),
+             gj = pad3<D>(P_j.slope), xi = pad3<D>(x_i);
+  const double vi = P_i.value, vj = P_j.value;
+  const double* x = p.x.data();
+  const double* y = p.y.data();
+  const double* z = p.z.data();
+  const double* weight = p.weight.data();
+  double sum = 0, mx = 0, my = 0, mz = 0;
+  if constexpr (D == 2) {
+    OPD_SIMD(reduction(+ : sum, mx, my))
+    for (int q = begin; q < end; ++q) {
+      const double r_i = f[q] - (vi + (gi[0] * (x[q] - ci[0]) + gi[1] * (y[q] - ci[1])));
+      const double r_j = f[q] - (vj + (gj[0] * (x[q] - cj[0]) + gj[1] * (y[q] - cj[1])));
+      const double w = weight[q] * rho[q] * (r_i * r_i - r_j * r_j);
+      sum += w;
+      mx += w * (x[q] - xi[0]);
+      my += w * (y[q] - xi[1]);
+    }
+    moment = Vec<D>(mx, my);
+  } else {
+    OPD_SIMD(reduction(+ : sum, mx, my, mz))
+    for (int q = begin; q < end; ++q) {
+      const double r_i =
+          f[q] - (vi + (gi[0] * (x[q] - ci[0]) + gi[1] * (y[q] - ci[1]) + gi[2] * (z[q] - ci[2])));
+      const double r_j =
+          f[q] - (vj + (gj[0] * (x[q] - cj[0]) + gj[1] * (y[q] - cj[1]) + gj[2] * (z[q] - cj[2])));
+      const double w = weight[q] * rho[q] * (r_i * r_i - r_j * r_j);
+      sum += w;
+      mx += w * (x[q] - xi[0]);
+      my += w * (y[q] - xi[1]);
+      mz += w * (z[q] - xi[2]);
+    }
+    moment = Vec<D>(mx, my, mz);
+  }
+  jump = sum;
 }
 
 }  // namespace
@@ -159,16 +218,12 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
       return;
     }
     BestFitPlane<D> fit(cell.centroid, D == 2 ? std::sqrt(cell.measure) : std::cbrt(cell.measure));  // pow was 1% of a 2D run
-    const int m = s.points.size();
-    for (int q = 0; q < m; ++q) fit.add(point_of<D>(s.points, q), s.points.weight[q] * s.rho[q], s.f[q]);
+    const QuadraturePoints& p = s.points;
+    const double* z = D == 3 ? p.z.data() : nullptr;
+    fit.add(p.x.data(), p.y.data(), z, p.weight.data(), s.rho.data(), s.f.data(), p.size());
     const LinearFit<D> P = fit.solve();
-    double energy = 0;
-    for (int q = 0; q < m; ++q) {
-      const double r = s.f[q] - P(point_of<D>(s.points, q));
-      energy += s.points.weight[q] * s.rho[q] * r * r;
-    }
     result.fit[i] = P;
-    result.cell_energy[i] = energy;
+    result.cell_energy[i] = P.squared_error(p.x.data(), p.y.data(), z, p.weight.data(), s.rho.data(), s.f.data(), p.size());
   });
   throw_first_bad("");
   result.n_cells = n;
@@ -230,16 +285,10 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
       const int end = s.facet_end[k];
       if (s.partner[k] == -2) continue;
       const int j = cell.facet[k].neighbor;
-      const LinearFit<D>& P_j = result.fit[j];
-      Vec<D> moment = Vec<D>::Zero();
-      double jump = 0;
-      for (; q < end; ++q) {
-        const Vec<D> x = point_of<D>(s.points, q);
-        const double r_i = s.f[q] - P_i(x), r_j = s.f[q] - P_j(x);
-        const double w = s.points.weight[q] * s.rho[q] * (r_i * r_i - r_j * r_j);
-        jump += w;
-        moment += w * (x - x_i);
-      }
+      Vec<D> moment;
+      double jump;
+      facet_moments<D>(s.points, s.f.data(), s.rho.data(), q, end, P_i, result.fit[j], x_i, jump, moment);
+      q = end;
       const Vec<D> x_j = sites.col(j);
       const double inverse_distance = 1 / (x_j - x_i).norm();
       facet_dx_[facet_start_[i] + k] = inverse_distance * moment;

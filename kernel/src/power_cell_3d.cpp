@@ -213,7 +213,10 @@ bool PowerCell3::facets(std::vector<int>& facet_plane, std::vector<int>& facet_s
   facet_size.clear();
   loop_vertex.clear();
   const int np = int(planes_.size()), n = vertex_count();
-  // Bucket the triangles by plane (counting sort), then chain each bucket.
+  // Bucket the corners of the triangles by plane (counting sort), each with
+  // the two planes that follow its own in orientation order, then chain each
+  // bucket through a per-plane successor table. (A search of the bucket for
+  // each successor was 9% of a 3D evaluation's cycles: its branches mispredict.)
   plane_count_.assign(np + 1, 0);
   for (int t = 0; t < n; ++t)
     for (int k = 0; k < 3; ++k) ++plane_count_[triangle_[t].plane[k] + 1];
@@ -221,51 +224,47 @@ bool PowerCell3::facets(std::vector<int>& facet_plane, std::vector<int>& facet_s
   for (int p = 0; p < np; ++p) plane_first_[p + 1] = plane_first_[p] + plane_count_[p + 1];
   around_.resize(3 * n);
   std::fill(plane_count_.begin(), plane_count_.end(), 0);
-  for (int t = 0; t < n; ++t)
+  for (int t = 0; t < n; ++t) {
+    const int* tp = triangle_[t].plane;
     for (int k = 0; k < 3; ++k) {
-      const int p = triangle_[t].plane[k];
-      around_[plane_first_[p] + plane_count_[p]++] = t;
+      const int p = tp[k];
+      around_[plane_first_[p] + plane_count_[p]++] = Corner{t, tp[(k + 1) % 3], tp[(k + 2) % 3]};
     }
+  }
+  // successor_[q]: the bucket entry whose triangle follows the edge on plane
+  // q, valid while successor_owner_[q] is the facet being chained (the first
+  // such entry wins, as the search did, should rounding give two).
+  successor_.resize(np);
+  successor_owner_.assign(np, -1);
   for (int p = 0; p < np; ++p) {
     const int first = plane_first_[p], count = plane_first_[p + 1] - first;
     if (count < 3) continue;  // the plane no longer cuts a facet
+    for (int k = first; k < first + count; ++k) {
+      const int q = around_[k].q;
+      if (successor_owner_[q] != p) {
+        successor_owner_[q] = p;
+        successor_[q] = k;
+      }
+    }
     // With triangle (p, q, r) in orientation order, the next vertex counter-
     // clockwise around facet p (seen from outside) is the triangle (p, r, s).
-    auto rotated = [&](int t, int& q, int& r) {
-      const int* tp = triangle_[t].plane;
-      const int k = tp[0] == p ? 0 : tp[1] == p ? 1 : 2;
-      q = tp[(k + 1) % 3];
-      r = tp[(k + 2) % 3];
-    };
-    const int start = around_[first];
-    int t = start, emitted = 0;
+    int at = first, emitted = 0;
     do {
-      loop_vertex.push_back(t);
+      loop_vertex.push_back(around_[at].t);
       ++emitted;
-      int q, r;
-      rotated(t, q, r);
-      int next = -1;
-      for (int k = 0; k < count; ++k) {
-        const int u = around_[first + k];
-        int uq, ur;
-        rotated(u, uq, ur);
-        if (uq == r) {
-          next = u;
-          break;
-        }
-      }
+      const int r = around_[at].r;
       // No successor: the dual triangulation is not closed (rounding made the
       // clipping inconsistent, e.g. a cell far larger than its features). The
       // facet is cut short and the cell's measure is wrong: report it, never
       // return a wrong cell silently (an assert here vanished in Release, where
       // the caller went on with the broken loop).
-      if (next < 0) {
+      if (successor_owner_[r] != p) {
         closed = false;
         break;
       }
-      t = next;
-    } while (t != start && emitted <= count);
-    if (t != start) closed = false;  // the walk did not come back within the plane's triangles
+      at = successor_[r];
+    } while (at != first && emitted <= count);
+    if (at != first) closed = false;  // the walk did not come back within the plane's triangles
     facet_plane.push_back(p);
     facet_size.push_back(emitted);
   }

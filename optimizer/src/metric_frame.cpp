@@ -103,22 +103,36 @@ void diagram_from_frame(const MetricFrame<D>& frame, Points<D>& sites, Eigen::Ve
 template <int D>
 PointBatch FieldInFrame<D>::to_x(const PointBatch& batch) const {
   thread_local std::vector<double> buffer;
-  buffer.resize(3 * std::size_t(batch.size));
-  double* x = buffer.data();
-  double* y = x + batch.size;
-  double* z = y + batch.size;
+  const int n = batch.size;
+  if (buffer.size() < 3 * std::size_t(n)) buffer.resize(3 * std::size_t(n));  // grow only: no zero-fill per call
+  double* __restrict x = buffer.data();
+  double* __restrict y = x + n;
+  const double* __restrict bx = batch.x;
+  const double* __restrict by = batch.y;
+  // Scalar entries and one loop per output coordinate: the loops vectorize
+  // (a Vec<D> per point did not, and cost 4x evaluating f itself on Fig. 15).
   const Matrix<D>& B = frame_.B;
-  for (int k = 0; k < batch.size; ++k) {
-    Vec<D> p;
-    p[0] = batch.x[k];
-    p[1] = batch.y[k];
-    if constexpr (D == 3) p[2] = batch.z ? batch.z[k] : 0.0;
-    const Vec<D> image = B * p;
-    x[k] = image[0];
-    y[k] = image[1];
-    if constexpr (D == 3) z[k] = image[2];
+  if constexpr (D == 2) {
+    const double b00 = B(0, 0), b01 = B(0, 1), b10 = B(1, 0), b11 = B(1, 1);
+    for (int k = 0; k < n; ++k) x[k] = b00 * bx[k] + b01 * by[k];
+    for (int k = 0; k < n; ++k) y[k] = b10 * bx[k] + b11 * by[k];
+    return PointBatch{x, y, nullptr, n};
+  } else {
+    double* __restrict z = y + n;
+    if (!batch.z) {  // a 2D batch: the plane z = 0
+      for (int k = 0; k < n; ++k) x[k] = B(0, 0) * bx[k] + B(0, 1) * by[k];
+      for (int k = 0; k < n; ++k) y[k] = B(1, 0) * bx[k] + B(1, 1) * by[k];
+      for (int k = 0; k < n; ++k) z[k] = B(2, 0) * bx[k] + B(2, 1) * by[k];
+      return PointBatch{x, y, z, n};
+    }
+    const double* __restrict bz = batch.z;
+    const double b00 = B(0, 0), b01 = B(0, 1), b02 = B(0, 2), b10 = B(1, 0), b11 = B(1, 1),
+                 b12 = B(1, 2), b20 = B(2, 0), b21 = B(2, 1), b22 = B(2, 2);
+    for (int k = 0; k < n; ++k) x[k] = b00 * bx[k] + b01 * by[k] + b02 * bz[k];
+    for (int k = 0; k < n; ++k) y[k] = b10 * bx[k] + b11 * by[k] + b12 * bz[k];
+    for (int k = 0; k < n; ++k) z[k] = b20 * bx[k] + b21 * by[k] + b22 * bz[k];
+    return PointBatch{x, y, z, n};
   }
-  return PointBatch{x, y, D == 3 ? z : nullptr, batch.size};
 }
 
 template <int D>

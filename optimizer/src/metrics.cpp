@@ -29,12 +29,7 @@ Vec<D> point_of(const QuadraturePoints& q, int k) {
   return x;
 }
 
-void push(QuadraturePoints& q, const double* p, int d) {
-  q.x.push_back(p[0]);
-  q.y.push_back(p[1]);
-  q.z.push_back(d == 3 ? p[2] : 0.0);
-  q.weight.push_back(0);
-}
+void push(QuadraturePoints& q, const double* p, int d) { q.push(p[0], p[1], d == 3 ? p[2] : 0.0, 0); }
 
 }  // namespace
 

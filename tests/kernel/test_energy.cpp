@@ -421,6 +421,16 @@ TEST_CASE("bad fields and options give clear errors") {
   }
   const FormulaField inf("1/(x-x)");
   CHECK_THROWS_AS(energy_of<2>(c2, cube<2>(-1, 1), *f, &inf, 4), FieldError);
+  CHECK_THROWS_AS(energy_of<2>(c2, cube<2>(-1, 1), inf, nullptr, 4), FieldError);  // f = +inf, not NaN
+  // 3D: a NaN in only the cells that reach below z = -0.9.
+  const FormulaField low_z("sqrt(z + 0.9)");
+  try {
+    energy_of<3>(jittered<3>(4, -1, 1, 41), cube<3>(-1, 1), low_z, nullptr, 4);
+    FAIL("no error for a NaN-producing formula in 3D");
+  } catch (const FieldError& e) {
+    CHECK(std::string(e.what()).find("f = ") != std::string::npos);
+    CHECK(e.point.z() < -0.9);
+  }
   CHECK_THROWS_AS(energy_of<2>(c2, cube<2>(-1, 1), *f, nullptr, 0), std::invalid_argument);
   CHECK_THROWS_AS(energy_of<2>(c2, cube<2>(-1, 1), *f, nullptr, 200), std::invalid_argument);
   CHECK_THROWS_AS(FormulaField("x^2+*y"), std::invalid_argument);

@@ -85,7 +85,11 @@ class PowerCell3 {
   std::vector<Vec3> new_point_;
   std::vector<std::uint64_t> out_mask_;  // per plane, the conflict edges leaving it (<= 64 planes)
   std::vector<int> next_plane_;          // per plane, the next plane along the zone boundary, or -1
-  mutable std::vector<int> plane_first_, plane_count_, around_;
+  struct Corner {
+    int t, q, r;  // triangle t = (p, q, r) in orientation order, in plane p's bucket
+  };
+  mutable std::vector<int> plane_first_, plane_count_, successor_, successor_owner_;
+  mutable std::vector<Corner> around_;
 };
 
 }  // namespace opd
