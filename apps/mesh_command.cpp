@@ -109,6 +109,7 @@ int run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   m.local.solver = o.solver == "lbfgsb" ? Solver::lbfgsb : o.solver == "projected" ? Solver::projected : Solver::automatic;
   m.local.energy.threads = o.threads;
   m.local.energy.quadrature_degree = o.quadrature;
+  m.position_iterations = m.position_cap(D);  // resolved, for the progress estimate
   m.check();
   make_directory(o.output);
   const auto start = std::chrono::steady_clock::now();
@@ -209,7 +210,7 @@ Action add_mesh_command(CLI::App& app) {
       ->check(CLI::IsMember({"metric", "long", "short"}))->capture_default_str();
   cmd->add_option("--lambda", o->mesher.lambda, "Local perturbation factor")->check(at_least(0))->capture_default_str();
   cmd->add_option("--beta", o->mesher.beta, "Weight perturbation factor")->check(at_least(0))->capture_default_str();
-  cmd->add_option("--position-iterations", o->mesher.position_iterations, "MCM cap, positions")->check(at_least(0))->capture_default_str();
+  cmd->add_option("--position-iterations", o->mesher.position_iterations, "MCM cap, positions (default: 20 in 2D, 0 in 3D)")->check(at_least(0));
   cmd->add_option("--weight-iterations", o->mesher.weight_iterations, "MCM cap, positions+weights")->check(at_least(0))->capture_default_str();
   cmd->add_option("--mcm-trials", o->mesher.mcm_trials, "Perturbations each MCM iteration searches side by side (1: the paper's chain)")
       ->check(at_least(1))->capture_default_str();

@@ -36,8 +36,8 @@ void MesherOptions::check() const {
   if (!(mcm_relative_decrease >= 0) || !(mcm_remaining_fraction >= 0) || mcm_decrease_window < 1)
     throw std::invalid_argument(
         "mesher: mcm_relative_decrease and mcm_remaining_fraction must be >= 0, mcm_decrease_window >= 1");
-  if (max_rejections < 1 || position_iterations < 0 || weight_iterations < 0 || mcm_lbfgs_iterations < 0 ||
-      batch_lbfgs_iterations < 0)
+  if (max_rejections < 1 || (position_iterations < 0 && position_iterations != kAutomatic) || weight_iterations < 0 ||
+      mcm_lbfgs_iterations < 0 || batch_lbfgs_iterations < 0)
     throw std::invalid_argument("mesher: bad MCM limits");
   local.check();
 }
@@ -128,7 +128,7 @@ class Mesher {
     MeshResult<D> out;
     try {
       stage("init", [&] { initialize(out.init_used); }, out);
-      stage("positions", [&] { monte_carlo(false, o_.position_iterations, out.stages.back()); }, out);
+      stage("positions", [&] { monte_carlo(false, o_.position_cap(D), out.stages.back()); }, out);
       stage("positions+weights", [&] { monte_carlo(true, o_.weight_iterations, out.stages.back()); }, out);
       if (o_.polish) stage("polish", [&] { polish(); }, out);
     } catch (const Cancelled&) {

@@ -470,9 +470,42 @@ TEST_CASE("end to end: x^2 + y^2 reaches the hexagonal lattice's energy, aniso10
   CHECK(m.energy <= 0.9 * grid);
 }
 
+TEST_CASE("the automatic position cap: the paper's 20 in 2D, no position stage in 3D, an explicit cap wins") {
+  MesherOptions o;
+  CHECK(o.position_iterations == MesherOptions::kAutomatic);
+  CHECK(o.position_cap(2) == 20);
+  CHECK(o.position_cap(3) == 0);
+  o.position_iterations = 4;
+  CHECK(o.position_cap(2) == 4);
+  CHECK(o.position_cap(3) == 4);
+  // A 3D run by default: the position stage is there (stage names are a
+  // contract of report.json) but does no work.
+  const auto f = make_builtin_field("fig15");
+  const Domain3 cube = Domain3::box(Vec3(-1, -1, -1), Vec3(1, 1, 1));
+  MesherOptions d;
+  d.n_sites = 40;
+  d.batches = 4;
+  d.weight_iterations = 1;
+  d.local.max_iterations = 30;
+  const MeshResult<3> r = optimal_power_diagram<3>(cube, *f, nullptr, d);
+  REQUIRE(r.stages.size() == 4);
+  CHECK(r.stages[1].name == "positions");
+  CHECK(r.stages[1].evaluations == 0);
+  CHECK(r.stages[1].accepted + r.stages[1].rejected == 0);
+  CHECK(r.stages[1].energy == r.stages[0].energy);
+  CHECK(r.stages[2].accepted + r.stages[2].rejected == 1);
+  d.position_iterations = 1;
+  const MeshResult<3> with = optimal_power_diagram<3>(cube, *f, nullptr, d);
+  CHECK(with.stages[1].accepted + with.stages[1].rejected == 1);
+  CHECK(with.stages[1].evaluations > 0);
+}
+
 TEST_CASE("bad mesher options are rejected") {
   MesherOptions o;
   o.n_sites = 0;
+  CHECK_THROWS_AS(o.check(), std::invalid_argument);
+  o = MesherOptions{};
+  o.position_iterations = -2;
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
   o = MesherOptions{};
   o.lambda = -1;

@@ -66,7 +66,20 @@ struct MesherOptions {
   // A trial still running when another has stopped lower is stopped there
   // (mesher.cpp, search_trials): the iteration does not wait for a loser.
   bool mcm_cut_losers = true;
-  int position_iterations = 20;      // MCM cap, position stage
+  // MCM cap of the position stage; kAutomatic: the paper's 20 in 2D, none in
+  // 3D (position_cap). In 3D the position+weight stage, which moves the
+  // positions too, gains far more per evaluation: Fig. 12b (seeds 1-2) spent
+  // 1887-2072 evaluations for 5-7% in the position stage against 973-1483 for
+  // 20-21% in the next. Without it (single thread, seeds 1-2): 12b 0.44-0.47x
+  // the time at energies +0.15%, +0.36%; 15 0.62x at +0.3%; 12a 0.87-1.0x at
+  // -2.2%, -1.5%; 10 1.0-1.1x at +0.2%, -0.9%; 11a 0.51x at +1.3% (the one
+  // row that trades energy for time). In 2D the position stage pays: without
+  // it Figs 1b, 1c, 9a and 13 ended 0.9-2% higher (seeds 1-4).
+  static constexpr int kAutomatic = -1;
+  int position_iterations = kAutomatic;
+  int position_cap(int dimension) const {
+    return position_iterations != kAutomatic ? position_iterations : dimension == 2 ? 20 : 0;
+  }
   int weight_iterations = 5;         // MCM cap, position+weight stage
   // L-BFGS iterations of the local search after each MCM perturbation (0: as
   // `local`). 100 instead of 150 took 6-11% fewer evaluations at n = 1000
