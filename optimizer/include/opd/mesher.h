@@ -72,9 +72,9 @@ struct MesherOptions {
   // 1887-2072 evaluations for 5-7% in the position stage against 973-1483 for
   // 20-21% in the next. Without it (single thread, seeds 1-2): 12b 0.44-0.47x
   // the time at energies +0.15%, +0.36%; 15 0.62x at +0.3%; 12a 0.87-1.0x at
-  // -2.2%, -1.5%; 10 1.0-1.1x at +0.2%, -0.9%; 11a 0.51x at +1.3% (the one
-  // row that trades energy for time). In 2D the position stage pays: without
-  // it Figs 1b, 1c, 9a and 13 ended 0.9-2% higher (seeds 1-4).
+  // -2.2%, -1.5%; 10 1.0-1.1x at +0.2%, -0.9%; 11a 0.51-0.68x at +1.3%,
+  // +0.4% (the one row that trades energy for time). In 2D the position stage
+  // pays: without it Figs 1b, 1c, 9a and 13 ended 0.9-2% higher (seeds 1-4).
   static constexpr int kAutomatic = -1;
   int position_iterations = kAutomatic;
   int position_cap(int dimension) const {
