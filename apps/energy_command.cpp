@@ -9,6 +9,7 @@
 #include "commands.h"
 #include "opd/energy.h"
 #include "opd/field_factory.h"
+#include "opd/reference_energy.h"
 #include "sites_csv.h"
 
 namespace opd::app {
@@ -29,9 +30,17 @@ void run_energy(const EnergyCommandOptions& o, const SitesFile& file, const Doma
   options.quadrature_degree = o.quadrature;
   options.threads = o.threads;
   const Points<D> sites = file.positions;
-  const EnergyResult<D> r = opd_energy<D>(sites, file.weights, domain, *f, rho.get(), options);
+  // The diagram opd_energy and `opd mesh`'s report use, bit for bit.
+  PowerDiagram<D> diagram;
+  diagram.compute(sites, file.weights, domain, DiagramOptions{o.threads, 2.0});
+  EnergyResult<D> r;
+  EnergyEvaluator<D>().evaluate(diagram, sites, *f, rho.get(), options, r);
+  const ReferenceEnergy<D> reference = reference_energy<D>(diagram, sites, *f, rho.get(), o.threads, o.quadrature);
   nlohmann::ordered_json out;
-  out["energy"] = r.energy;
+  out["energy"] = r.energy;  // with --quadrature, as the gradient
+  out["reference_energy"] = reference.cells.energy;
+  out["reference_error"] = reference.error;
+  out["reference_quadrature"] = reference.degree;
   out["n_cells"] = r.n_cells;
   out["n_empty"] = r.n_empty;
   out["gradient_norm"] = r.gradient_norm();

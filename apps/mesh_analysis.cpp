@@ -6,16 +6,22 @@ template <int D>
 MeshAnalysis<D> analyze_mesh(const Points<D>& sites, const Eigen::VectorXd& weights, const Domain<D>& domain,
                              const ScalarField& f, const ScalarField* rho, int quadrature, int threads, int bins) {
   MeshAnalysis<D> a;
-  // The same diagram options as opd_energy, so the energy here is the one
+  // The same diagram options as opd_energy, so the energies here are the ones
   // `opd energy` computes from the written sites, bit for bit.
   a.diagram.compute(sites, weights, domain, DiagramOptions{threads, 2.0});
   EnergyOptions e;
   e.quadrature_degree = quadrature;
   e.threads = threads;
   e.gradient = false;
-  EnergyEvaluator<D>().evaluate(a.diagram, sites, f, rho, e, a.energy);
+  EnergyResult<D> objective;
+  EnergyEvaluator<D>().evaluate(a.diagram, sites, f, rho, e, objective);
+  a.objective_energy = objective.energy;
+  ReferenceEnergy<D> reference = reference_energy<D>(a.diagram, sites, f, rho, threads, quadrature);
+  a.energy = std::move(reference.cells);
+  a.reference_degree = reference.degree;
+  a.energy_error = reference.error;
   a.metrics = cell_metrics<D>(a.diagram, f, rho, quadrature);
-  a.errors = opd_errors<D>(a.diagram, a.energy.fit, f, rho, std::max(quadrature, 6));
+  a.errors = opd_errors<D>(a.diagram, a.energy.fit, f, rho, a.reference_degree);
   a.summaries = {{"hessian_variation", summarize(a.metrics.hessian_variation, bins)},
                  {"shape_ratio", summarize(a.metrics.shape_ratio, bins)},
                  {"modified_area", summarize(a.metrics.modified_area, bins)}};
@@ -39,6 +45,9 @@ template <int D>
 nlohmann::ordered_json MeshAnalysis<D>::json() const {
   nlohmann::ordered_json out;
   out["energy"] = energy.energy;
+  out["energy_quadrature_error"] = energy_error;
+  out["reference_quadrature"] = reference_degree;
+  out["objective_energy"] = objective_energy;
   out["n_cells"] = energy.n_cells;
   out["n_empty"] = energy.n_empty;
   out["l1_error"] = errors.l1;

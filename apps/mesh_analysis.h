@@ -10,6 +10,7 @@
 #include "cell_fields.h"
 #include "opd/energy.h"
 #include "opd/metrics.h"
+#include "opd/reference_energy.h"
 #include "svg_histograms.h"
 
 namespace opd::app {
@@ -17,18 +18,26 @@ namespace opd::app {
 template <int D>
 struct MeshAnalysis {
   PowerDiagram<D> diagram;
-  EnergyResult<D> energy;  // no gradient
+  // Energies, per-cell values and fits with the reference rule
+  // (reference_energy.h): what is reported and drawn. No gradient.
+  EnergyResult<D> energy;
+  int reference_degree = 0;
+  double energy_error = 0;      // estimate of energy.energy's quadrature error
+  double objective_energy = 0;  // with the working rule: what the optimizer minimized
   CellMetrics metrics;
   ApproximationErrors errors;
   std::vector<NamedSummary> summaries;  // hessian_variation, shape_ratio, modified_area
 
   // Per-cell data for the VTU file: error, area / volume and the three measures.
   std::vector<CellField> cell_fields() const;
-  // {"energy", "n_cells", "n_empty", "l1_error", "l2_error", "histogram_bins",
+  // {"energy", "energy_quadrature_error", "reference_quadrature", "objective_energy",
+  //  "n_cells", "n_empty", "l1_error", "l2_error", "histogram_bins",
   //  "hessian_variation": {count, min, max, mean, stddev, lo, hi, histogram}, ...}
   nlohmann::ordered_json json() const;
 };
 
+// `quadrature`: the working degree (the optimizer's); the reference rule is
+// at least that.
 template <int D>
 MeshAnalysis<D> analyze_mesh(const Points<D>& sites, const Eigen::VectorXd& weights, const Domain<D>& domain,
                              const ScalarField& f, const ScalarField* rho, int quadrature, int threads,

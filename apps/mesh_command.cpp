@@ -129,7 +129,7 @@ int run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   }
   // Everything reported is a fresh evaluation of the written sites.
   const MeshAnalysis<D> mesh = analyze_mesh<D>(r.sites, r.weights, domain, *f, rho.get(), o.quadrature, o.threads);
-  if (!r.stages.empty() && o.method != "opd") r.stages.back().energy = mesh.energy.energy;
+  if (!r.stages.empty() && o.method != "opd") r.stages.back().energy = mesh.objective_energy;
 
   write_sites<D>(o.output + "/sites.csv", r.sites, r.weights);
   std::ostringstream caption;
@@ -146,7 +146,9 @@ int run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   report["dim"] = D;
   report["n_sites"] = int(r.sites.cols());  // fewer than n if cancelled early
   report["n_empty"] = mesh.energy.n_empty;
-  report["energy"] = mesh.energy.energy;
+  report["energy"] = mesh.energy.energy;  // reference rule; stages: the working rule's
+  report["energy_quadrature_error"] = mesh.energy_error;
+  report["objective_energy"] = mesh.objective_energy;
   report["f"] = o.f;
   report["rho"] = o.rho.empty() ? "1" : o.rho;
   report["domain"] = o.domain;
@@ -158,6 +160,7 @@ int run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
     report["frame_stretch"] = r.frame_stretch;
   }
   report["quadrature"] = o.quadrature;
+  report["reference_quadrature"] = mesh.reference_degree;
   report["cancelled"] = r.cancelled;
   nlohmann::ordered_json stages = nlohmann::json::array();
   for (const MeshStage& s : r.stages)
@@ -168,7 +171,9 @@ int run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   report["threads"] = o.threads;
   report["version"] = OPD_VERSION;
   nlohmann::ordered_json metrics = mesh.json();
-  for (const char* key : {"energy", "n_cells", "n_empty"}) metrics.erase(key);
+  for (const char* key : {"energy", "energy_quadrature_error", "reference_quadrature", "objective_energy", "n_cells",
+                          "n_empty"})
+    metrics.erase(key);
   report["metrics"] = metrics;
   report["files"] = files;
   AtomicFile json(o.output + "/report.json");
@@ -176,7 +181,8 @@ int run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   json.commit();
 
   if (!o.quiet) {
-    std::cerr << "opd mesh: E = " << mesh.energy.energy << ", " << mesh.energy.n_empty << " empty cells, "
+    std::cerr << "opd mesh: E = " << mesh.energy.energy << " (degree " << mesh.reference_degree << "; the optimizer's degree "
+              << o.quadrature << ": " << mesh.objective_energy << "), " << mesh.energy.n_empty << " empty cells, "
               << seconds() << " s" << (r.cancelled ? " (cancelled: the best result so far)" : "") << '\n';
     std::cout << "wrote " << o.output << "/: " << (D == 2 ? "mesh.svg (cells by error), fitted.svg (the fit)"
                                                        : "cutaway.svg, exterior.svg (cells by error)")

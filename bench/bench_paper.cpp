@@ -1,7 +1,9 @@
 // bench_paper: the paper's Table 1 cases (function, domain, density and site
 // count from the figure captions), run with the default schedule. Prints per
-// row the energy after each stage, seconds per stage, the total, the paper's
-// total and the speed-up; the paper's own pipeline (--init paper) for
+// row the energy after each stage (the optimizer's working quadrature rule),
+// the final energy with the reference rule (reference_energy.h: what the
+// medians, the comparisons and the OVT rows use), seconds per stage, the
+// total, the paper's total and the speed-up; the paper's own pipeline (--init paper) for
 // comparison with --compare-init; OVT for Figs 13 and 14 (Fig. 15 with --3d).
 // --seeds K reports medians over K seeds; --reference adds the energy of the
 // paper's pipeline as written (no metric frame, short-axis insertion, every
@@ -21,6 +23,7 @@
 #include "opd/mesher.h"
 #include "opd/metrics.h"
 #include "opd/ovt.h"
+#include "opd/reference_energy.h"
 #include "opd/site_operations.h"
 
 using namespace opd;
@@ -132,12 +135,12 @@ void run(const Case& c, Init init, bool quick, bool frame, unsigned long long se
   std::vector<double> energies, totals, reference_energies;
   for (int k = 0; k < seeds; ++k) {
     runs.push_back(mesh<D>(c, init, quick, frame, false, seed + k));
-    energies.push_back(runs.back().energy);
+    energies.push_back(runs.back().reference_energy);
     totals.push_back(runs.back().total_seconds);
-    if (reference) reference_energies.push_back(mesh<D>(c, init, quick, frame, true, seed + k).energy);
+    if (reference) reference_energies.push_back(mesh<D>(c, init, quick, frame, true, seed + k).reference_energy);
   }
   const double energy = median(energies), total = median(totals);
-  const MeshResult<D>& r = *std::find_if(runs.begin(), runs.end(), [&](const MeshResult<D>& x) { return x.energy == energy; });
+  const MeshResult<D>& r = *std::find_if(runs.begin(), runs.end(), [&](const MeshResult<D>& x) { return x.reference_energy == energy; });
   int empty = 0;
   for (const MeshResult<D>& x : runs) empty = std::max(empty, x.n_empty);
   std::printf("| %s | %s%s%s | %s | %d | %s", c.figure, builtin_formula(c.f).c_str(), *c.rho ? ", rho " : "",
@@ -150,7 +153,7 @@ void run(const Case& c, Init init, bool quick, bool frame, unsigned long long se
     else
       std::printf(" | %.4g (%.1f s)", s->energy, s->seconds);
   }
-  std::printf(" | %.1f | ", total);
+  std::printf(" | %.4g (%.0e) | %.1f | ", r.reference_energy, r.reference_error, total);
   if (c.paper_seconds > 0 && !quick)
     std::printf("%.0f | %.0fx", c.paper_seconds, c.paper_seconds / total);
   else
@@ -180,10 +183,9 @@ void compare_with_ovt(const Case& c, bool quick, unsigned long long seed) {
   const MeshResult<D> r = optimal_power_diagram<D>(domain, *f, nullptr, o);
   PowerDiagram<D> d;
   d.compute(r.sites, r.weights, domain);
-  EnergyEvaluator<D> evaluator;
-  EnergyResult<D> e;
-  evaluator.evaluate(d, r.sites, *f, nullptr, EnergyOptions{}, e);
-  quality_row<D>("OPD", c.figure, n, e.energy, opd_errors<D>(d, e.fit, *f, nullptr), cell_metrics<D>(d, *f, nullptr));
+  const EnergyResult<D> e = reference_energy<D>(d, r.sites, *f, nullptr, 0).cells;
+  quality_row<D>("OPD", c.figure, n, e.energy, opd_errors<D>(d, e.fit, *f, nullptr, kReferenceQuadratureDegree),
+                 cell_metrics<D>(d, *f, nullptr));
 
   Random random(seed);
   Points<D> x(D, n), p;
@@ -193,8 +195,9 @@ void compare_with_ovt(const Case& c, bool quick, unsigned long long seed) {
   ovt_power_diagram<D>(x, *f, p, w);
   PowerDiagram<D> ovt;
   ovt.compute(p, w, domain);
-  const double opd_energy_of_ovt = opd_energy<D>(p, w, domain, *f, nullptr).energy;
-  quality_row<D>("OVT", c.figure, n, opd_energy_of_ovt, ovt_errors<D>(ovt, x, *f, nullptr), cell_metrics<D>(ovt, *f, nullptr));
+  const double opd_energy_of_ovt = reference_energy<D>(ovt, p, *f, nullptr, 0).cells.energy;
+  quality_row<D>("OVT", c.figure, n, opd_energy_of_ovt, ovt_errors<D>(ovt, x, *f, nullptr, kReferenceQuadratureDegree),
+                 cell_metrics<D>(ovt, *f, nullptr));
 }
 
 }  // namespace
@@ -222,8 +225,8 @@ int main(int argc, char** argv) {
   if (seeds > 1)
     std::printf("Median over seeds %llu..%llu: stages of the run of median energy, median total time.\n\n", seed,
                 seed + seeds - 1);
-  std::printf("| fig | f | domain | n | init | E after init (s) | E after positions (s) | E after positions+weights (s) | E after polish (s) | total s | paper s | speed-up | paper's pipeline E (ours / it) | paper E | empty |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| fig | f | domain | n | init | E after init (s) | E after positions (s) | E after positions+weights (s) | E after polish (s) | E, reference rule (error) | total s | paper s | speed-up | paper's pipeline E (ours / it) | paper E | empty |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : kCases) {
     if ((c.dim == 3) != three || (only && std::strcmp(c.figure, only))) continue;
     for (Init init : compare ? std::vector<Init>{Init::paper, Init::metric} : std::vector<Init>{Init::paper}) {

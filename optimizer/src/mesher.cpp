@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "opd/metric_frame.h"
+#include "opd/reference_energy.h"
 #include "opd/ovt.h"
 #include "opd/site_operations.h"
 
@@ -626,10 +627,28 @@ class Mesher {
 // would only add rounding.
 constexpr double kRoundEnough = 1.05;
 
+namespace {
+
+// The reference energy of the returned sites in the user's domain.
 template <int D>
-MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
-                                    const MesherOptions& options) {
-  options.check();
+void add_reference_energy(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
+                          const MesherOptions& options, MeshResult<D>& result) {
+  if (result.sites.cols() == 0) {
+    result.reference_energy = result.reference_error = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
+  const int threads = options.local.energy.threads;
+  PowerDiagram<D> diagram;
+  diagram.compute(result.sites, result.weights, domain, DiagramOptions{threads, 2.0});
+  const ReferenceEnergy<D> reference =
+      reference_energy<D>(diagram, result.sites, f, rho, threads, options.local.energy.quadrature_degree);
+  result.reference_energy = reference.cells.energy;
+  result.reference_error = reference.error;
+}
+
+template <int D>
+MeshResult<D> mesh_in_frame(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
+                            const MesherOptions& options) {
   if (!options.metric_frame) return Mesher<D>(domain, f, rho, options).run();
   const auto start = std::chrono::steady_clock::now();
   const MetricFrame<D> frame = mean_metric_frame<D>(domain, f, rho, options.max_frame_stretch);
@@ -647,6 +666,19 @@ MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& 
   result.energy = fresh.energy;
   result.n_empty = fresh.n_empty;
   result.frame_stretch = frame.stretch;
+  result.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace
+
+template <int D>
+MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
+                                    const MesherOptions& options) {
+  options.check();
+  const auto start = std::chrono::steady_clock::now();
+  MeshResult<D> result = mesh_in_frame<D>(domain, f, rho, options);
+  add_reference_energy<D>(domain, f, rho, options, result);
   result.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

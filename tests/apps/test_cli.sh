@@ -93,7 +93,7 @@ for key in dim n_sites n_empty energy f rho domain seed method stages total_seco
 done
 reported=$(awk -F': ' '/^  "energy"/ { gsub(",", "", $2); print $2 }' "$work/mesh/report.json")
 "$opd" energy --sites "$work/mesh/sites.csv" --f aniso100 --domain box:-1,1,-1,1 > "$work/e.json"
-fresh=$(awk -F': ' '/"energy"/ { gsub(",", "", $2); print $2 }' "$work/e.json")
+fresh=$(awk -F': ' '/"reference_energy"/ { gsub(",", "", $2); print $2 }' "$work/e.json")
 [ "$reported" = "$fresh" ] && pass || fail "reported energy $reported != fresh $fresh"
 ls "$work/mesh" | grep -q tmp && fail "temporary file left in the mesh directory" || pass
 expect 0 "" -- "$opd" mesh -n 30 --method cvt --quiet -o "$work/cvt"

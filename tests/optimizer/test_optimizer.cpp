@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "opd/builtin_fields.h"
+#include "opd/field_factory.h"
 #include "opd/local_search.h"
 #include "opd/mesher.h"
 #include "opd/ovt.h"
@@ -498,6 +499,30 @@ TEST_CASE("the automatic position cap: the paper's 20 in 2D, no position stage i
   const MeshResult<3> with = optimal_power_diagram<3>(cube, *f, nullptr, d);
   CHECK(with.stages[1].accepted + with.stages[1].rejected == 1);
   CHECK(with.stages[1].evaluations > 0);
+}
+
+TEST_CASE("the result's reference energy is a fresh degree-20 evaluation of its sites, the energy the working rule's") {
+  // A quartic: the working rule (degree 4) is not exact, degree 10 is.
+  // Anisotropic, so that with the metric frame the run takes the frame's path.
+  const auto quartic = make_field("16*x^4+y^4");
+  const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
+  for (bool frame : {false, true}) {
+    MesherOptions o = short_schedule(60, 1);
+    o.metric_frame = frame;
+    const MeshResult<2> r = optimal_power_diagram<2>(square, *quartic, nullptr, o);
+    EnergyOptions e;
+    e.gradient = false;
+    const double working = opd_energy<2>(r.sites, r.weights, square, *quartic, nullptr, e).energy;
+    e.quadrature_degree = 20;
+    const double truth = opd_energy<2>(r.sites, r.weights, square, *quartic, nullptr, e).energy;
+    MESSAGE("16x^4+y^4, n=60, frame " << r.frame_stretch << ": working rule " << r.energy << ", reference "
+                                        << r.reference_energy);
+    CHECK((r.frame_stretch > 1) == frame);
+    CHECK(std::abs(r.energy - working) <= 1e-12 * working);
+    CHECK(std::abs(r.reference_energy - truth) <= 1e-12 * truth);
+    CHECK(r.reference_error <= 1e-12 * truth);
+    CHECK(std::abs(r.energy - truth) > 1e-3 * truth);  // the working rule is off by more
+  }
 }
 
 TEST_CASE("bad mesher options are rejected") {

@@ -148,7 +148,10 @@ template <int D>
 struct MeshResult {
   Points<D> sites;
   Eigen::VectorXd weights;
-  double energy = 0;
+  double energy = 0;             // what the optimizer minimized: the working quadrature rule's
+  // The energy with the reference rule (reference_energy.h), and an estimate
+  // of its quadrature error: what to report. NaN if cancelled before any site.
+  double reference_energy = 0, reference_error = 0;
   int n_empty = 0;
   bool cancelled = false;
   std::vector<MeshStage> stages;
