@@ -256,7 +256,11 @@ class Mesher {
   // cells again (bench_soak seed 298: 4 revived, 45 of 71 empty after the
   // search, either move): if it leaves more empty cells than the revival did,
   // the revived state is kept instead.
-  void revive_empty(State<D>& s, bool with_weights, int threads) const {
+  //
+  // `base` and `iterations` as in search(): an MCM trial's revival searches by
+  // the trial's rules (settle).
+  void revive_empty(State<D>& s, bool with_weights, int threads, const LocalSearchOptions* base = nullptr,
+                    int iterations = 0) const {
     if (s.energy.n_empty == 0) return;
     for (int round = 0; round < 3 && s.energy.n_empty > 0; ++round) {
       const bool weighted = with_weights || round > 0;
@@ -286,7 +290,7 @@ class Mesher {
     const Points<D> revived = s.sites;
     const Eigen::VectorXd revived_weights = s.weights;
     const int revived_empty = s.energy.n_empty;
-    search(s, with_weights, threads);
+    search(s, with_weights, threads, iterations, base);
     analyze(s, threads);
     if (s.energy.n_empty > revived_empty) {
       s.sites = revived;
@@ -418,23 +422,33 @@ class Mesher {
         trial.weights[i] += scale * o_.beta * s.shapes[i].short_length * s.shapes[i].short_length * (2 * random_.uniform() - 1);
   }
 
-  // A trial's local search; `proceed` and `snapshots` as in LocalSearchOptions.
-  LocalSearchResult trial_search(State<D>& trial, bool with_weights, int threads,
-                                 std::function<bool(int, double)> proceed,
-                                 std::vector<SearchSnapshot>* snapshots) const {
+  // The local search rules of an MCM trial (its iteration cap: mcm_lbfgs_iterations).
+  LocalSearchOptions trial_options() const {
     LocalSearchOptions local = o_.local;
     if (o_.mcm_relative_decrease > 0) local.relative_decrease = o_.mcm_relative_decrease;
     local.remaining_fraction = o_.mcm_remaining_fraction;
     if (o_.mcm_relative_decrease > 0 || o_.mcm_remaining_fraction > 0) local.decrease_window = o_.mcm_decrease_window;
+    return local;
+  }
+
+  // A trial's local search; `proceed` and `snapshots` as in LocalSearchOptions.
+  LocalSearchResult trial_search(State<D>& trial, bool with_weights, int threads,
+                                 std::function<bool(int, double)> proceed,
+                                 std::vector<SearchSnapshot>* snapshots) const {
+    LocalSearchOptions local = trial_options();
     local.proceed = std::move(proceed);
     local.snapshots = snapshots;
     return search(trial, with_weights, threads, o_.mcm_lbfgs_iterations, &local);
   }
 
-  // After its search: the trial's cells, and the revival of those it emptied.
+  // After its search: the trial's cells, and the revival of those it emptied,
+  // searched by the trial's rules: a converged search there (150 L-BFGS
+  // iterations) was 37% of Fig. 12b's position+weight stage (seed 1, 2
+  // threads: 305 of 823 evaluations, 45-70 per revival).
   void settle(State<D>& trial, bool with_weights, int threads) const {
     analyze(trial, threads);
-    revive_empty(trial, with_weights, threads);
+    const LocalSearchOptions local = trial_options();
+    revive_empty(trial, with_weights, threads, &local, o_.mcm_lbfgs_iterations);
   }
 
   // The trials of one iteration, searched side by side. A trial still running
