@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include <Eigen/Eigenvalues>
+#include "opd/symmetric_eigen.h"
 
 namespace opd {
 
@@ -62,13 +62,13 @@ LinearFit<D> BestFitPlane<D>::solve() const {
     // Flat or nearly flat (a sliver cell, rho vanishing on part of it): the
     // eigen-solve drops the flat directions.
     const Matrix normal = normal_.template selfadjointView<Eigen::Lower>();
-    const Eigen::SelfAdjointEigenSolver<Matrix> eigen(normal);
-    const auto& values = eigen.eigenvalues();
+    const SymmetricEigen<D + 1> eigen = symmetric_eigen<D + 1>(normal);
+    const auto& values = eigen.values;
     const double keep = 1e-10 * values.maxCoeff();
     coefficients.setZero();
     for (int k = 0; k < D + 1; ++k)
       if (values[k] > keep)
-        coefficients += (eigen.eigenvectors().col(k).dot(rhs_) / values[k]) * eigen.eigenvectors().col(k);
+        coefficients += (eigen.vectors.col(k).dot(rhs_) / values[k]) * eigen.vectors.col(k);
   }
   LinearFit<D> fit;
   fit.center = center_;

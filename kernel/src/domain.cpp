@@ -9,12 +9,12 @@
 #include <stdexcept>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 
 #include "convex_merge.h"
 #include "opd/mesh_reader.h"
 #include "opd/polygon_reader.h"
 #include "opd/power_diagram.h"
+#include "opd/symmetric_eigen.h"
 
 namespace opd {
 
@@ -219,8 +219,8 @@ Domain<D> Domain<D>::convex(const std::vector<HalfSpace<D>>& halfspaces) {
   // Normals that do not span R^D leave the region unbounded; pass 0 proves it
   // (from the origin, as x0 is then not unique).
   Vec<D> center = normal_moments.ldlt().solve(moment);
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>> spectrum(normal_moments);
-  if (!center.allFinite() || !(spectrum.eigenvalues()[0] > 1e-12 * spectrum.eigenvalues()[D - 1]))
+  const Vec<D> spectrum = symmetric_eigen<D>(normal_moments).values;
+  if (!center.allFinite() || !(spectrum[0] > 1e-12 * spectrum[D - 1]))
     center.setZero();
   std::vector<HalfSpace<D>> centered;
   double spread = 0;

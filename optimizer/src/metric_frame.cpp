@@ -3,11 +3,10 @@
 #include <cmath>
 #include <vector>
 
-#include <Eigen/Eigenvalues>
-
 #include "opd/cell_quadrature.h"
 #include "opd/scalar_field.h"
 #include "opd/power_diagram.h"
+#include "opd/symmetric_eigen.h"
 
 namespace opd {
 namespace {
@@ -57,28 +56,27 @@ MetricFrame<D> mean_metric_frame(const Domain<D>& domain, const ScalarField& f, 
   for (int s = 0; s < q.size(); ++s) {
     const Matrix<D> H = hessian_matrix<D>(&hessian[6 * s]);
     if (!H.allFinite() || !(density[s] >= 0) || !std::isfinite(density[s])) continue;
-    const Eigen::SelfAdjointEigenSolver<Matrix<D>> eigen(H);
-    Eigen::Matrix<double, D, 1> lambda = eigen.eigenvalues().cwiseAbs();
+    const SymmetricEigen<D> eigen = symmetric_eigen<D>(H);
+    Eigen::Matrix<double, D, 1> lambda = eigen.values.cwiseAbs();
     const double largest = lambda.maxCoeff();
     if (!(largest > 0)) continue;  // no curvature here: no preferred shape
     lambda = lambda.cwiseMax(1e-12 * largest);
     const double weight = q.weight[s] * std::pow(density[s], D / 4.0) * std::sqrt(lambda.prod());
     Eigen::Matrix<double, D, 1> log_shape = lambda.array().log().matrix();
     log_shape.array() -= log_shape.mean();  // unit determinant
-    mean_log += weight * eigen.eigenvectors() * log_shape.asDiagonal() * eigen.eigenvectors().transpose();
+    mean_log += weight * eigen.vectors * log_shape.asDiagonal() * eigen.vectors.transpose();
     total += weight;
   }
   MetricFrame<D> frame;
   if (!(total > 0) || !std::isfinite(total)) return frame;
   mean_log /= total;
-  const Eigen::SelfAdjointEigenSolver<Matrix<D>> eigen(mean_log);
-  Eigen::Matrix<double, D, 1> l = eigen.eigenvalues();
+  const SymmetricEigen<D> eigen = symmetric_eigen<D>(mean_log);
+  Eigen::Matrix<double, D, 1> l = eigen.values;
   // The cell is round in the metric exp(L): its axes go as exp(-l / 2).
   const double half_range = 0.5 * (l.maxCoeff() - l.minCoeff()), cap = std::log(max_stretch);
   if (half_range > cap) l *= cap / half_range;
   frame.stretch = std::exp(std::min(half_range, cap));
-  frame.B = eigen.eigenvectors() * (-0.5 * l.array()).exp().matrix().asDiagonal() *
-            eigen.eigenvectors().transpose();
+  frame.B = eigen.vectors * (-0.5 * l.array()).exp().matrix().asDiagonal() * eigen.vectors.transpose();
   return frame;
 }
 

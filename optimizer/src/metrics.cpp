@@ -4,10 +4,9 @@
 #include <cmath>
 #include <limits>
 
-#include <Eigen/Eigenvalues>
-
 #include "opd/cell_quadrature.h"
 #include "opd/scalar_field.h"
+#include "opd/symmetric_eigen.h"
 
 namespace opd {
 namespace {
@@ -59,9 +58,9 @@ CellMetrics cell_metrics(const PowerDiagram<D>& diagram, const ScalarField& f, c
     }
     mean /= cell.measure;
     rho_mean /= cell.measure;
-    const Eigen::SelfAdjointEigenSolver<Matrix<D>> eigen(mean);
-    const Vec<D> values = eigen.eigenvalues().cwiseAbs();
-    const Matrix<D> absolute = eigen.eigenvectors() * values.asDiagonal() * eigen.eigenvectors().transpose();
+    const SymmetricEigen<D> eigen = symmetric_eigen<D>(mean);
+    const Vec<D> values = eigen.values.cwiseAbs();
+    const Matrix<D> absolute = eigen.vectors * values.asDiagonal() * eigen.vectors.transpose();
     const double det = values.prod();
     // Vertices (and the centroid) for the max-over-pairs measures.
     corners.clear();

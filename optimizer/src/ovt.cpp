@@ -2,10 +2,9 @@
 
 #include <cmath>
 
-#include <Eigen/Eigenvalues>
-
 #include "opd/cell_quadrature.h"
 #include "opd/scalar_field.h"
+#include "opd/symmetric_eigen.h"
 
 namespace opd {
 namespace {
@@ -121,7 +120,7 @@ bool is_convex_on(const PowerDiagram<D>& diagram, const ScalarField& f, double t
   f.hessians(PointBatch{q.x.data(), q.y.data(), D == 3 ? q.z.data() : nullptr, q.size()}, h.data());
   for (int k = 0; k < q.size(); ++k) {
     const Eigen::Matrix<double, D, D> H = hessian_matrix<D>(&h[6 * k]);
-    const auto values = Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>>(H).eigenvalues();
+    const Vec<D> values = symmetric_eigen<D>(H).values;
     if (values[0] < -tolerance * values.cwiseAbs().maxCoeff()) return false;
   }
   return true;

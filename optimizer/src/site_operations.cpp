@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include <Eigen/Eigenvalues>
+#include "opd/symmetric_eigen.h"
 
 namespace opd {
 
@@ -73,11 +73,11 @@ CellShape<D> cell_shape(const CellView<D>& cell) {
     }
   }
   shape.covariance = second / cell.measure;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>> eigen(shape.covariance);
-  shape.short_axis = eigen.eigenvectors().col(0);
-  shape.short_length = std::sqrt(12 * std::max(eigen.eigenvalues()[0], 0.0));
-  shape.long_axis = eigen.eigenvectors().col(D - 1);
-  shape.long_length = std::sqrt(12 * std::max(eigen.eigenvalues()[D - 1], 0.0));
+  const SymmetricEigen<D> eigen = symmetric_eigen<D>(shape.covariance);
+  shape.short_axis = eigen.vectors.col(0);
+  shape.short_length = std::sqrt(12 * std::max(eigen.values[0], 0.0));
+  shape.long_axis = eigen.vectors.col(D - 1);
+  shape.long_length = std::sqrt(12 * std::max(eigen.values[D - 1], 0.0));
   return shape;
 }
 
@@ -85,15 +85,15 @@ template <int D>
 Vec<D> metric_long_axis(const CellShape<D>& shape, const Eigen::Matrix<double, D, D>& hessian) {
   using Matrix = Eigen::Matrix<double, D, D>;
   if (!hessian.allFinite()) return shape.long_axis;
-  const Eigen::SelfAdjointEigenSolver<Matrix> h(hessian);
-  Vec<D> scale = h.eigenvalues().cwiseAbs();
+  const SymmetricEigen<D> h = symmetric_eigen<D>(hessian);
+  Vec<D> scale = h.values.cwiseAbs();
   const double top = scale.maxCoeff();
   if (!(top > 0)) return shape.long_axis;
   scale = (scale.array() + 0.01 * top).sqrt();
-  const Matrix& V = h.eigenvectors();
+  const Matrix& V = h.vectors;
   const Matrix S = V * scale.asDiagonal() * V.transpose();
-  const Eigen::SelfAdjointEigenSolver<Matrix> stretched(S * shape.covariance * S);
-  const Vec<D> axis = V * scale.cwiseInverse().asDiagonal() * V.transpose() * stretched.eigenvectors().col(D - 1);
+  const SymmetricEigen<D> stretched = symmetric_eigen<D>(S * shape.covariance * S);
+  const Vec<D> axis = V * scale.cwiseInverse().asDiagonal() * V.transpose() * stretched.vectors.col(D - 1);
   const double length = axis.norm();
   return length > 0 && std::isfinite(length) ? Vec<D>(axis / length) : shape.long_axis;
 }
