@@ -5,6 +5,17 @@ add_executable(opd
   vtu_writer.cpp obj_off_writer.cpp polytope_faces.cpp colormap.cpp svg_canvas.cpp svg_mesh.cpp svg_cutaway.cpp svg_histograms.cpp
   sites_csv.cpp atomic_file.cpp)
 target_link_libraries(opd PRIVATE opd::kernel opd::optimizer CLI11::CLI11 nlohmann_json::nlohmann_json opd_warnings)
+# CLI11 (2.1, header-only) is compiled again, at -O3, in every file that
+# includes it: 20 s of a trivial app, most of it code generation, which a
+# precompiled header would not save. The seven files that include it build as
+# one unity file: Release, 55 s of CPU instead of 190 s (two unity files took
+# 84 s together).
+if(OPD_UNITY_BUILD)
+  set_target_properties(opd PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  set_source_files_properties(main.cpp commands.cpp cells_command.cpp presets_command.cpp
+                              mesh_command.cpp energy_command.cpp metrics_command.cpp
+                              PROPERTIES UNITY_GROUP cli)
+endif()
 include(GNUInstallDirs)
 target_compile_definitions(opd PRIVATE OPD_VERSION="${PROJECT_VERSION}"
   OPD_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
