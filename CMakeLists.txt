@@ -17,7 +17,7 @@ option(OPD_NATIVE "Compile for this machine's CPU (-march=native); binaries may 
 option(OPD_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 option(OPD_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang only; see `make fuzz`)" OFF)
 option(OPD_INSTALL "Install rules: libraries, headers and the opd package config" ${OPD_TOP_LEVEL})
-option(OPD_UNITY_BUILD "Compile the command line's CLI11 files as one unity file (faster full builds, slower rebuilds of one file)" ON)
+option(OPD_UNITY_BUILD "Compile the command line's CLI11 files, and the test suites, as a few unity files (faster full builds, slower rebuilds of one file)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

@@ -8,6 +8,23 @@ target_include_directories(opd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Small meshes and polygons for the domain readers and restricted cells.
 target_compile_definitions(opd_tests PRIVATE OPD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(opd_tests PRIVATE opd::kernel opd::optimizer doctest::doctest opd_warnings)
+# The suites compile as two unity files, the kernel's and the others' (main.cpp,
+# doctest's runner, on its own): each suite file spent seconds parsing the same
+# headers, and Release took 225 s of CPU for them, 92 s as two unity files (one
+# took 109 s, three 103 s). Helpers in anonymous namespaces share one namespace
+# there: give them distinct names, or put shared ones in test_support.h.
+if(OPD_UNITY_BUILD)
+  set_target_properties(opd_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  foreach(source ${OPD_TEST_SOURCES})
+    get_filename_component(dir ${source} DIRECTORY)
+    get_filename_component(dir ${dir} NAME)
+    if(dir STREQUAL "kernel")
+      set_source_files_properties(${source} PROPERTIES UNITY_GROUP kernel)
+    else()
+      set_source_files_properties(${source} PROPERTIES UNITY_GROUP optimizer_oracle)
+    endif()
+  endforeach()
+endif()
 include(doctest)
 # doctest_discover_tests registers each case under its name, and CMake splits
 # that name at ';': the case is then registered truncated, and ctest runs a

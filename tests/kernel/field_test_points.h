@@ -8,7 +8,7 @@
 
 namespace opd::test {
 
-struct Points {
+struct SamplePoints {
   std::vector<double> x, y, z;
   int size() const { return static_cast<int>(x.size()); }
   PointBatch batch3() const { return {x.data(), y.data(), z.data(), size()}; }
@@ -16,10 +16,10 @@ struct Points {
 };
 
 // n points uniform in [-half_width, half_width]^3.
-inline Points random_points(int n, double half_width, unsigned seed) {
+inline SamplePoints random_points(int n, double half_width, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-half_width, half_width);
-  Points p;
+  SamplePoints p;
   for (int i = 0; i < n; ++i) {
     p.x.push_back(u(rng));
     p.y.push_back(u(rng));

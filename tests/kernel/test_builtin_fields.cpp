@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "opd/builtin_fields.h"
+#include "test_support.h"
 
 #ifdef OPD_WITH_MUPARSER
 #include "opd/formula_field.h"
@@ -20,7 +21,7 @@
 
 namespace {
 
-const double kPi = std::acos(-1.0);
+using opd::test::kPi;
 
 struct Derivatives {
   double value;
@@ -99,7 +100,7 @@ const std::map<std::string, ClosedForm>& closed_forms() {
   return forms;
 }
 
-using opd::test::Points;
+using opd::test::SamplePoints;
 using opd::test::random_points;
 
 // |a - b| relative to max(|a|, |b|, floor).
@@ -150,7 +151,7 @@ TEST_CASE("built-ins match the closed forms at random points") {
     CAPTURE(name);
     const auto field = opd::make_builtin_field(name);
     const ClosedForm& exact = closed_forms().at(name);
-    const Points p = random_points(25, half_width(name), 11);
+    const SamplePoints p = random_points(25, half_width(name), 11);
     std::vector<double> v(p.size()), g(3 * p.size()), h(6 * p.size());
     field->values(p.batch3(), v.data());
     field->gradients(p.batch3(), g.data());
@@ -175,7 +176,7 @@ TEST_CASE("built-ins: analytic derivatives match central differences of their va
   for (const std::string& name : opd::builtin_field_names()) {
     CAPTURE(name);
     const auto field = opd::make_builtin_field(name);
-    const Points p = random_points(20, half_width(name), 12);
+    const SamplePoints p = random_points(20, half_width(name), 12);
     std::vector<double> g(3 * p.size()), h(6 * p.size());
     field->gradients(p.batch3(), g.data());
     field->hessians(p.batch3(), h.data());
@@ -216,7 +217,7 @@ TEST_CASE("built-ins: the ScalarField finite-difference defaults agree with the 
   for (const std::string& name : opd::builtin_field_names()) {
     CAPTURE(name);
     const auto field = opd::make_builtin_field(name);
-    const Points p = random_points(20, half_width(name), 13);
+    const SamplePoints p = random_points(20, half_width(name), 13);
     std::vector<double> g(3 * p.size()), h(6 * p.size()), gfd(3 * p.size()), hfd(6 * p.size());
     field->gradients(p.batch3(), g.data());
     field->hessians(p.batch3(), h.data());
@@ -237,7 +238,7 @@ TEST_CASE("built-ins on 2D batches: z = 0, z components of the derivatives zero"
   for (const std::string& name : opd::builtin_field_names()) {
     CAPTURE(name);
     const auto field = opd::make_builtin_field(name);
-    const Points p = random_points(10, 1.0, 14);
+    const SamplePoints p = random_points(10, 1.0, 14);
     // NaN-filled, so that an entry left unwritten fails.
     std::vector<double> v(p.size(), std::nan("")), g(3 * p.size(), std::nan("")), h(6 * p.size(), std::nan(""));
     field->values(p.batch2(), v.data());
@@ -337,7 +338,7 @@ TEST_CASE("FormulaField on builtin_formula(name) equals the built-in to 1e-13") 
   std::vector<std::string> names = opd::builtin_field_names();
   names.push_back("aniso:8,1,1");
   names.push_back("aniso:0.1,-3.25,0.3333333333333333");
-  const Points p = random_points(500, 1.0, 15);
+  const SamplePoints p = random_points(500, 1.0, 15);
   for (const std::string& name : names) {
     CAPTURE(name);
     const auto builtin = opd::make_builtin_field(name);

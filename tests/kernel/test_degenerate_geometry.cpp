@@ -127,7 +127,7 @@ std::vector<oracle::OracleCell> by_group(const std::vector<oracle::OracleCell>& 
 }
 
 // Facets below this fraction of a typical facet are rounding's to decide.
-constexpr double kTinyFacet = 1e-9;
+constexpr double kRoundingFacet = 1e-9;
 
 // A kernel cell (or cluster) against the oracle's; `mean_measure` sets the scale of "tiny".
 // `loose` multiplies the tolerances (see the 3D clusters).
@@ -146,13 +146,13 @@ void compare_cell(const oracle::OracleCell& got, const oracle::OracleCell& o, do
     CHECK(std::abs(got.centroid[a] - o.centroid[a]) <=
           1e-9 * std::pow(mean_measure, 1.0 / D) * std::max(1.0, mean_measure / o.measure));
   for (const auto& [j, m] : o.facets) {
-    if (m < kTinyFacet * typical_facet) continue;
+    if (m < kRoundingFacet * typical_facet) continue;
     CAPTURE(j);
     REQUIRE(got.facets.count(j));
     CHECK(std::abs(got.facets.at(j) - m) <= loose * 1e-9 * std::max(m, typical_facet * 1e-3));
   }
   for (const auto& [j, m] : got.facets) {
-    if (m < kTinyFacet * typical_facet) continue;
+    if (m < kRoundingFacet * typical_facet) continue;
     CAPTURE(j);
     CHECK(o.facets.count(j));
   }

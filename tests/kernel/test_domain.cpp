@@ -11,12 +11,13 @@
 
 #include "opd/domain.h"
 #include "opd/power_diagram.h"
+#include "test_support.h"
 
 using namespace opd;
 
 namespace {
 
-const double kPi = std::acos(-1.0);
+using opd::test::kPi;
 
 // `count` planes tangent to the sphere (centre, radius), normals on a Fibonacci
 // spiral: a polytope of many faces, none axis-aligned, none nearly coincident.

@@ -39,7 +39,7 @@ LambdaField<F> field(F f) {
 }
 
 template <int D>
-struct Config {
+struct WeightedSites {
   Points<D> sites;
   Eigen::VectorXd weights;
 };
@@ -47,13 +47,13 @@ struct Config {
 // Jittered lattice in [lo, hi]^D with small random weights: generic positions,
 // no near-degenerate cells, so finite differences see a smooth energy.
 template <int D>
-Config<D> jittered(int per_axis, double lo, double hi, unsigned seed, double weight_scale = 0.1) {
+WeightedSites<D> jittered(int per_axis, double lo, double hi, unsigned seed, double weight_scale = 0.1) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   int n = 1;
   for (int a = 0; a < D; ++a) n *= per_axis;
   const double h = (hi - lo) / per_axis;
-  Config<D> c{Points<D>(D, n), Eigen::VectorXd(n)};
+  WeightedSites<D> c{Points<D>(D, n), Eigen::VectorXd(n)};
   for (int i = 0; i < n; ++i) {
     int r = i;
     for (int a = 0; a < D; ++a) {
@@ -141,7 +141,7 @@ double reference_energy(const PowerDiagram<D>& diagram, const Field& f, int poin
 }
 
 template <int D>
-EnergyResult<D> energy_of(const Config<D>& c, const Domain<D>& domain, const ScalarField& f,
+EnergyResult<D> energy_of(const WeightedSites<D>& c, const Domain<D>& domain, const ScalarField& f,
                           const ScalarField* rho, int degree, int threads = 0) {
   EnergyOptions o;
   o.quadrature_degree = degree;
@@ -157,8 +157,8 @@ TEST_CASE("E = 0 for linear f, and E(f + linear) = E(f)") {
   const auto g = field([](double x, double y, double z) {
     return std::sin(3 * x) * std::cos(2 * y) + z * z + 3 - 2 * x + 0.5 * y + 7 * z;
   });
-  const Config<2> c2 = jittered<2>(7, -1, 1, 1, 0.3);
-  const Config<3> c3 = jittered<3>(4, -1, 1, 2, 0.3);
+  const WeightedSites<2> c2 = jittered<2>(7, -1, 1, 1, 0.3);
+  const WeightedSites<3> c3 = jittered<3>(4, -1, 1, 2, 0.3);
   const auto l2 = energy_of<2>(c2, cube<2>(-1, 1), linear, nullptr, 4);
   const auto l3 = energy_of<3>(c3, cube<3>(-1, 1), linear, nullptr, 4);
   CHECK(l2.energy < 1e-26);
@@ -186,9 +186,9 @@ TEST_CASE("closed forms on a single unit square / cube cell") {
   const auto x2 = field([](double x, double, double) { return x * x; });
   const auto xy = field([](double x, double y, double) { return x * y; });
   const auto x2y2 = field([](double x, double y, double) { return x * x * y * y; });
-  Config<2> one2{Points<2>(2, 1), Eigen::VectorXd::Zero(1)};
+  WeightedSites<2> one2{Points<2>(2, 1), Eigen::VectorXd::Zero(1)};
   one2.sites << 0.3, 0.6;
-  Config<3> one3{Points<3>(3, 1), Eigen::VectorXd::Zero(1)};
+  WeightedSites<3> one3{Points<3>(3, 1), Eigen::VectorXd::Zero(1)};
   one3.sites << 0.3, 0.6, 0.2;
   CHECK(energy_of<2>(one2, cube<2>(0, 1), x2, nullptr, 4).energy == doctest::Approx(e_x2).epsilon(1e-13));
   CHECK(energy_of<2>(one2, cube<2>(0, 1), xy, nullptr, 4).energy == doctest::Approx(e_xy).epsilon(1e-13));
@@ -206,7 +206,7 @@ TEST_CASE("agrees with an independent refined quadrature for non-polynomial f") 
     return std::sin(pi * (x + 0.5)) * std::cos(pi * y);
   });
   const auto radial = field([](double x, double y, double z) { return std::sqrt(x * x + y * y + z * z); });
-  const Config<2> c2 = jittered<2>(6, -1, 1, 3);
+  const WeightedSites<2> c2 = jittered<2>(6, -1, 1, 3);
   PowerDiagram2 d2;
   d2.compute(c2.sites, c2.weights, cube<2>(-1, 1));
   const double ref2 = reference_energy<2>(d2, [&](double x, double y, double z) { return sincos.value(x, y, z); }, 24);
@@ -215,7 +215,7 @@ TEST_CASE("agrees with an independent refined quadrature for non-polynomial f") 
   CHECK(std::abs(energy_of<2>(c2, cube<2>(-1, 1), sincos, nullptr, 2).energy - ref2) > 1e-9 * ref2);
 
   // sqrt(x^2+y^2+z^2) on [0.2, 1.2]^3 (smooth there), and sin*cos in 3D.
-  const Config<3> c3 = jittered<3>(3, 0.2, 1.2, 4);
+  const WeightedSites<3> c3 = jittered<3>(3, 0.2, 1.2, 4);
   PowerDiagram3 d3;
   d3.compute(c3.sites, c3.weights, cube<3>(0.2, 1.2));
   const double ref3 = reference_energy<3>(d3, [&](double x, double y, double z) { return radial.value(x, y, z); }, 14);
@@ -228,7 +228,7 @@ namespace {
 
 // Central differences of E in every position and weight, against the gradient.
 template <int D>
-void check_gradient(Config<D> c, const Domain<D>& domain, const ScalarField& f, const ScalarField* rho, int degree) {
+void check_gradient(WeightedSites<D> c, const Domain<D>& domain, const ScalarField& f, const ScalarField* rho, int degree) {
   const EnergyResult<D> exact = energy_of<D>(c, domain, f, rho, degree);
   const int n = int(c.sites.cols());
   Eigen::VectorXd analytic(n * (D + 1)), numeric(n * (D + 1));
@@ -295,14 +295,14 @@ TEST_CASE("gradient matches central finite differences on non-convex domains") {
   check_gradient<2>(jittered<2>(5, 0, 1, 22), holes, *sincos, nullptr, 10);
   // The tetrahedral L-block [0,2]x[0,1]x[0,1] + [1,2]x[1,2]x[0,1].
   const Domain3 block = mesh_file_domain3(data + "/lblock.msh");
-  Config<3> c = jittered<3>(3, 0, 2, 23);
+  WeightedSites<3> c = jittered<3>(3, 0, 2, 23);
   for (int i = 0; i < c.sites.cols(); ++i) c.sites(2, i) *= 0.5;
   check_gradient<3>(c, block, *fig15, nullptr, 4);
 }
 
 TEST_CASE("formula and built-in give the same energy for the paper's functions") {
-  const Config<2> c2 = jittered<2>(6, -1, 1, 20);
-  const Config<3> c3 = jittered<3>(3, -1, 1, 21);
+  const WeightedSites<2> c2 = jittered<2>(6, -1, 1, 20);
+  const WeightedSites<3> c3 = jittered<3>(3, -1, 1, 21);
   for (const std::string name : {"x2y2", "x4y4", "xy", "aniso100", "quartic_shift", "sincos", "cubic2", "fig14"}) {
     CAPTURE(name);
     const auto builtin = make_builtin_field(name);
@@ -330,7 +330,7 @@ TEST_CASE("a sliver cell gets the best fit in its own dimension") {
   // must still be the 1D one: E = eps / 180 (x^2 does not depend on y).
   const double eps = 1e-9;
   const Domain2 strip = Domain2::box(Vec2(0, 0), Vec2(1, eps));
-  Config<2> one{Points<2>(2, 1), Eigen::VectorXd::Zero(1)};
+  WeightedSites<2> one{Points<2>(2, 1), Eigen::VectorXd::Zero(1)};
   one.sites << 0.4, 0.5 * eps;
   const auto x2 = field([](double x, double, double) { return x * x; });
   const auto r = energy_of<2>(one, strip, x2, nullptr, 4);
@@ -345,7 +345,7 @@ TEST_CASE("a sliver cell gets the best fit in its own dimension") {
 }
 
 TEST_CASE("energy and gradient are identical for 1 and 2 threads") {
-  const Config<2> c2 = jittered<2>(40, -1, 1, 30);
+  const WeightedSites<2> c2 = jittered<2>(40, -1, 1, 30);
   const auto f = make_builtin_field("sincos");
   const auto a = energy_of<2>(c2, cube<2>(-1, 1), *f, nullptr, 6, 1);
   const auto b = energy_of<2>(c2, cube<2>(-1, 1), *f, nullptr, 6, 2);
@@ -366,7 +366,7 @@ TEST_CASE("energy and gradient are identical for 1 and 2 threads") {
 // most cells' clips, so hints without a clip-independent fan fail them
 // (114 of 160 checks, when tried: see kUseHints in power_diagram.cpp).
 template <int D>
-void check_reuse(Config<D> c, const Domain<D>& domain, const ScalarField& f, double step_size) {
+void check_reuse(WeightedSites<D> c, const Domain<D>& domain, const ScalarField& f, double step_size) {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> jitter(0, 1);
   const Box<D>& box = domain.bounding_box();
@@ -394,13 +394,13 @@ TEST_CASE("the energy of given sites does not depend on what the diagram held be
   const FormulaField wavy("sin(3*x)*cos(2*y) + exp(z)");
   check_reuse<3>(jittered<3>(4, -1, 1, 32, 0.3), cube<3>(-1, 1), wavy, 0.05);
   check_reuse<3>(jittered<3>(4, -1, 1, 33, 0.3), ball_domain(Vec3(0, 0, 0), 1, 1), wavy, 0.05);
-  Config<3> c = jittered<3>(4, 0, 2, 34, 0.3);
+  WeightedSites<3> c = jittered<3>(4, 0, 2, 34, 0.3);
   for (int i = 0; i < c.sites.cols(); ++i) c.sites(2, i) *= 0.5;
   check_reuse<3>(c, mesh_file_domain3(std::string(OPD_TEST_DATA) + "/lblock.msh"), wavy, 0.03);
 }
 
 TEST_CASE("bad fields and options give clear errors") {
-  const Config<2> c2 = jittered<2>(4, -1, 1, 40);
+  const WeightedSites<2> c2 = jittered<2>(4, -1, 1, 40);
   const auto f = make_builtin_field("x2y2");
   const FormulaField log_field("log(x)");  // NaN for x < 0
   try {

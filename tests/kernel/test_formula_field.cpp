@@ -18,10 +18,11 @@
 #endif
 
 #include "opd/formula_field.h"
+#include "test_support.h"
 
 namespace {
 
-const double kPi = std::acos(-1.0);
+using opd::test::kPi;
 
 double eval(const std::string& formula, double x = 0, double y = 0, double z = 0) {
   return opd::FormulaField(formula).value(x, y, z);
@@ -38,7 +39,7 @@ std::string construction_error(const std::string& formula) {
   return "";
 }
 
-using opd::test::Points;
+using opd::test::SamplePoints;
 using opd::test::random_points;
 
 }  // namespace
@@ -145,7 +146,7 @@ TEST_CASE("FormulaField: NaN and Inf propagate, evaluation does not throw") {
 
 TEST_CASE("FormulaField: a batch of 1000 points equals 1000 single-point evaluations") {
   const opd::FormulaField field("sin(pi*(x+0.5))*cos(pi*y) + exp(z)*x^3 - 1/(1+y^2)");
-  const Points p = random_points(1000, 1.0, 21);
+  const SamplePoints p = random_points(1000, 1.0, 21);
   std::vector<double> batch(p.size());
   field.values(p.batch3(), batch.data());
   for (int k = 0; k < p.size(); ++k) {
@@ -158,7 +159,7 @@ TEST_CASE("FormulaField: finite-difference derivatives of a polynomial") {
   // f = x^3 y - 2 x y^2 z + z^4 + 3 x z. Tolerances: gradient 1e-9, Hessian 1e-6,
   // relative to 1 + |exact| (see ScalarField for the error model).
   const opd::FormulaField field("x^3*y - 2*x*y^2*z + z^4 + 3*x*z");
-  const Points p = random_points(100, 1.0, 22);
+  const SamplePoints p = random_points(100, 1.0, 22);
   std::vector<double> g(3 * p.size()), h(6 * p.size());
   field.gradients(p.batch3(), g.data());
   field.hessians(p.batch3(), h.data());
@@ -174,7 +175,7 @@ TEST_CASE("FormulaField: finite-difference derivatives of a polynomial") {
 
 TEST_CASE("FormulaField: concurrent evaluation equals single-thread evaluation") {
   const opd::FormulaField field("x^4+y^4+(x-3)^2+(y-3)^2 + sin(7*z)*x*y");
-  const Points p = random_points(20000, 1.0, 23);
+  const SamplePoints p = random_points(20000, 1.0, 23);
   std::vector<double> serial(p.size());
   field.values(p.batch3(), serial.data());
 

@@ -11,18 +11,14 @@
 #include <unistd.h>
 
 #include "opd/mesh_reader.h"
+#include "test_support.h"
 
 using namespace opd;
 
 namespace {
 
-std::string data(const std::string& name) { return std::string(OPD_TEST_DATA) + "/" + name; }
-
-std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = "/tmp/opd_test_" + std::to_string(::getpid()) + "_" + name;
-  std::ofstream(path) << text;
-  return path;
-}
+using opd::test::data;
+using opd::test::write_temp;
 
 void check_error(const std::string& name, const std::string& text, int line, const std::string& what) {
   const std::string path = write_temp(name, text);

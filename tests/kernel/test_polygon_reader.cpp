@@ -8,16 +8,13 @@
 
 #include "opd/polygon_reader.h"
 #include "opd/power_diagram.h"
+#include "test_support.h"
 
 using namespace opd;
 
 namespace {
 
-std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = "/tmp/opd_test_" + std::to_string(::getpid()) + "_" + name;
-  std::ofstream(path) << text;
-  return path;
-}
+using opd::test::write_temp;
 
 // read_polygon_file(text) throws, its message starting with "FILE:LINE:" and containing `what`.
 void check_error(const std::string& text, int line, const std::string& what) {

@@ -14,6 +14,7 @@
 #include "opd/polygon_reader.h"
 #include "opd/power_diagram.h"
 #include "oracle/brute_force_cells.h"
+#include "test_support.h"
 
 using namespace opd;
 
@@ -450,7 +451,7 @@ TEST_CASE("domain specs parse strictly") {
 
 namespace {
 
-std::string data(const std::string& name) { return std::string(OPD_TEST_DATA) + "/" + name; }
+using opd::test::data;
 
 // Sum over all cells of the facets on the domain boundary (each counted once).
 template <int D>

@@ -68,7 +68,7 @@ class PartialField final : public opd::ScalarField {
   std::string description() const override { return "partial"; }
 };
 
-using opd::test::Points;
+using opd::test::SamplePoints;
 using opd::test::random_points;
 
 }  // namespace
@@ -84,7 +84,7 @@ TEST_CASE("ScalarField::value is one values() call at (x, y, z), z defaulting to
 
 TEST_CASE("default gradients: central differences to about 1e-10") {
   SmoothField f;
-  const Points p = random_points(200, 1.0, 1);
+  const SamplePoints p = random_points(200, 1.0, 1);
   std::vector<double> g(3 * p.x.size());
   f.gradients(p.batch3(), g.data());
   double worst = 0;
@@ -99,7 +99,7 @@ TEST_CASE("default gradients: central differences to about 1e-10") {
 
 TEST_CASE("default hessians: second central differences to about 1e-8") {
   SmoothField f;
-  const Points p = random_points(200, 1.0, 2);
+  const SamplePoints p = random_points(200, 1.0, 2);
   std::vector<double> h(6 * p.x.size());
   f.hessians(p.batch3(), h.data());
   double worst = 0;
@@ -113,7 +113,7 @@ TEST_CASE("default hessians: second central differences to about 1e-8") {
 
 TEST_CASE("default derivatives on a 2D batch: (x, y) part at z = 0, z components zero") {
   SmoothField f;
-  const Points p = random_points(50, 1.0, 3);
+  const SamplePoints p = random_points(50, 1.0, 3);
   // NaN-filled, so that an entry left unwritten fails.
   std::vector<double> g(3 * p.x.size(), std::nan("")), h(6 * p.x.size(), std::nan(""));
   f.gradients(p.batch2(), g.data());
@@ -158,7 +158,7 @@ TEST_CASE("default derivatives scale the step with |coordinate|") {
 
 TEST_CASE("default derivatives evaluate in batches and do not depend on the batch split") {
   SmoothField f;
-  const Points p = random_points(1000, 1.0, 4);
+  const SamplePoints p = random_points(1000, 1.0, 4);
   std::vector<double> g(3000), h(6000);
   f.calls = 0;
   f.gradients(p.batch3(), g.data());

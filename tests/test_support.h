@@ -1,0 +1,24 @@
+// Helpers that several suites share, defined once: the suites are compiled as
+// a few unity files (tests/CMakeLists.txt), where file-local copies would clash.
+#pragma once
+
+#include <cmath>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+namespace opd::test {
+
+inline const double kPi = std::acos(-1.0);
+
+// The path of a file of tests/data.
+inline std::string data(const std::string& name) { return std::string(OPD_TEST_DATA) + "/" + name; }
+
+// Writes `text` to a file of /tmp named after this process and `name`; returns its path.
+inline std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = "/tmp/opd_test_" + std::to_string(::getpid()) + "_" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+}  // namespace opd::test
