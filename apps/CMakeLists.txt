@@ -9,9 +9,12 @@ target_link_libraries(opd PRIVATE opd::kernel opd::optimizer CLI11::CLI11 nlohma
 # includes it: 20 s of a trivial app, most of it code generation, which a
 # precompiled header would not save. The seven files that include it build as
 # one unity file: Release, 55 s of CPU instead of 190 s (two unity files took
-# 84 s together).
+# 84 s together). The other files (output writers, mesh analysis) form a
+# second one: 20 s instead of 67 s, mostly headers parsed once instead of 15 times.
 if(OPD_UNITY_BUILD)
   set_target_properties(opd PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  get_target_property(opd_app_sources opd SOURCES)
+  set_source_files_properties(${opd_app_sources} PROPERTIES UNITY_GROUP output)
   set_source_files_properties(main.cpp commands.cpp cells_command.cpp presets_command.cpp
                               mesh_command.cpp energy_command.cpp metrics_command.cpp
                               PROPERTIES UNITY_GROUP cli)
