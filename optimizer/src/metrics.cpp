@@ -39,8 +39,10 @@ CellMetrics cell_metrics(const PowerDiagram<D>& diagram, const ScalarField& f, c
   const double nan = std::numeric_limits<double>::quiet_NaN();
   CellMetrics m{std::vector<double>(n, nan), std::vector<double>(n, nan), std::vector<double>(n, nan)};
   const SimplexRule& rule = D == 2 ? triangle_rule(quadrature_degree) : tetrahedron_rule(quadrature_degree);
+  constexpr int kEntries = D * (D + 1) / 2;  // distinct entries of a symmetric D x D matrix
+  constexpr int kRow = kEntries + D;
   QuadraturePoints q, corners;
-  std::vector<double> h, r, hc;
+  std::vector<double> h, r, hc, rows;
   for (int i = 0; i < n; ++i) {
     const CellView<D> cell = diagram.cell(i);
     if (cell.empty || !(cell.measure > 0)) continue;
@@ -60,21 +62,41 @@ CellMetrics cell_metrics(const PowerDiagram<D>& diagram, const ScalarField& f, c
     rho_mean /= cell.measure;
     const SymmetricEigen<D> eigen = symmetric_eigen<D>(mean);
     const Vec<D> values = eigen.values.cwiseAbs();
-    const Matrix<D> absolute = eigen.vectors * values.asDiagonal() * eigen.vectors.transpose();
     const double det = values.prod();
-    // Vertices (and the centroid) for the max-over-pairs measures.
+    // Vertices (and the centroid) for the max-over-pairs measures, one flat row each:
+    // H's distinct entries, off-diagonals times sqrt 2, so that row distances are
+    // Frobenius norms; then the point mapped by R^T, R R^T = |Hbar|, so that squared
+    // distances are (x-y)^T |Hbar| (x-y). A restricted cell lists the vertices of all
+    // its pieces (hundreds for a few sites on a fine mesh): the pair loop is then the
+    // whole cost, and it does nothing else.
     corners.clear();
     for (int v = 0; v < cell.vertex_count; ++v) push(corners, cell.vertex[v].data(), D);
     push(corners, cell.centroid.data(), D);
     hc.resize(6 * corners.size());
     f.hessians(batch_of<D>(corners), hc.data());
-    double variation = 0, diameter2 = 0;
-    for (int a = 0; a < corners.size(); ++a)
+    const Matrix<D> root = eigen.vectors * values.cwiseSqrt().asDiagonal();
+    rows.resize(std::size_t(kRow) * corners.size());
+    for (int a = 0; a < corners.size(); ++a) {
+      double* row = &rows[std::size_t(kRow) * a];
+      const double* h_a = &hc[6 * a];
+      for (int j = 0; j < D; ++j) row[j] = h_a[j];
+      for (int j = D; j < kEntries; ++j) row[j] = std::sqrt(2.0) * h_a[j + 3 - D];
+      const Vec<D> mapped = root.transpose() * point_of<D>(corners, a);
+      for (int j = 0; j < D; ++j) row[kEntries + j] = mapped[j];
+    }
+    double variation2 = 0, diameter2 = 0;
+    for (int a = 0; a < corners.size(); ++a) {
+      const double* row_a = &rows[std::size_t(kRow) * a];
       for (int b = a + 1; b < corners.size(); ++b) {
-        variation = std::max(variation, (hessian_matrix<D>(&hc[6 * a]) - hessian_matrix<D>(&hc[6 * b])).norm());
-        const Vec<D> d = point_of<D>(corners, a) - point_of<D>(corners, b);
-        diameter2 = std::max(diameter2, d.dot(absolute * d));
+        const double* row_b = &rows[std::size_t(kRow) * b];
+        double h2 = 0, x2 = 0;
+        for (int j = 0; j < kEntries; ++j) h2 += (row_a[j] - row_b[j]) * (row_a[j] - row_b[j]);
+        for (int j = kEntries; j < kRow; ++j) x2 += (row_a[j] - row_b[j]) * (row_a[j] - row_b[j]);
+        variation2 = std::max(variation2, h2);
+        diameter2 = std::max(diameter2, x2);
       }
+    }
+    const double variation = std::sqrt(variation2);
     m.hessian_variation[i] = variation;
     m.shape_ratio[i] = det > 0 ? std::sqrt(diameter2) / std::pow(cell.measure * std::sqrt(det), 1.0 / D) : nan;
     m.modified_area[i] = std::pow(std::pow(rho_mean, D) * det, 1.0 / (D + 2)) * cell.measure;
