@@ -31,11 +31,13 @@ test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
 # The whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer
-# (any report fails the test), in its own build tree.
+# (any report fails the test), in its own build tree. The libraries compile as
+# unity files too (CMAKE_UNITY_BUILD; as in the fuzz tree): these trees are
+# built whole, once, in CI.
 SANITIZE_BUILD ?= build-sanitize
 test-sanitize: deps
 	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS=-O1 \
-	  -DOPD_SANITIZE=ON -DOPD_BUILD_BENCH=OFF
+	  -DOPD_SANITIZE=ON -DOPD_BUILD_BENCH=OFF -DCMAKE_UNITY_BUILD=ON
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
 	cd $(SANITIZE_BUILD) && ctest --output-on-failure -j $(JOBS)
 
@@ -58,7 +60,8 @@ deps-fuzz:
 fuzz: deps deps-fuzz
 	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
 	  -DCMAKE_CXX_FLAGS=-O1 -DOPD_FUZZ=ON -DOPD_WITH_OPENMP=OFF \
-	  -DOPD_BUILD_TESTS=OFF -DOPD_BUILD_APPS=OFF -DOPD_BUILD_BENCH=OFF -DOPD_INSTALL=OFF
+	  -DOPD_BUILD_TESTS=OFF -DOPD_BUILD_APPS=OFF -DOPD_BUILD_BENCH=OFF -DOPD_INSTALL=OFF \
+	  -DCMAKE_UNITY_BUILD=ON
 	cmake --build $(FUZZ_BUILD) -j $(JOBS)
 	@mkdir -p $(FUZZ_BUILD)/artifacts
 	@for h in $(FUZZ_HARNESSES); do \

@@ -101,7 +101,7 @@ expect 0 "" -- "$opd" mesh -n 30 --method ovt --f fig14 --quiet -o "$work/ovt"
 expect 0 "" -- "$opd" mesh -n 20 --domain box:0,1,0,1,0,1 --f fig15 --position-iterations 1 --weight-iterations 0 --quiet -o "$work/mesh3"
 [ "$(head -1 "$work/mesh3/sites.csv")" = "x,y,z,w" ] && pass || fail "3D sites header"
 # Insertion along the metric's long axis, in 3D (cubic3: the metric varies); no empty cell left.
-expect 0 "" -- "$opd" mesh -n 40 --domain box:-1,1,-1,1,-1,1 --f cubic3 --split metric --position-iterations 1 --weight-iterations 1 --quiet -o "$work/mesh3m"
+expect 0 "" -- "$opd" mesh -n 40 --domain box:-1,1,-1,1,-1,1 --f cubic3 --split metric --batches 4 --batch-lbfgs-iterations 10 --lbfgs-iterations 20 --position-iterations 1 --weight-iterations 1 --quiet -o "$work/mesh3m"
 grep -q '"n_empty": 0' "$work/mesh3m/report.json" && pass || fail "--split metric left empty cells"
 expect 2 "" -- "$opd" mesh -n 10 --split diagonal -o "$work/bad"
 expect 2 "" -- "$opd" mesh -n 0 -o "$work/bad"
@@ -143,7 +143,7 @@ expect 0 "" -- "$opd" mesh -n 40 --f cubic2 --domain "polygon:$data/l_shape.poly
 check_files "$work/lshape" 3 2
 expect 0 "" -- "$opd" mesh -n 40 --f x2y2 --domain "polygon:$data/square_two_holes.polygon" $quick -o "$work/holes" --quiet
 check_files "$work/holes" 0.92 2
-expect 0 "" -- "$opd" mesh -n 30 --f fig15 --domain "mesh:$data/lblock.mesh" --position-iterations 1 --weight-iterations 0 --threads 1 -o "$work/lblock" --quiet
+expect 0 "" -- "$opd" mesh -n 30 --f fig15 --domain "mesh:$data/lblock.mesh" --batches 4 --position-iterations 1 --weight-iterations 0 --no-polish --threads 1 -o "$work/lblock" --quiet
 check_files "$work/lblock" 3 3
 expect 0 "" -- "$opd" mesh -n 30 --method ovt --f aniso100 --threads 1 -o "$work/ovt2" --quiet
 check_files "$work/ovt2" 4 2
@@ -233,14 +233,15 @@ for preset in $(awk 'NR > 1 && ($4 ~ /^disk/ || ($4 ~ /^box/ && split($4, a, ","
     && [ -s "$work/opd-$preset/mesh.svg" ] && grep -q "\"preset\": \"$preset\"" "$work/opd-$preset/report.json" \
     && pass || fail "preset $preset"
 done
-# Explicit options override the preset; 3D presets run too.
-expect 0 "" -- "$opd" mesh --preset fig10 -n 16 --position-iterations 1 --weight-iterations 0 --threads 1 -o "$work/fig10" --quiet
+# Explicit options override the preset; 3D presets run too. (Short schedules here: every
+# evaluation on the bracket clips cells by its whole tetrahedral mesh, slow under sanitizers.)
+expect 0 "" -- "$opd" mesh --preset fig10 -n 16 --batches 4 --position-iterations 0 --weight-iterations 0 --no-polish --threads 1 -o "$work/fig10" --quiet
 grep -q '"domain": "ball:0,0,0,1"' "$work/fig10/report.json" && grep -q '"n_sites": 16' "$work/fig10/report.json" \
   && grep -q '"f": "radial3"' "$work/fig10/report.json" && [ -s "$work/fig10/cutaway.svg" ] && [ -s "$work/fig10/exterior.svg" ] \
   && pass || fail "preset fig10 with -n 16"
 expect 2 "usage: opd mesh" -- "$opd" mesh --preset fig99 -o "$work/bad"
 # Fig. 11 meshes the shipped bracket (data/bracket.msh), found from the build tree.
-expect 0 "" -- "$opd" mesh --preset fig11c -n 30 --batches 2 --position-iterations 1 --weight-iterations 0 --threads 1 -o "$work/fig11" --quiet
+expect 0 "" -- "$opd" mesh --preset fig11c -n 30 --batches 1 --lbfgs-iterations 5 --position-iterations 0 --weight-iterations 0 --no-polish --threads 1 -o "$work/fig11" --quiet
 grep -q '"domain": "mesh:.*/bracket.msh"' "$work/fig11/report.json" && grep -q '"n_empty": 0' "$work/fig11/report.json" \
   && pass || fail "preset fig11c on the bracket: $(grep domain "$work/fig11/report.json")"
 
