@@ -19,7 +19,7 @@ install_missing = missing=""; for p in $(1); do \
 	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
 	fi
 
-.PHONY: run test test-sanitize fuzz build deps deps-fuzz bench clean
+.PHONY: run test test-sanitize fuzz build deps deps-sanitize deps-fuzz bench clean
 
 # The default mesh: 100x^2+y^2 on [-1,1]^2, 1000 sites (about a minute on 2 cores).
 run: build
@@ -30,14 +30,23 @@ run: build
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
-# The whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer
-# (any report fails the test), in its own build tree. The libraries compile as
-# unity files too (CMAKE_UNITY_BUILD; as in the fuzz tree): these trees are
-# built whole, once, in CI.
+# The doctest suites again under AddressSanitizer + UndefinedBehaviorSanitizer
+# (any report fails the test), in their own tree, built to fit CI's 20 minutes
+# (measured on 2 cores: gcc -O1 -g took 14 min to build it, the whole CI 31):
+# clang, line tables only, the libraries as unity files of 4 (both cores busy);
+# the command line is left out (its parsers are fuzzed under the same
+# sanitizers, below; test_cli.sh runs it in the Release tree), and the heaviest
+# cases run smaller (tests/test_support.h, kSanitized).
 SANITIZE_BUILD ?= build-sanitize
-test-sanitize: deps
-	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS=-O1 \
-	  -DOPD_SANITIZE=ON -DOPD_BUILD_BENCH=OFF -DCMAKE_UNITY_BUILD=ON
+SANITIZE_PACKAGES = clang libclang-rt-14-dev libomp-14-dev
+deps-sanitize:
+	@$(call install_missing,$(SANITIZE_PACKAGES))
+
+test-sanitize: deps deps-sanitize
+	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
+	  "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -gline-tables-only -Wno-pass-failed" \
+	  -DOPD_SANITIZE=ON -DOPD_BUILD_APPS=OFF -DOPD_BUILD_BENCH=OFF \
+	  -DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=4
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
 	cd $(SANITIZE_BUILD) && ctest --output-on-failure -j $(JOBS)
 
@@ -59,9 +68,9 @@ deps-fuzz:
 
 fuzz: deps deps-fuzz
 	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
-	  -DCMAKE_CXX_FLAGS=-O1 -DOPD_FUZZ=ON -DOPD_WITH_OPENMP=OFF \
+	  "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -gline-tables-only" -DOPD_FUZZ=ON -DOPD_WITH_OPENMP=OFF \
 	  -DOPD_BUILD_TESTS=OFF -DOPD_BUILD_APPS=OFF -DOPD_BUILD_BENCH=OFF -DOPD_INSTALL=OFF \
-	  -DCMAKE_UNITY_BUILD=ON
+	  -DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=4
 	cmake --build $(FUZZ_BUILD) -j $(JOBS)
 	@mkdir -p $(FUZZ_BUILD)/artifacts
 	@for h in $(FUZZ_HARNESSES); do \

@@ -7,7 +7,23 @@
 #include <string>
 #include <unistd.h>
 
+#if defined(__SANITIZE_ADDRESS__)
+#define OPD_TEST_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define OPD_TEST_SANITIZED 1
+#endif
+#endif
+
 namespace opd::test {
+
+// Built with AddressSanitizer (make test-sanitize): about 10-20x slower, so the
+// heaviest cases run smaller there (each says how).
+#ifdef OPD_TEST_SANITIZED
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
 
 inline const double kPi = std::acos(-1.0);
 

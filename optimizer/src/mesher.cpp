@@ -110,6 +110,19 @@ class Race {
   std::vector<double> energy_;  // written before stopped_ is published
 };
 
+// Tells the race that trial t stopped, whatever ends its search (an exception
+// too: the others would wait for it forever). At namespace scope because clang
+// 14 rejects a local class's destructor inside an OpenMP loop of a template.
+struct RaceFinish {
+  Race& race;
+  int t;
+  bool publish;
+  LocalSearchResult result;
+  ~RaceFinish() {
+    if (publish) race.finish(t, result.evaluations, result.energy);
+  }
+};
+
 // The threads a run may use: `requested`, or all of OpenMP's (0).
 int total_threads(int requested) {
 #ifdef _OPENMP
@@ -490,16 +503,7 @@ class Mesher {
 #endif
       for (int t = 0; t < count; ++t) {
         try {
-          // Whatever happens, the others must learn that t stopped.
-          struct Finish {
-            Race& race;
-            int t;
-            bool publish;
-            LocalSearchResult r;
-            ~Finish() {
-              if (publish) race.finish(t, r.evaluations, r.energy);
-            }
-          } finish{race, t, together, LocalSearchResult{std::numeric_limits<double>::infinity(), 0, 0, false}};
+          RaceFinish finish{race, t, together, LocalSearchResult{std::numeric_limits<double>::infinity(), 0, 0, false}};
           std::function<bool(int, double)> proceed;
           if (together)
             proceed = [&race, &stopped, t](int k, double best) {
@@ -507,9 +511,9 @@ class Mesher {
               stopped[t] = 1;
               return false;
             };
-          finish.r = trial_search(trials_[t], with_weights, threads, std::move(proceed),
-                                  cut && !together ? &snapshots[t] : nullptr);
-          length[t] = finish.r.evaluations;
+          finish.result = trial_search(trials_[t], with_weights, threads, std::move(proceed),
+                                       cut && !together ? &snapshots[t] : nullptr);
+          length[t] = finish.result.evaluations;
         } catch (...) {
           failure[t] = std::current_exception();
         }

@@ -24,24 +24,12 @@
 
 #include "opd/power_diagram.h"
 #include "oracle/brute_force_cells.h"
-
-#if defined(__SANITIZE_ADDRESS__)
-#define OPD_TEST_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define OPD_TEST_SANITIZED 1
-#endif
-#endif
+#include "test_support.h"
 
 using namespace opd;
+using opd::test::kSanitized;
 
 namespace {
-
-#ifdef OPD_TEST_SANITIZED
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
 
 template <int D>
 struct Sites {
@@ -147,13 +135,15 @@ void compare_cell(const oracle::OracleCell& got, const oracle::OracleCell& o, do
           1e-9 * std::pow(mean_measure, 1.0 / D) * std::max(1.0, mean_measure / o.measure));
   for (const auto& [j, m] : o.facets) {
     if (m < kRoundingFacet * typical_facet) continue;
-    CAPTURE(j);
+    const int neighbour = j;  // CAPTURE takes no structured binding (clang 14)
+    CAPTURE(neighbour);
     REQUIRE(got.facets.count(j));
     CHECK(std::abs(got.facets.at(j) - m) <= loose * 1e-9 * std::max(m, typical_facet * 1e-3));
   }
   for (const auto& [j, m] : got.facets) {
     if (m < kRoundingFacet * typical_facet) continue;
-    CAPTURE(j);
+    const int neighbour = j;  // CAPTURE takes no structured binding (clang 14)
+    CAPTURE(neighbour);
     CHECK(o.facets.count(j));
   }
 }

@@ -118,13 +118,15 @@ void compare_with_oracle(const Config<D>& c, const Domain<D>& domain, const std:
     const bool neighbours_only = !domain.is_convex();
     for (const auto& [j, m] : o.facets) {
       if (m < kTinyFacet * typical_facet || (neighbours_only && j < 0)) continue;
-      CAPTURE(j);
+      const int neighbour = j;  // CAPTURE takes no structured binding (clang 14)
+      CAPTURE(neighbour);
       REQUIRE(got.count(j));
       CHECK(std::abs(got.at(j) - m) <= 1e-9 * std::max(m, typical_facet * 1e-3));
     }
     for (const auto& [j, m] : got) {
       if (m < kTinyFacet * typical_facet || (neighbours_only && j < 0)) continue;
-      CAPTURE(j);
+      const int neighbour = j;  // CAPTURE takes no structured binding (clang 14)
+      CAPTURE(neighbour);
       CHECK(o.facets.count(j));
     }
   }

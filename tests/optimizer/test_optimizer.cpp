@@ -14,8 +14,10 @@
 #include "opd/mesher.h"
 #include "opd/ovt.h"
 #include "opd/site_operations.h"
+#include "test_support.h"
 
 using namespace opd;
+using opd::test::kSanitized;
 
 namespace {
 
@@ -370,7 +372,10 @@ TEST_CASE("losing MCM trials are cut the same way in lockstep and afterwards, wh
   // snapshots. Both must give the same sites, cuts and evaluation counts.
   const auto f = make_builtin_field("cubic2");
   const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
+  // Two trials already take both paths (1 thread: cut afterwards; 2 and 3: lockstep);
+  // under sanitizers, where this case is the second slowest, only they run.
   for (const int trials : {2, 3}) {
+    if (kSanitized && trials == 3) break;
     MesherOptions o = short_schedule(120, 4);
     o.mcm_trials = trials;
     std::vector<MeshResult<2>> runs;
@@ -457,6 +462,9 @@ TEST_CASE("end to end: x^2 + y^2 reaches the hexagonal lattice's energy, aniso10
   MESSAGE("100x^2+y^2, n=200: E = " << a.energy << " (frame " << a.frame_stretch << ":1), 40x5 grid " << grid);
   CHECK(a.frame_stretch == doctest::Approx(10));
   CHECK(a.energy <= 0.9 * grid);
+  // The comparisons below are claims about the pipelines, not about memory: their two
+  // runs (converged batches) take 80% of this case, so sanitizer builds skip them.
+  if (kSanitized) return;
   o.metric_frame = false;
   o.batch_lbfgs_iterations = 0;
   const MeshResult<2> plain = optimal_power_diagram<2>(square, *aniso, nullptr, o);

@@ -50,7 +50,11 @@ void check_facet_symmetry(const std::vector<OracleCell>& cells) {
   const int n = static_cast<int>(cells.size());
   for (int i = 0; i < n; ++i) {
     CHECK(cells[i].empty == cells[i].facets.empty());
-    for (const auto& [j, size] : cells[i].facets) {
+    for (const auto& facet : cells[i].facets) {
+      // Named copies, not a structured binding: clang 14 cannot capture one
+      // in REQUIRE_MESSAGE's lambda.
+      const int j = facet.first;
+      const double size = facet.second;
       CHECK(size > 0);
       if (j == -1) continue;
       REQUIRE(j >= 0);
