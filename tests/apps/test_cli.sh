@@ -233,14 +233,15 @@ for preset in $(awk 'NR > 1 && ($4 ~ /^disk/ || ($4 ~ /^box/ && split($4, a, ","
     && [ -s "$work/opd-$preset/mesh.svg" ] && grep -q "\"preset\": \"$preset\"" "$work/opd-$preset/report.json" \
     && pass || fail "preset $preset"
 done
-# Explicit options override the preset; 3D presets run too. (Short schedules here: every
-# evaluation on the bracket clips cells by its whole tetrahedral mesh, slow under sanitizers.)
+# Explicit options override the preset; 3D presets run too (on short schedules: 3D runs
+# dominated this script's time).
 expect 0 "" -- "$opd" mesh --preset fig10 -n 16 --batches 4 --position-iterations 0 --weight-iterations 0 --no-polish --threads 1 -o "$work/fig10" --quiet
 grep -q '"domain": "ball:0,0,0,1"' "$work/fig10/report.json" && grep -q '"n_sites": 16' "$work/fig10/report.json" \
   && grep -q '"f": "radial3"' "$work/fig10/report.json" && [ -s "$work/fig10/cutaway.svg" ] && [ -s "$work/fig10/exterior.svg" ] \
   && pass || fail "preset fig10 with -n 16"
 expect 2 "usage: opd mesh" -- "$opd" mesh --preset fig99 -o "$work/bad"
-# Fig. 11 meshes the shipped bracket (data/bracket.msh), found from the build tree.
+# Fig. 11 meshes the shipped bracket (data/bracket.msh), found from the build tree. With 30
+# sites every cell is clipped by much of the tetrahedral mesh, so one batch, 5 iterations.
 expect 0 "" -- "$opd" mesh --preset fig11c -n 30 --batches 1 --lbfgs-iterations 5 --position-iterations 0 --weight-iterations 0 --no-polish --threads 1 -o "$work/fig11" --quiet
 grep -q '"domain": "mesh:.*/bracket.msh"' "$work/fig11/report.json" && grep -q '"n_empty": 0' "$work/fig11/report.json" \
   && pass || fail "preset fig11c on the bracket: $(grep domain "$work/fig11/report.json")"
