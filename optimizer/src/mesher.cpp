@@ -378,8 +378,12 @@ class Mesher {
         s.shapes[old + k] = s.shapes[host];
       }
       perturb_positions<D>(s.sites, s.shapes, o_.lambda, domain_.bounding_box(), random_);
+      // The last batch stops by the MCM trials' rules: the Monte-Carlo stage
+      // perturbs every site next, and `polish` converges the end result.
       const bool last = s.sites.cols() == n;
-      energy_value_ = search(s, false, threads, last ? 0 : o_.batch_lbfgs_iterations).energy;
+      const LocalSearchOptions trial = trial_options();
+      energy_value_ = last ? search(s, false, threads, o_.mcm_lbfgs_iterations, &trial).energy
+                           : search(s, false, threads, o_.batch_lbfgs_iterations).energy;
       report(round);
     }
   }

@@ -92,8 +92,9 @@ def with_vtk():
     sizes.Update()
     data = sizes.GetOutput().GetCellData().GetArray("Area" if dim == 2 else "Volume")
     total = sum(data.GetValue(c) for c in range(data.GetNumberOfTuples()))
-    # VTK's own cells, faces as VTK hands them out: orientation by the divergence theorem.
-    negative = 0
+    # VTK's own cells, faces as VTK hands them out: each cell's volume by the
+    # divergence theorem over them (sign: orientation), against the filter's.
+    negative, faces_total, gained = 0, 0.0, 0
     if dim == 3:
         for c in range(grid.GetNumberOfCells()):
             cell = grid.GetCell(c)
@@ -101,23 +102,33 @@ def with_vtk():
             for k in range(cell.GetNumberOfFaces()):
                 face = cell.GetFace(k)
                 faces.append([face.GetPoints().GetPoint(j) for j in range(face.GetNumberOfPoints())])
-            if polyhedron_volume(faces) <= 0:
+            volume = polyhedron_volume(faces)
+            faces_total += volume
+            if volume <= 0:
                 negative += 1
+            if data.GetValue(c) > volume + 1e-12 * max(1.0, volume):
+                gained += 1
     ids = grid.GetCellData().GetArray("site_id")
     site_ids = [int(ids.GetValue(c)) for c in range(ids.GetNumberOfTuples())]
     print("vtk %s: %d cells, total measure %.15g (vtkCellSizeFilter)%s" %
           (vtkVersion.GetVTKVersion(), grid.GetNumberOfCells(), total,
-           ", %d cells with inward faces" % negative if dim == 3 else ""))
-    # vtkCellSizeFilter integrates a polyhedron over its own tetrahedralization of
-    # the points, which loses slivers between nearly coplanar faces: 2 of 115
-    # cells of the tetrahedral L-block, 5e-4 and 9e-4 of their volume, 7e-6 of the total
-    # (their faces are planar and outward; the divergence theorem over the same
-    # faces, check_mesh_files.py, agrees with our measures to 1e-9). So 3D
-    # totals are compared at 1e-4, 2D ones at 1e-9.
-    tolerance = 1e-9 if dim == 2 else 1e-4
-    if grid.GetNumberOfCells() != n_cells or not close(total, domain_measure, tolerance) or negative:
-        failures.append("vtk: %d cells, total %r, %d inward (expected %d, %r)" %
-                        (grid.GetNumberOfCells(), total, negative, n_cells, domain_measure))
+           ", %.15g over VTK's faces, %d cells with inward faces" % (faces_total, negative)
+           if dim == 3 else ""))
+    # vtkCellSizeFilter integrates a polyhedron over a tetrahedralization of its
+    # points (vtkOrderedTriangulator), which drops slivers under nearly coplanar
+    # neighbouring faces: 2 of 115 cells of the tetrahedral L-block lost 5e-4 and
+    # 9e-4 of their volume (7e-6 of the total); with other sites 4 of 122 lost up
+    # to 2% (3.1e-4 of the total). It only ever drops volume. So in 3D the faces
+    # VTK read must give the domain's volume to 1e-9, the filter may only lose
+    # volume, and its total is held to 1e-3; 2D areas to 1e-9.
+    if dim == 3 and (not close(faces_total, domain_measure) or negative or gained):
+        failures.append("vtk: faces of %d cells enclose %r, %d inward, %d larger by the filter"
+                        " (expected %r)" % (grid.GetNumberOfCells(), faces_total, negative,
+                                            gained, domain_measure))
+    tolerance = 1e-9 if dim == 2 else 1e-3
+    if grid.GetNumberOfCells() != n_cells or not close(total, domain_measure, tolerance):
+        failures.append("vtk: %d cells, total %r (expected %d, %r)" %
+                        (grid.GetNumberOfCells(), total, n_cells, domain_measure))
     if site_ids != sorted(site_ids):
         failures.append("vtk: site ids not in order")
 

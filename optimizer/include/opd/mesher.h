@@ -116,9 +116,13 @@ struct MesherOptions {
   double mcm_remaining_fraction = 1e-3;
   bool polish = true;                // a full local search (positions and weights) after the MCM stages
   // L-BFGS iterations after each intermediate batch of the initialization (0:
-  // as `local`); the last batch always gets `local`'s. The next batch splits
-  // and perturbs the cells anyway, so converging them is wasted: 30 cuts the
-  // initialization's evaluations 4x at equal final energies (bench_paper).
+  // as `local`). The next batch splits and perturbs the cells anyway, so
+  // converging them is wasted: 30 cuts the initialization's evaluations 4x at
+  // equal final energies (bench_paper). The last batch is searched like an
+  // MCM trial (mcm_relative_decrease, mcm_remaining_fraction): converging it
+  // fully, as before, took 1.1-1.2x the time on Figs 12b and 15 at mean
+  // energies 0.08% lower (seeds 1-3), and made no difference beyond the seed
+  // spread in 2D (Figs 1b, 1c, 8, 9a, 9b, 13, seeds 1-6: -0.6%..+0.1%).
   int batch_lbfgs_iterations = 30;
   // Run the whole pipeline in the mean metric frame of f (metric_frame.h):
   // the same problem, in coordinates where the optimal cells are round on
