@@ -69,6 +69,9 @@ struct LocalSearchOptions {
 
 struct LocalSearchResult {
   double energy = 0;
+  // L-BFGS iterations of the attempts that returned; an attempt ended by an
+  // exception (a failed line search, `proceed`, remaining_fraction) adds none:
+  // LBFGSpp does not report its count then. `evaluations` counts every one.
   int iterations = 0;
   int evaluations = 0;
   bool line_search_failed = false;  // stopped by LBFGSpp; the best point seen is kept
