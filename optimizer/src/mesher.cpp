@@ -378,12 +378,15 @@ class Mesher {
         s.shapes[old + k] = s.shapes[host];
       }
       perturb_positions<D>(s.sites, s.shapes, o_.lambda, domain_.bounding_box(), random_);
-      // The last batch stops by the MCM trials' rules: the Monte-Carlo stage
-      // perturbs every site next, and `polish` converges the end result.
+      // The last batch stops by the MCM trials' rules when a Monte-Carlo stage
+      // (which perturbs every site) or the polish comes next; else it is the
+      // result, converged.
       const bool last = s.sites.cols() == n;
+      const bool refined_later = o_.polish || o_.position_cap(D) > 0 || o_.weight_iterations > 0;
       const LocalSearchOptions trial = trial_options();
-      energy_value_ = last ? search(s, false, threads, o_.mcm_lbfgs_iterations, &trial).energy
-                           : search(s, false, threads, o_.batch_lbfgs_iterations).energy;
+      energy_value_ = !last             ? search(s, false, threads, o_.batch_lbfgs_iterations).energy
+                      : refined_later ? search(s, false, threads, o_.mcm_lbfgs_iterations, &trial).energy
+                                      : search(s, false, threads).energy;
       report(round);
     }
   }

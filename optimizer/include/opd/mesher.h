@@ -119,7 +119,8 @@ struct MesherOptions {
   // as `local`). The next batch splits and perturbs the cells anyway, so
   // converging them is wasted: 30 cuts the initialization's evaluations 4x at
   // equal final energies (bench_paper). The last batch is searched like an
-  // MCM trial (mcm_relative_decrease, mcm_remaining_fraction): converging it
+  // MCM trial (mcm_relative_decrease, mcm_remaining_fraction) when a
+  // Monte-Carlo stage or the polish follows (else converged): converging it
   // fully, as before, took 1.1-1.2x the time on Figs 12b and 15 at mean
   // energies 0.08% lower (seeds 1-3), and made no difference beyond the seed
   // spread in 2D (Figs 1b, 1c, 8, 9a, 9b, 13, seeds 1-6: -0.6%..+0.1%).
