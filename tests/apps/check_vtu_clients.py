@@ -118,9 +118,11 @@ def with_vtk():
     # points (vtkOrderedTriangulator), which drops slivers under nearly coplanar
     # neighbouring faces: 2 of 115 cells of the tetrahedral L-block lost 5e-4 and
     # 9e-4 of their volume (7e-6 of the total); with other sites 4 of 122 lost up
-    # to 2% (3.1e-4 of the total). It only ever drops volume. So in 3D the faces
-    # VTK read must give the domain's volume to 1e-9, the filter may only lose
-    # volume, and its total is held to 1e-3; 2D areas to 1e-9.
+    # to 2% (3.1e-4 of the total). Each VTK cell is one convex part, and tetrahedra
+    # on its points lie inside it, so the filter can lose volume, never gain it.
+    # So in 3D the faces VTK read must enclose the domain's volume to 1e-9, no
+    # cell may come out larger by the filter, and its total is held to 1e-3;
+    # 2D areas to 1e-9.
     if dim == 3 and (not close(faces_total, domain_measure) or negative or gained):
         failures.append("vtk: faces of %d cells enclose %r, %d inward, %d larger by the filter"
                         " (expected %r)" % (grid.GetNumberOfCells(), faces_total, negative,
