@@ -378,15 +378,16 @@ class Mesher {
         s.shapes[old + k] = s.shapes[host];
       }
       perturb_positions<D>(s.sites, s.shapes, o_.lambda, domain_.bounding_box(), random_);
-      // The last batch stops by the MCM trials' rules when a Monte-Carlo stage
-      // (which perturbs every site) or the polish comes next; else it is the
-      // result, converged.
-      const bool last = s.sites.cols() == n;
-      const bool refined_later = o_.polish || o_.position_cap(D) > 0 || o_.weight_iterations > 0;
-      const LocalSearchOptions trial = trial_options();
-      energy_value_ = !last             ? search(s, false, threads, o_.batch_lbfgs_iterations).energy
-                      : refined_later ? search(s, false, threads, o_.mcm_lbfgs_iterations, &trial).energy
-                                      : search(s, false, threads).energy;
+      if (s.sites.cols() < n) {
+        energy_value_ = search(s, false, threads, o_.batch_lbfgs_iterations).energy;
+      } else if (o_.polish || o_.position_cap(D) > 0 || o_.weight_iterations > 0) {
+        // The last batch, with a Monte-Carlo stage (which perturbs every site)
+        // or the polish still to come: searched by the MCM trials' rules.
+        const LocalSearchOptions trial = trial_options();
+        energy_value_ = search(s, false, threads, o_.mcm_lbfgs_iterations, &trial).energy;
+      } else {
+        energy_value_ = search(s, false, threads).energy;  // the last batch is the result
+      }
       report(round);
     }
   }
