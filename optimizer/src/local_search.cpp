@@ -68,8 +68,9 @@ struct Objective {
     if (evaluations > 0 && options.proceed && !options.proceed(evaluations, best)) throw Stop{};
     const Eigen::Map<const Points<D>> sites(x.data(), D, n);
     const Eigen::VectorXd weights = options.optimize_weights ? Eigen::VectorXd(weight_scale * x.tail(n)) : fixed_weights;
-    diagram.compute(sites, weights, domain, DiagramOptions{options.energy.threads, 2.0});
     EnergyOptions energy = options.energy;
+    if (options.thread_budget) energy.threads = options.thread_budget();
+    diagram.compute(sites, weights, domain, DiagramOptions{energy.threads, 2.0});
     energy.gradient = grad != nullptr;
     evaluator.evaluate(diagram, sites, f, rho, energy, result);
     ++evaluations;

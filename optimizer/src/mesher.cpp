@@ -123,6 +123,39 @@ struct RaceFinish {
   }
 };
 
+// The threads of concurrent trials, shared among those still working: one
+// that finished hands its threads to the others. Results do not depend on
+// thread counts, so this changes only the time.
+class SharedThreads {
+ public:
+  SharedThreads(int total, int each, int working) : total_(total), each_(each), working_(working) {}
+  int share() const { return std::max(each_, total_ / std::max(1, working_.load(std::memory_order_relaxed))); }
+  std::function<int()> budget() const {
+    return [this] { return share(); };
+  }
+  void done() { working_.fetch_sub(1, std::memory_order_relaxed); }
+
+ private:
+  const int total_, each_;
+  std::atomic<int> working_;
+};
+
+// Lets parallel regions inside a parallel region run on a team of their own
+// while it lives (OpenMP's default runs them on the calling thread alone).
+// The setting is process-wide: meshes run at once from several threads of a
+// caller may restore it early, which costs time only.
+struct NestedParallelism {
+#ifdef _OPENMP
+  const int levels = omp_get_max_active_levels();
+  NestedParallelism() {
+    if (levels < 2) omp_set_max_active_levels(2);
+  }
+  ~NestedParallelism() {
+    if (levels < 2) omp_set_max_active_levels(levels);
+  }
+#endif
+};
+
 // The threads a run may use: `requested`, or all of OpenMP's (0).
 int total_threads(int requested) {
 #ifdef _OPENMP
@@ -452,12 +485,14 @@ class Mesher {
     return local;
   }
 
-  // A trial's local search; `proceed` and `snapshots` as in LocalSearchOptions.
+  // A trial's local search; `proceed`, `thread_budget` and `snapshots` as in
+  // LocalSearchOptions.
   LocalSearchResult trial_search(State<D>& trial, bool with_weights, int threads,
-                                 std::function<bool(int, double)> proceed,
+                                 std::function<bool(int, double)> proceed, std::function<int()> thread_budget,
                                  std::vector<SearchSnapshot>* snapshots) const {
     LocalSearchOptions local = trial_options();
     local.proceed = std::move(proceed);
+    local.thread_budget = std::move(thread_budget);
     local.snapshots = snapshots;
     return search(trial, with_weights, threads, o_.mcm_lbfgs_iterations, &local);
   }
@@ -465,10 +500,12 @@ class Mesher {
   // After its search: the trial's cells, and the revival of those it emptied,
   // searched by the trial's rules: a converged search there (150 L-BFGS
   // iterations) was 37% of Fig. 12b's position+weight stage (seed 1, 2
-  // threads: 305 of 823 evaluations, 45-70 per revival).
-  void settle(State<D>& trial, bool with_weights, int threads) const {
+  // threads: 305 of 823 evaluations, 45-70 per revival). The revival's
+  // search asks `thread_budget` for its threads.
+  void settle(State<D>& trial, bool with_weights, int threads, std::function<int()> thread_budget) const {
     analyze(trial, threads);
-    const LocalSearchOptions local = trial_options();
+    LocalSearchOptions local = trial_options();
+    local.thread_budget = std::move(thread_budget);
     revive_empty(trial, with_weights, threads, &local, o_.mcm_lbfgs_iterations);
   }
 
@@ -482,10 +519,15 @@ class Mesher {
   // back to the best point the lockstep would have kept: the same result.
   // Fig. 9a, 9b, 8, 1c (seeds 1-3): mean energies within -0.4%..+0.03% of
   // uncut trials, the evaluations the iterations wait for 10-18% fewer.
+  // A trial that stopped, or settled, hands its threads to the others
+  // (SharedThreads, through nested parallel regions): a lower trial goes on
+  // alone for 8-12% of the search evaluations of Figs 8, 9a and 12b (seed 1),
+  // a trial's revival of emptied cells for up to 60 evaluations on Fig. 10.
   void search_trials(bool with_weights, int requested, MeshStage& stage) {
     const int count = o_.mcm_trials;
-    const int concurrent = std::min(count, total_threads(requested));
-    const int threads = std::max(1, total_threads(requested) / concurrent);  // each trial's
+    const int total = total_threads(requested);
+    const int concurrent = std::min(count, total);
+    const int threads = std::max(1, total / concurrent);  // each trial's
     const bool cut = o_.mcm_cut_losers && count > 1;
     // An exception may not leave a parallel region: the first trial's is
     // rethrown after it (a NaN of f, say, is the same error either way).
@@ -495,6 +537,8 @@ class Mesher {
     std::vector<std::uint8_t> stopped(count, 0);
     Race race(count);
     bool lockstep = false;
+    [[maybe_unused]] const NestedParallelism nested;
+    SharedThreads searching(total, threads, count), settling(total, threads, count);
 #ifdef _OPENMP
 #pragma omp parallel num_threads(concurrent) if (concurrent > 1)
 #endif
@@ -519,12 +563,13 @@ class Mesher {
               stopped[t] = 1;
               return false;
             };
-          finish.result = trial_search(trials_[t], with_weights, threads, std::move(proceed),
+          finish.result = trial_search(trials_[t], with_weights, threads, std::move(proceed), searching.budget(),
                                        cut && !together ? &snapshots[t] : nullptr);
           length[t] = finish.result.evaluations;
         } catch (...) {
           failure[t] = std::current_exception();
         }
+        searching.done();
       }
     }
     for (const std::exception_ptr& e : failure)
@@ -536,10 +581,11 @@ class Mesher {
 #endif
     for (int t = 0; t < count; ++t) {
       try {
-        settle(trials_[t], with_weights, threads);
+        settle(trials_[t], with_weights, threads, settling.budget());
       } catch (...) {
         failure[t] = std::current_exception();
       }
+      settling.done();
     }
     for (const std::exception_ptr& e : failure)
       if (e) std::rethrow_exception(e);

@@ -91,6 +91,28 @@ TEST_CASE("local search lowers the energy from a random start, and never raises 
   CHECK(local_search<3>(x3, w3, cube, *g, nullptr, LocalSearchOptions{}).energy < 0.8 * start3);
 }
 
+TEST_CASE("a thread budget changing between evaluations changes nothing but the threads") {
+  // The Monte-Carlo trials hand a stopped trial's threads to the others mid-search.
+  const auto f = make_builtin_field("fig15");
+  const Domain3 cube = Domain3::box(Vec3(-1, -1, -1), Vec3(1, 1, 1));
+  const Points<3> start = random_sites<3>(cube, 80, 5);
+  LocalSearchOptions o;
+  o.optimize_weights = true;
+  o.max_iterations = 20;
+  o.energy.threads = 1;
+  Points<3> fixed = start, varied = start;
+  Eigen::VectorXd w_fixed = Eigen::VectorXd::Zero(80), w_varied = w_fixed;
+  const LocalSearchResult a = local_search<3>(fixed, w_fixed, cube, *f, nullptr, o);
+  int asked = 0;
+  o.thread_budget = [&asked] { return 1 + asked++ % 3; };
+  const LocalSearchResult b = local_search<3>(varied, w_varied, cube, *f, nullptr, o);
+  CHECK(asked == b.evaluations);  // asked before every evaluation
+  CHECK(b.evaluations == a.evaluations);
+  CHECK(b.energy == a.energy);
+  CHECK((varied - fixed).cwiseAbs().maxCoeff() == 0);
+  CHECK((w_varied - w_fixed).cwiseAbs().maxCoeff() == 0);
+}
+
 TEST_CASE("the remaining decrease of a geometric tail is what is left of it") {
   // E_k = E_inf + c r^k: after any k the estimate is exactly E_k - E_inf.
   const double e_inf = 2.5, c = 0.7, r = 0.9;

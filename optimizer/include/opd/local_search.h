@@ -61,6 +61,10 @@ struct LocalSearchOptions {
   // (its result is the best point seen). The Monte-Carlo trials use it to
   // stop a losing trial (mesher.cpp).
   std::function<bool(int evaluations, double best)> proceed;
+  // If set, asked before every evaluation for the threads to use in place of
+  // energy.threads (results do not depend on it): a Monte-Carlo trial gets
+  // the threads of those that stopped (mesher.cpp).
+  std::function<int()> thread_budget;
   // If set, gets the best point each time it improves (Monte-Carlo trials on
   // one thread roll a trial back to where the concurrent run stopped it).
   std::vector<SearchSnapshot>* snapshots = nullptr;
