@@ -470,6 +470,8 @@ void fill_slots(const Eigen::VectorXd& weights, const Grid<D>& grid, int n, cons
   // between regions costs more than the scan on small ones).
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) num_threads(threads) if (n >= kParallelSlots)
+#else
+  (void)threads;
 #endif
   for (int k = 0; k < n; ++k) {
     const Vec<D> x = grid.point(k);

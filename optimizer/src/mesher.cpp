@@ -377,6 +377,7 @@ class Mesher {
     lloyd.threads = o_.local.energy.threads;
     ovt_lloyd<D>(x, domain_, f_, lloyd);
     ovt_power_diagram<D>(x, f_, s.sites, s.weights);
+    align_power_diagram<D>(s.sites, s.weights, x);  // x: the centroids of its cells
     fit_power_diagram_in_box<D>(s.sites, s.weights, domain_.bounding_box());
     energy_value_ = search(s, true, o_.local.energy.threads).energy;
     report(0);
@@ -537,7 +538,7 @@ class Mesher {
     std::vector<std::uint8_t> stopped(count, 0);
     Race race(count);
     bool lockstep = false;
-    [[maybe_unused]] const NestedParallelism nested;
+    [[maybe_unused]] NestedParallelism nested;
     SharedThreads searching(total, threads, count), settling(total, threads, count);
 #ifdef _OPENMP
 #pragma omp parallel num_threads(concurrent) if (concurrent > 1)

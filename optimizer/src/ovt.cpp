@@ -78,6 +78,9 @@ int ovt_lloyd(Points<D>& sites, const Domain<D>& domain, const ScalarField& f, c
   while (iteration < options.iterations) {
     ++iteration;
     ovt_power_diagram<D>(sites, f, p, w);
+    // The same diagram with its sites next to their cells: the neighbour
+    // search, which starts from each site, then finds them fast.
+    align_power_diagram<D>(p, w, sites);
     diagram.compute(p, w, domain, DiagramOptions{options.threads, 2.0});
     double moved = 0;
     for (int i = 0; i < sites.cols(); ++i) {
@@ -91,6 +94,22 @@ int ovt_lloyd(Points<D>& sites, const Domain<D>& domain, const ScalarField& f, c
   return iteration;
 }
 
+namespace {
+
+// power_i(x) = |x - p_i|^2 - w_i = |x|^2 - 2 x.p_i + c_i with c_i = |p_i|^2 - w_i.
+// lambda * (-2 x.p_i + c_i) - 2 x.t is the same ordering with p'_i = lambda p_i + t
+// and c'_i = lambda c_i, so w'_i = |p'_i|^2 - lambda c_i.
+template <int D>
+void change_gauge(Points<D>& sites, Eigen::VectorXd& weights, double lambda, const Vec<D>& t) {
+  for (int i = 0; i < sites.cols(); ++i) {
+    const double c = sites.col(i).squaredNorm() - weights[i];
+    sites.col(i) = lambda * sites.col(i) + t;
+    weights[i] = sites.col(i).squaredNorm() - lambda * c;
+  }
+}
+
+}  // namespace
+
 template <int D>
 void fit_power_diagram_in_box(Points<D>& sites, Eigen::VectorXd& weights, const Box<D>& box) {
   const int n = int(sites.cols());
@@ -100,15 +119,23 @@ void fit_power_diagram_in_box(Points<D>& sites, Eigen::VectorXd& weights, const 
   const Vec<D> extent = (hi - lo).cwiseMax(1e-300), room = 0.98 * (box.hi - box.lo);
   const double lambda = std::min(1.0, (room.array() / extent.array()).minCoeff());
   const Vec<D> from = 0.5 * (lo + hi), to = 0.5 * (box.lo + box.hi);
-  // power_i(x) = |x - p_i|^2 - w_i = |x|^2 - 2 x.p_i + c_i with c_i = |p_i|^2 - w_i.
-  // lambda * (-2 x.p_i + c_i) - 2 x.t is the same ordering with p'_i = lambda p_i + t
-  // and c'_i = lambda c_i, so w'_i = |p'_i|^2 - lambda c_i.
-  const Vec<D> t = to - lambda * from;
+  change_gauge<D>(sites, weights, lambda, to - lambda * from);
+}
+
+template <int D>
+void align_power_diagram(Points<D>& sites, Eigen::VectorXd& weights, const Points<D>& targets) {
+  const int n = int(sites.cols());
+  if (n < 2 || targets.cols() != n) return;
+  if (weights.size() != n) weights = Eigen::VectorXd::Zero(n);
+  const Vec<D> p_mean = sites.rowwise().mean(), q_mean = targets.rowwise().mean();
+  double covariance = 0, variance = 0;
   for (int i = 0; i < n; ++i) {
-    const double c = sites.col(i).squaredNorm() - weights[i];
-    sites.col(i) = lambda * sites.col(i) + t;
-    weights[i] = sites.col(i).squaredNorm() - lambda * c;
+    covariance += (sites.col(i) - p_mean).dot(targets.col(i) - q_mean);
+    variance += (sites.col(i) - p_mean).squaredNorm();
   }
+  const double lambda = covariance / variance;
+  if (!(lambda > 0) || !std::isfinite(lambda)) return;  // no gauge brings them nearer
+  change_gauge<D>(sites, weights, lambda, q_mean - lambda * p_mean);
 }
 
 template <int D>
@@ -134,6 +161,8 @@ template int ovt_lloyd<2>(Points<2>&, const Domain<2>&, const ScalarField&, cons
 template int ovt_lloyd<3>(Points<3>&, const Domain<3>&, const ScalarField&, const LloydOptions&);
 template void fit_power_diagram_in_box<2>(Points<2>&, Eigen::VectorXd&, const Box<2>&);
 template void fit_power_diagram_in_box<3>(Points<3>&, Eigen::VectorXd&, const Box<3>&);
+template void align_power_diagram<2>(Points<2>&, Eigen::VectorXd&, const Points<2>&);
+template void align_power_diagram<3>(Points<3>&, Eigen::VectorXd&, const Points<3>&);
 template bool is_convex_on<2>(const PowerDiagram<2>&, const ScalarField&, double);
 template bool is_convex_on<3>(const PowerDiagram<3>&, const ScalarField&, double);
 

@@ -301,6 +301,49 @@ TEST_CASE("rewriting a power diagram into a box keeps every cell") {
   for (int i = 0; i < 60; ++i) CHECK(after.cell(i).measure == doctest::Approx(before.cell(i).measure).epsilon(1e-9));
 }
 
+TEST_CASE("aligning a power diagram with its cells keeps every cell and undoes a gauge change") {
+  const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
+  const Points<2> q = random_sites<2>(square, 60, 6);
+  // The Voronoi diagram of q in another gauge: sites 0.01 q + t, c = 0.01 |q|^2.
+  const Vec2 t(0.3, -0.2);
+  Points<2> p = 0.01 * q;
+  p.colwise() += t;
+  Eigen::VectorXd w(60);
+  for (int i = 0; i < 60; ++i) w[i] = p.col(i).squaredNorm() - 0.01 * q.col(i).squaredNorm();
+  PowerDiagram2 voronoi, before, after;
+  voronoi.compute(q, Eigen::VectorXd::Zero(60), square);
+  before.compute(p, w, square);
+  align_power_diagram<2>(p, w, q);
+  after.compute(p, w, square);
+  CHECK((p - q).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK(w.cwiseAbs().maxCoeff() < 1e-12);
+  for (int i = 0; i < 60; ++i) {
+    CHECK(before.cell(i).measure == doctest::Approx(voronoi.cell(i).measure).epsilon(1e-9));
+    CHECK(after.cell(i).measure == doctest::Approx(voronoi.cell(i).measure).epsilon(1e-9));
+  }
+  // An OVT diagram of an anisotropic f: its sites come nearer their cells' centroids.
+  const auto f = make_builtin_field("aniso100");
+  Points<2> ovt;
+  Eigen::VectorXd ovt_w;
+  ovt_power_diagram<2>(q, *f, ovt, ovt_w);
+  PowerDiagram2 ovt_before;
+  ovt_before.compute(ovt, ovt_w, square);
+  auto distance = [&](const Points<2>& sites) {
+    double sum = 0;
+    for (int i = 0; i < 60; ++i)
+      if (!ovt_before.cell(i).empty) sum += (sites.col(i) - ovt_before.cell(i).centroid).norm();
+    return sum;
+  };
+  Points<2> centroids(2, 60);
+  for (int i = 0; i < 60; ++i) centroids.col(i) = ovt_before.cell(i).empty ? q.col(i) : Vec2(ovt_before.cell(i).centroid);
+  const double far = distance(ovt);
+  align_power_diagram<2>(ovt, ovt_w, centroids);
+  CHECK(distance(ovt) < 0.5 * far);
+  PowerDiagram2 ovt_after;
+  ovt_after.compute(ovt, ovt_w, square);
+  for (int i = 0; i < 60; ++i) CHECK(ovt_after.cell(i).measure == doctest::Approx(ovt_before.cell(i).measure).epsilon(1e-9));
+}
+
 // A schedule short enough for a unit test: 2 position+weight iterations,
 // 60 L-BFGS iterations per search.
 namespace {

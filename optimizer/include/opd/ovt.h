@@ -44,6 +44,14 @@ int ovt_lloyd(Points<D>& sites, const Domain<D>& domain, const ScalarField& f, c
 template <int D>
 void fit_power_diagram_in_box(Points<D>& sites, Eigen::VectorXd& weights, const Box<D>& box);
 
+// The same kind of rewrite, with the lambda and t that bring the sites
+// nearest to `targets` (least squares), e.g. to the centroids of their cells.
+// An OVT diagram's sites are grad f / 2, far from their cells wherever that
+// scale differs from the cells' (and perturbations sized by the cells then
+// move them far more than meant). Unchanged if no lambda > 0 does better.
+template <int D>
+void align_power_diagram(Points<D>& sites, Eigen::VectorXd& weights, const Points<D>& targets);
+
 // True if f's Hessian has no eigenvalue below -tolerance * (its largest |eigenvalue|)
 // at the quadrature points of the diagram's cells.
 template <int D>
