@@ -2,15 +2,18 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <exception>
 #include <functional>
 #include <limits>
 #include <numeric>
 #include <optional>
 #include <stdexcept>
+#include <string>
 #include <thread>
 
 #include "opd/metric_frame.h"
@@ -123,12 +126,25 @@ struct RaceFinish {
   }
 };
 
+// False under OMP_WAIT_POLICY=active: a thread waiting at a barrier then
+// spins instead of sleeping, and keeps its core.
+bool waiting_threads_sleep() {
+  const char* policy = std::getenv("OMP_WAIT_POLICY");
+  if (!policy) return true;
+  std::string value(policy);
+  for (char& c : value) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return value != "active";
+}
+
 // The threads of concurrent trials, shared among those still working: one
 // that finished hands its threads to the others. Results do not depend on
-// thread counts, so this changes only the time.
+// thread counts, so this changes only the time. Not while finished trials'
+// threads spin (waiting_threads_sleep): a lent thread would share a core with
+// one, and Fig. 8 took 1.6-1.7x the time.
 class SharedThreads {
  public:
-  SharedThreads(int total, int each, int working) : total_(total), each_(each), working_(working) {}
+  SharedThreads(int total, int each, int working)
+      : total_(waiting_threads_sleep() ? total : each), each_(each), working_(working) {}
   int share() const { return std::max(each_, total_ / std::max(1, working_.load(std::memory_order_relaxed))); }
   std::function<int()> budget() const {
     return [this] { return share(); };
