@@ -17,8 +17,9 @@
 #include <thread>
 
 #include "opd/metric_frame.h"
-#include "opd/reference_energy.h"
+#include "opd/metric_lloyd.h"
 #include "opd/ovt.h"
+#include "opd/reference_energy.h"
 #include "opd/site_operations.h"
 
 #ifdef _OPENMP
@@ -365,7 +366,7 @@ class Mesher {
     State<D>& s = state_;
     const int threads = o_.local.energy.threads;
     used = o_.init;
-    if (used == Init::metric && !metric_initialization()) used = Init::paper;
+    if (used == Init::metric) metric_initialization();
     if (used == Init::random) {
       s.sites.resize(D, o_.n_sites);
       for (int i = 0; i < o_.n_sites; ++i) s.sites.col(i) = random_point<D>(domain_, random_);
@@ -379,25 +380,31 @@ class Mesher {
     energy_value_ = s.energy.energy;
   }
 
-  // OVT Lloyd from random sites; false (and nothing changed) if f is not convex.
-  bool metric_initialization() {
+  // Lloyd from random sites on cells that follow f's Hessian: OVT's (tangent
+  // planes of f) for a convex f, else those of a convex surrogate with |H|
+  // (metric_lloyd.h).
+  void metric_initialization() {
     State<D>& s = state_;
     const int n = o_.n_sites;
     Points<D> x(D, n);
     for (int i = 0; i < n; ++i) x.col(i) = random_point<D>(domain_, random_);
     s.diagram.compute(x, Eigen::VectorXd(), domain_, DiagramOptions{o_.local.energy.threads, 2.0});
     ++s.evaluations;
-    if (!is_convex_on<D>(s.diagram, f_)) return false;
     LloydOptions lloyd;
     lloyd.iterations = o_.lloyd_iterations;
     lloyd.threads = o_.local.energy.threads;
-    ovt_lloyd<D>(x, domain_, f_, lloyd);
-    ovt_power_diagram<D>(x, f_, s.sites, s.weights);
+    // Where f is convex its own tangent planes: the surrogate's (integration
+    // errors, capped anisotropy) started Figs 1b and 7 18% and 23% higher.
+    if (is_convex_on<D>(s.diagram, f_)) {
+      ovt_lloyd<D>(x, domain_, f_, lloyd);
+      ovt_power_diagram<D>(x, f_, s.sites, s.weights);
+    } else {
+      metric_lloyd<D>(x, domain_, f_, lloyd, s.sites, s.weights);
+    }
     align_power_diagram<D>(s.sites, s.weights, x);  // x: the centroids of its cells
     fit_power_diagram_in_box<D>(s.sites, s.weights, domain_.bounding_box());
     energy_value_ = search(s, true, o_.local.energy.threads).energy;
     report(0);
-    return true;
   }
 
   void paper_initialization() {

@@ -161,7 +161,7 @@ struct MeshResult {
   bool cancelled = false;
   std::vector<MeshStage> stages;
   double total_seconds = 0;
-  Init init_used = Init::paper;  // metric falls back to paper for a non-convex f
+  Init init_used = Init::paper;  // the start used (the one asked for)
   double frame_stretch = 1;      // aspect ratio of the metric frame used (1: none)
 };
 
