@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -49,6 +50,24 @@ template <int D>
 EnergyEvaluator<D>::EnergyEvaluator(EnergyEvaluator&&) noexcept = default;
 template <int D>
 EnergyEvaluator<D>& EnergyEvaluator<D>::operator=(EnergyEvaluator&&) noexcept = default;
+
+namespace {
+
+std::string field_error_message(const std::string& problem, const Vec3& point, int dimension,
+                                const std::string& location) {
+  std::ostringstream s;
+  s.precision(17);
+  s << problem << " at (" << point.x() << ", " << point.y();
+  if (dimension == 3) s << ", " << point.z();
+  s << ") (" << location << ")";
+  return s.str();
+}
+
+}  // namespace
+
+FieldError::FieldError(std::string problem, const Vec3& point, int dimension, std::string location)
+    : std::runtime_error(field_error_message(problem, point, dimension, location)),
+      problem(std::move(problem)), point(point), dimension(dimension), location(std::move(location)) {}
 
 namespace {
 
@@ -96,9 +115,6 @@ bool sample(const ScalarField& f, const ScalarField* rho, const QuadraturePoints
       s << "f = " << fv[q];
     else
       s << "rho = " << rv[q] << (rv[q] < 0 ? " (negative)" : "");
-    s << " at (" << p.x[q] << ", " << p.y[q];
-    if (D == 3) s << ", " << p.z[q];
-    s << ")";
     what = s.str();
     where = Vec3(p.x[q], p.y[q], D == 3 ? p.z[q] : 0.0);
     return false;
@@ -321,8 +337,7 @@ void EnergyEvaluator<D>::throw_first_bad(const char* where) const {
     if (s->bad_cell != std::numeric_limits<int>::max() && (!first || s->bad_cell < first->bad_cell))
       first = s.get();
   if (first)
-    throw FieldError(first->bad_what + " (" + where + "cell " + std::to_string(first->bad_cell) + ")",
-                     first->bad_point);
+    throw FieldError(first->bad_what, first->bad_point, D, std::string(where) + "cell " + std::to_string(first->bad_cell));
 }
 
 template <int D>

@@ -752,7 +752,14 @@ MeshResult<D> mesh_in_frame(const Domain<D>& domain, const ScalarField& f, const
   const Domain<D> framed = domain_in_frame<D>(domain, frame);
   const FieldInFrame<D> f_framed(f, frame);
   const std::optional<FieldInFrame<D>> rho_framed = rho ? std::optional<FieldInFrame<D>>(std::in_place, *rho, frame) : std::nullopt;
-  MeshResult<D> result = Mesher<D>(framed, f_framed, rho ? &*rho_framed : nullptr, options).run();
+  MeshResult<D> result;
+  try {
+    result = Mesher<D>(framed, f_framed, rho ? &*rho_framed : nullptr, options).run();
+  } catch (const FieldError& e) {  // the bad point in the user's coordinates, not the frame's
+    Vec3 x = e.point;
+    x.template head<D>() = frame.B * e.point.template head<D>();
+    throw e.at(x);
+  }
   diagram_from_frame<D>(frame, result.sites, result.weights);
   fit_power_diagram_in_box<D>(result.sites, result.weights, domain.bounding_box());
   // The same diagram up to rounding: report what the returned sites give.

@@ -5,12 +5,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <vector>
 
 #include "opd/builtin_fields.h"
 #include "opd/energy.h"
 #include "opd/field_factory.h"
 #include "opd/mesh_reader.h"
+#include "opd/mesher.h"
 #include "opd/metric_frame.h"
 #include "opd/polygon_reader.h"
 #include "opd/site_operations.h"
@@ -183,4 +185,30 @@ TEST_CASE("a diagram in a frame is the same diagram: convex and non-convex domai
   CHECK(frame3.B.determinant() == doctest::Approx(1).epsilon(1e-14));
   check_same_diagram<3>(Domain3::box(Vec3(-1, -2, 0), Vec3(3, 1, 1)), frame3, "cubic3", 150);
   check_same_diagram<3>(mesh_file_domain3(std::string(OPD_TEST_DATA) + "/lblock.msh"), frame3, "cubic3", 150);
+}
+
+TEST_CASE("a bad value of f met in the frame is reported where it is in the user's coordinates") {
+  const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
+  // A 10:1 frame, and NaN below y = -0.5 (for points of the frame, y and x are
+  // stretched: the frame's coordinates of bad points lie outside the square).
+  const auto f = make_field("100*x^2+y^2+sqrt(y+0.5)");
+  MesherOptions o;
+  o.n_sites = 40;
+  bool thrown = false;
+  try {
+    optimal_power_diagram<2>(square, *f, nullptr, o);
+  } catch (const FieldError& e) {
+    thrown = true;
+    CAPTURE(e.what());
+    CHECK(e.point.x() >= -1);
+    CHECK(e.point.x() <= 1);
+    CHECK(e.point.y() >= -1);
+    CHECK(e.point.y() < -0.5);
+    CHECK(std::isnan(f->value(e.point.x(), e.point.y())));
+    std::ostringstream coordinates;
+    coordinates.precision(17);
+    coordinates << "(" << e.point.x() << ", " << e.point.y() << ")";
+    CHECK(std::string(e.what()).find(coordinates.str()) != std::string::npos);
+  }
+  CHECK(thrown);
 }

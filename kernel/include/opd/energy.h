@@ -46,11 +46,18 @@ struct EnergyResult {
   double gradient_norm() const;    // Euclidean norm over positions and weights
 };
 
-// f or rho is not finite, or rho is negative, at a quadrature point.
+// f or rho is not finite, or rho is negative, at a quadrature point. what()
+// reads "<problem> at (x, y[, z]) (<location>)".
 class FieldError : public std::runtime_error {
  public:
-  FieldError(const std::string& what, const Vec3& point) : std::runtime_error(what), point(point) {}
-  Vec3 point;
+  FieldError(std::string problem, const Vec3& point, int dimension, std::string location);
+  // The same error at another point: a pipeline that evaluated f in other
+  // coordinates (the mesher's metric frame) reports the user's.
+  FieldError at(const Vec3& other) const { return FieldError(problem, other, dimension, location); }
+  std::string problem;   // e.g. "f = nan", "rho = -1 (negative)"
+  Vec3 point;            // z = 0 in 2D
+  int dimension;         // 2 or 3: the coordinates in what()
+  std::string location;  // e.g. "cell 6", "on a facet of cell 6"
 };
 
 template <int D>
