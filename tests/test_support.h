@@ -7,6 +7,9 @@
 #include <string>
 #include <unistd.h>
 
+#include "opd/domain.h"
+#include "opd/site_operations.h"
+
 #if defined(__SANITIZE_ADDRESS__)
 #define OPD_TEST_SANITIZED 1
 #elif defined(__has_feature)
@@ -35,6 +38,15 @@ inline std::string write_temp(const std::string& name, const std::string& text) 
   const std::string path = "/tmp/opd_test_" + std::to_string(::getpid()) + "_" + name;
   std::ofstream(path) << text;
   return path;
+}
+
+// n sites drawn uniformly in `domain` by the mesher's own generator.
+template <int D>
+Points<D> random_sites(const Domain<D>& domain, int n, unsigned seed) {
+  Random random(seed);
+  Points<D> x(D, n);
+  for (int i = 0; i < n; ++i) x.col(i) = random_point<D>(domain, random);
+  return x;
 }
 
 }  // namespace opd::test

@@ -9,18 +9,12 @@
 #include "opd/metric_lloyd.h"
 #include "opd/ovt.h"
 #include "opd/site_operations.h"
+#include "test_support.h"
 
 using namespace opd;
+using opd::test::random_sites;
 
 namespace {
-
-template <int D>
-Points<D> scattered_sites(const Domain<D>& domain, int n, unsigned seed) {
-  Random random(seed);
-  Points<D> x(D, n);
-  for (int i = 0; i < n; ++i) x.col(i) = random_point<D>(domain, random);
-  return x;
-}
 
 // Cell by cell, the measures of the metric diagram of `sites` for f and of the
 // power diagram (p, w), relative to the mean cell; the largest difference.
@@ -45,7 +39,7 @@ double largest_measure_difference(const Points<D>& sites, const Domain<D>& domai
 
 TEST_CASE("the |H| diagram of a saddle with |H| = I, and of a flat f, is the Voronoi diagram") {
   const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
-  const Points<2> x = scattered_sites<2>(square, 120, 11);
+  const Points<2> x = random_sites<2>(square, 120, 11);
   for (const char* formula : {"x*y", "x^2-y^2", "3*x-2*y"}) {
     CAPTURE(formula);
     const auto f = make_field(formula);
@@ -56,7 +50,7 @@ TEST_CASE("the |H| diagram of a saddle with |H| = I, and of a flat f, is the Vor
 
 TEST_CASE("the |H| diagram of a convex quadratic is its OVT diagram, in 2D and 3D") {
   const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
-  const Points<2> x = scattered_sites<2>(square, 100, 12);
+  const Points<2> x = random_sites<2>(square, 100, 12);
   const auto f2 = make_field("x^2+4*y^2+x*y");
   Points<2> p2;
   Eigen::VectorXd w2;
@@ -65,7 +59,7 @@ TEST_CASE("the |H| diagram of a convex quadratic is its OVT diagram, in 2D and 3
 
   // x y + z^2 has |H| = diag(1, 1, 2): the OVT diagram of x^2/2 + y^2/2 + z^2.
   const Domain3 cube = Domain3::box(Vec3(-1, -1, -1), Vec3(1, 1, 1));
-  const Points<3> y = scattered_sites<3>(cube, 80, 13);
+  const Points<3> y = random_sites<3>(cube, 80, 13);
   const auto saddle = make_field("x*y+z^2"), convex = make_field("0.5*x^2+0.5*y^2+z^2");
   Points<3> p3;
   Eigen::VectorXd w3;
@@ -75,7 +69,7 @@ TEST_CASE("the |H| diagram of a convex quadratic is its OVT diagram, in 2D and 3
 
 TEST_CASE("|H| Lloyd on a saddle with |H| = I is CVT Lloyd") {
   const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
-  Points<2> x = scattered_sites<2>(square, 80, 14);
+  Points<2> x = random_sites<2>(square, 80, 14);
   Points<2> lloyd = x;  // plain Lloyd, written out
   PowerDiagram2 d;
   for (int it = 0; it < 8; ++it) {

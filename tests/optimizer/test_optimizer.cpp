@@ -18,16 +18,9 @@
 
 using namespace opd;
 using opd::test::kSanitized;
+using opd::test::random_sites;
 
 namespace {
-
-template <int D>
-Points<D> random_sites(const Domain<D>& domain, int n, unsigned seed) {
-  Random random(seed);
-  Points<D> x(D, n);
-  for (int i = 0; i < n; ++i) x.col(i) = random_point<D>(domain, random);
-  return x;
-}
 
 // Energy of a hexagonal lattice filling [-1,1]^2 with about n sites: a
 // reference arrangement for f = x^2 + y^2, independent of the optimizer.
