@@ -75,8 +75,10 @@ void metric_power_diagram(const Points<D>& sites, const PowerDiagram<D>& neighbo
   // Least squares over the edges, plus a weak pull (kPrior) towards the
   // quadratic with each site's own |H| about the mean site: it fixes the
   // gauge (a common affine function, which changes no cell) and any
-  // component the edges leave unconnected (sites of empty cells).
-  constexpr double kPrior = 1e-6;
+  // component the edges leave unconnected. Weak next to the Laplacian's
+  // smallest nonzero eigenvalue (~10 / n for n sites in the plane), so it
+  // does not bend the integrated field even at n = 1e6.
+  constexpr double kPrior = 1e-9;
   const Vec<D> mean = sites.rowwise().mean();
   std::vector<Eigen::Triplet<double>> entries;
   entries.reserve(4 * edges.size() + n);
