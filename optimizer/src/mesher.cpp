@@ -182,6 +182,12 @@ int total_threads(int requested) {
 #endif
 }
 
+// A metric start whose power sites lie further than this many mean spacings
+// from their cells on average is replaced by its cells' Voronoi diagram
+// (seed 2, after alignment: Figs 15, 10, 1c below 0.01, 8 0.85; 1b 2.2, 9a
+// 2.7, 7 and 14 7.1-7.2).
+constexpr double kFarSites = 1.0;
+
 template <int D>
 class Mesher {
  public:
@@ -402,7 +408,21 @@ class Mesher {
       metric_lloyd<D>(x, domain_, f_, lloyd, s.sites, s.weights);
     }
     align_power_diagram<D>(s.sites, s.weights, x);  // x: the centroids of its cells
-    fit_power_diagram_in_box<D>(s.sites, s.weights, domain_.bounding_box());
+    // Where the cells' sizes vary, power sites of cells that follow f's
+    // Hessian lie far from their cells (OVT's are grad f / 2: x^4 + y^4 bunches
+    // them near the axes) and no gauge brings them back; such a diagram is
+    // slow to build (the neighbour search starts at the site) and perturbed far
+    // more than its cells' sizes mean. Then start from the Voronoi diagram of
+    // the Lloyd result: its cell sizes without its shapes. Not without the
+    // metric frame: there a far diagram may be the only carrier of f's mean
+    // anisotropy (100 x^2 + y^2: sites (100 x, y) / 2), which the frame takes
+    // over otherwise.
+    if (o_.metric_frame && mean_site_offset<D>(s.sites, x, domain_) > kFarSites) {
+      s.sites = x;
+      s.weights.setZero();
+    } else {
+      fit_power_diagram_in_box<D>(s.sites, s.weights, domain_.bounding_box());
+    }
     energy_value_ = search(s, true, o_.local.energy.threads).energy;
     report(0);
   }

@@ -139,6 +139,14 @@ void align_power_diagram(Points<D>& sites, Eigen::VectorXd& weights, const Point
 }
 
 template <int D>
+double mean_site_offset(const Points<D>& sites, const Points<D>& targets, const Domain<D>& domain) {
+  const int n = int(sites.cols());
+  if (n == 0) return 0;
+  const double spacing = std::pow(domain.measure() / n, 1.0 / D);
+  return (sites - targets).colwise().norm().sum() / (n * spacing);
+}
+
+template <int D>
 bool is_convex_on(const PowerDiagram<D>& diagram, const ScalarField& f, double tolerance) {
   const SimplexRule& rule = D == 2 ? triangle_rule(2) : tetrahedron_rule(2);
   QuadraturePoints q;
@@ -163,6 +171,8 @@ template void fit_power_diagram_in_box<2>(Points<2>&, Eigen::VectorXd&, const Bo
 template void fit_power_diagram_in_box<3>(Points<3>&, Eigen::VectorXd&, const Box<3>&);
 template void align_power_diagram<2>(Points<2>&, Eigen::VectorXd&, const Points<2>&);
 template void align_power_diagram<3>(Points<3>&, Eigen::VectorXd&, const Points<3>&);
+template double mean_site_offset<2>(const Points<2>&, const Points<2>&, const Domain<2>&);
+template double mean_site_offset<3>(const Points<3>&, const Points<3>&, const Domain<3>&);
 template bool is_convex_on<2>(const PowerDiagram<2>&, const ScalarField&, double);
 template bool is_convex_on<3>(const PowerDiagram<3>&, const ScalarField&, double);
 

@@ -108,3 +108,27 @@ TEST_CASE("the metric start of a non-convex f follows |H|: no empty cell, below 
   const MeshResult<2> random = optimal_power_diagram<2>(square, *f, nullptr, o);
   CHECK(metric.energy < random.energy);
 }
+
+TEST_CASE("site offsets: a closed form, and OVT sites of x^4 + y^4 far from their cells in the best gauge") {
+  const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
+  Points<2> x = random_sites<2>(square, 100, 15);
+  Points<2> shifted = x;
+  shifted.row(0).array() += 0.06;
+  shifted.row(1).array() -= 0.08;  // every site 0.1 away; the mean spacing is 0.2
+  CHECK(mean_site_offset<2>(shifted, x, square) == doctest::Approx(0.5).epsilon(1e-12));
+
+  LloydOptions o;
+  o.iterations = 30;
+  Points<2> p;
+  Eigen::VectorXd w;
+  const auto round = make_field("x^2+y^2"), quartic = make_field("x^4+y^4");
+  Points<2> y = x;
+  ovt_lloyd<2>(y, square, *round, o);
+  ovt_power_diagram<2>(y, *round, p, w);
+  align_power_diagram<2>(p, w, y);
+  CHECK(mean_site_offset<2>(p, y, square) < 1e-9);
+  ovt_lloyd<2>(x, square, *quartic, o);
+  ovt_power_diagram<2>(x, *quartic, p, w);
+  align_power_diagram<2>(p, w, x);
+  CHECK(mean_site_offset<2>(p, x, square) > 1);
+}

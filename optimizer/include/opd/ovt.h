@@ -52,6 +52,11 @@ void fit_power_diagram_in_box(Points<D>& sites, Eigen::VectorXd& weights, const 
 template <int D>
 void align_power_diagram(Points<D>& sites, Eigen::VectorXd& weights, const Points<D>& targets);
 
+// The mean distance from sites[i] to targets[i] (e.g. its cell's centroid), in
+// mean site spacings (domain measure / n)^(1/D).
+template <int D>
+double mean_site_offset(const Points<D>& sites, const Points<D>& targets, const Domain<D>& domain);
+
 // True if f's Hessian has no eigenvalue below -tolerance * (its largest |eigenvalue|)
 // at the quadrature points of the diagram's cells.
 template <int D>
