@@ -337,7 +337,8 @@ void EnergyEvaluator<D>::throw_first_bad(const char* where) const {
     if (s->bad_cell != std::numeric_limits<int>::max() && (!first || s->bad_cell < first->bad_cell))
       first = s.get();
   if (first)
-    throw FieldError(first->bad_what, first->bad_point, D, std::string(where) + "cell " + std::to_string(first->bad_cell));
+    throw FieldError(first->bad_what, first->bad_point, D,
+                     std::string(where) + "cell " + std::to_string(first->bad_cell));
 }
 
 template <int D>
