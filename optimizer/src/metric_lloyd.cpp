@@ -133,28 +133,14 @@ int metric_lloyd(Points<D>& sites, const Domain<D>& domain, const ScalarField& f
   // diagram's, the edges of a cell that emptied were lost, its site's planes
   // then came from the prior alone, and on Fig. 8 447 of 500 cells were empty
   // after 100 iterations, seed 2.)
-  const DiagramOptions diagram_options{options.threads, 2.0};
-  PowerDiagram<D> voronoi, diagram;
-  const double size = (domain.bounding_box().hi - domain.bounding_box().lo).maxCoeff();
-  int iteration = 0;
-  while (iteration < options.iterations) {
-    ++iteration;
-    voronoi.compute(sites, Eigen::VectorXd(), domain, diagram_options);
-    metric_power_diagram<D>(sites, voronoi, f, power_sites, power_weights);
-    align_power_diagram<D>(power_sites, power_weights, sites);  // see ovt_lloyd
-    diagram.compute(power_sites, power_weights, domain, diagram_options);
-    double moved = 0;
-    for (int i = 0; i < sites.cols(); ++i) {
-      const CellView<D> cell = diagram.cell(i);
-      if (cell.empty) continue;
-      moved = std::max(moved, (cell.centroid - sites.col(i)).cwiseAbs().maxCoeff());
-      sites.col(i) = cell.centroid;
-    }
-    if (moved <= options.tolerance * size) break;
-  }
-  voronoi.compute(sites, Eigen::VectorXd(), domain, diagram_options);
-  metric_power_diagram<D>(sites, voronoi, f, power_sites, power_weights);
-  return iteration;
+  PowerDiagram<D> voronoi;
+  const auto diagram_of = [&](const Points<D>& x, Points<D>& p, Eigen::VectorXd& w) {
+    voronoi.compute(x, Eigen::VectorXd(), domain, DiagramOptions{options.threads, 2.0});
+    metric_power_diagram<D>(x, voronoi, f, p, w);
+  };
+  const int iterations = lloyd<D>(sites, domain, options, diagram_of);
+  diagram_of(sites, power_sites, power_weights);
+  return iterations;
 }
 
 template void metric_power_diagram<2>(const Points<2>&, const PowerDiagram<2>&, const ScalarField&, Points<2>&,

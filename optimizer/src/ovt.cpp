@@ -1,5 +1,6 @@
 #include "opd/ovt.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "opd/cell_quadrature.h"
@@ -69,7 +70,8 @@ double ovt_energy(const PowerDiagram<D>& diagram, const Points<D>& sites, const 
 }
 
 template <int D>
-int ovt_lloyd(Points<D>& sites, const Domain<D>& domain, const ScalarField& f, const LloydOptions& options) {
+int lloyd(Points<D>& sites, const Domain<D>& domain, const LloydOptions& options,
+          const DiagramOfSites<D>& diagram_of) {
   PowerDiagram<D> diagram;
   Points<D> p;
   Eigen::VectorXd w;
@@ -77,7 +79,7 @@ int ovt_lloyd(Points<D>& sites, const Domain<D>& domain, const ScalarField& f, c
   int iteration = 0;
   while (iteration < options.iterations) {
     ++iteration;
-    ovt_power_diagram<D>(sites, f, p, w);
+    diagram_of(sites, p, w);
     // The same diagram with its sites next to their cells: the neighbour
     // search, which starts from each site, then finds them fast.
     align_power_diagram<D>(p, w, sites);
@@ -85,13 +87,20 @@ int ovt_lloyd(Points<D>& sites, const Domain<D>& domain, const ScalarField& f, c
     double moved = 0;
     for (int i = 0; i < sites.cols(); ++i) {
       const CellView<D> cell = diagram.cell(i);
-      if (cell.empty) continue;  // keeps its position; its tangent plane is nowhere on top
+      if (cell.empty) continue;  // keeps its position; its plane is nowhere on top
       moved = std::max(moved, (cell.centroid - sites.col(i)).cwiseAbs().maxCoeff());
       sites.col(i) = cell.centroid;
     }
     if (moved <= options.tolerance * size) break;
   }
   return iteration;
+}
+
+template <int D>
+int ovt_lloyd(Points<D>& sites, const Domain<D>& domain, const ScalarField& f, const LloydOptions& options) {
+  return lloyd<D>(sites, domain, options, [&f](const Points<D>& x, Points<D>& p, Eigen::VectorXd& w) {
+    ovt_power_diagram<D>(x, f, p, w);
+  });
 }
 
 namespace {
@@ -165,6 +174,8 @@ template void ovt_power_diagram<2>(const Points<2>&, const ScalarField&, Points<
 template void ovt_power_diagram<3>(const Points<3>&, const ScalarField&, Points<3>&, Eigen::VectorXd&);
 template double ovt_energy<2>(const PowerDiagram<2>&, const Points<2>&, const ScalarField&, int);
 template double ovt_energy<3>(const PowerDiagram<3>&, const Points<3>&, const ScalarField&, int);
+template int lloyd<2>(Points<2>&, const Domain<2>&, const LloydOptions&, const DiagramOfSites<2>&);
+template int lloyd<3>(Points<3>&, const Domain<3>&, const LloydOptions&, const DiagramOfSites<3>&);
 template int ovt_lloyd<2>(Points<2>&, const Domain<2>&, const ScalarField&, const LloydOptions&);
 template int ovt_lloyd<3>(Points<3>&, const Domain<3>&, const ScalarField&, const LloydOptions&);
 template void fit_power_diagram_in_box<2>(Points<2>&, Eigen::VectorXd&, const Box<2>&);

@@ -9,6 +9,8 @@
 // when the Hessian is invertible).
 #pragma once
 
+#include <functional>
+
 #include "opd/domain.h"
 #include "opd/power_diagram.h"
 #include "opd/scalar_field.h"
@@ -31,6 +33,16 @@ struct LloydOptions {
   double tolerance = 1e-10;  // stop when no site moves more than this times the domain size
   int threads = 0;
 };
+
+// Lloyd iterations from `sites` (replaced by the result): each builds the
+// power diagram `diagram_of(sites, power_sites, power_weights)` gives (in the
+// gauge of align_power_diagram) and moves the site of every non-empty cell to
+// its centroid. Returns the number of iterations done.
+template <int D>
+using DiagramOfSites = std::function<void(const Points<D>&, Points<D>&, Eigen::VectorXd&)>;
+template <int D>
+int lloyd(Points<D>& sites, const Domain<D>& domain, const LloydOptions& options,
+          const DiagramOfSites<D>& diagram_of);
 
 // Lloyd iterations of OVT from `sites` (replaced by the result). Returns the
 // number of iterations done. f must be convex (with f = |x|^2 this is CVT).
