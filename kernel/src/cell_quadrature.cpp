@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "opd/simd.h"
+
 namespace opd {
 namespace {
 
@@ -19,9 +21,11 @@ void append_convex_points(const CellView<2>& cell, const SimplexRule& rule, Quad
     const Vec2 e1 = cell.vertex[k] - p0, e2 = cell.vertex[k + 1] - p0;
     const double area = 0.5 * (e1.x() * e2.y() - e1.y() * e2.x());
     if (!(area > 0)) continue;  // collinear vertices of a degenerate edge
+    const double ox = p0.x(), oy = p0.y(), ax = e1.x(), ay = e1.y(), bx = e2.x(), by = e2.y();
+    OPD_SIMD()
     for (int q = 0; q < m; ++q) {
-      x[at + q] = p0.x() + ra[q] * e1.x() + rb[q] * e2.x();
-      y[at + q] = p0.y() + ra[q] * e1.y() + rb[q] * e2.y();
+      x[at + q] = ox + ra[q] * ax + rb[q] * bx;
+      y[at + q] = oy + ra[q] * ay + rb[q] * by;
       z[at + q] = 0.0;
       w[at + q] = area * rw[q];
     }
@@ -59,10 +63,16 @@ void append_convex_points(const CellView<3>& cell, const SimplexRule& rule, Quad
       const Vec3 e2 = cell.vertex[loop[k]] - apex, e3 = cell.vertex[loop[k + 1]] - apex;
       const double volume = e1.dot(e2.cross(e3)) / 6;  // positive: loops are outward
       if (!(volume > 0)) continue;
+      // Scalars, not Vec3 members: the compiler could not prove the stores
+      // leave the vertices alone, reloaded them per point and kept the loop
+      // scalar (13% of a Fig. 15 run).
+      const double ox = apex.x(), oy = apex.y(), oz = apex.z(), ax = e1.x(), ay = e1.y(), az = e1.z(),
+                   bx = e2.x(), by = e2.y(), bz = e2.z(), cx = e3.x(), cy = e3.y(), cz = e3.z();
+      OPD_SIMD()
       for (int q = 0; q < m; ++q) {
-        x[at + q] = apex.x() + ra[q] * e1.x() + rb[q] * e2.x() + rc[q] * e3.x();
-        y[at + q] = apex.y() + ra[q] * e1.y() + rb[q] * e2.y() + rc[q] * e3.y();
-        z[at + q] = apex.z() + ra[q] * e1.z() + rb[q] * e2.z() + rc[q] * e3.z();
+        x[at + q] = ox + ra[q] * ax + rb[q] * bx + rc[q] * cx;
+        y[at + q] = oy + ra[q] * ay + rb[q] * by + rc[q] * cy;
+        z[at + q] = oz + ra[q] * az + rb[q] * bz + rc[q] * cz;
         w[at + q] = volume * rw[q];
       }
       at += m;
@@ -103,10 +113,13 @@ void append_convex_facet_points(const CellView<3>& cell, int f, const SegmentRul
     const Vec3 e1 = cell.vertex[loop[k]] - p0, e2 = cell.vertex[loop[k + 1]] - p0;
     const double area = 0.5 * e1.cross(e2).norm();
     if (!(area > 0)) continue;
+    const double ox = p0.x(), oy = p0.y(), oz = p0.z(), ax = e1.x(), ay = e1.y(), az = e1.z(), bx = e2.x(),
+                 by = e2.y(), bz = e2.z();
+    OPD_SIMD()
     for (int q = 0; q < m; ++q) {
-      x[at + q] = p0.x() + ra[q] * e1.x() + rb[q] * e2.x();
-      y[at + q] = p0.y() + ra[q] * e1.y() + rb[q] * e2.y();
-      z[at + q] = p0.z() + ra[q] * e1.z() + rb[q] * e2.z();
+      x[at + q] = ox + ra[q] * ax + rb[q] * bx;
+      y[at + q] = oy + ra[q] * ay + rb[q] * by;
+      z[at + q] = oz + ra[q] * az + rb[q] * bz;
       w[at + q] = area * rw[q];
     }
     at += m;
