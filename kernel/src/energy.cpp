@@ -80,34 +80,46 @@ Vec3 pad3(const Vec<D>& v) {
     return v;
 }
 
-// Evaluates f (and rho) at all points; returns false and describes the first
-// bad sample (non-finite f or rho, negative rho).
+// Evaluates f (and rho) at all points and multiplies the points' weights by
+// rho, so the sums over samples read one weight per point (and nothing when
+// there is no rho). Returns false and describes the first bad sample
+// (non-finite f or rho, negative rho).
 template <int D>
-bool sample(const ScalarField& f, const ScalarField* rho, const QuadraturePoints& p,
-            SampleBuffer& fv, SampleBuffer& rv, std::string& what, Vec3& where) {
+bool sample(const ScalarField& f, const ScalarField* rho, QuadraturePoints& p, SampleBuffer& fv,
+            SampleBuffer& rv, std::string& what, Vec3& where) {
   const int n = p.size();
   if (fv.size() < std::size_t(n)) fv.resize(n);  // storage: entries from n on are stale
-  if (rv.size() < std::size_t(n)) rv.resize(n);
   const PointBatch batch{p.x.data(), p.y.data(), D == 3 ? p.z.data() : nullptr, n};
   f.values(batch, fv.data());
-  if (rho)
-    rho->values(batch, rv.data());
-  else
-    std::fill(rv.begin(), rv.begin() + n, 1.0);
   // One vectorized scan (v * 0 is NaN exactly when v is not finite); the
   // per-point search below runs only when something is wrong. (A branch per
   // point was 6% of a 3D evaluation.)
   const double* fp = fv.data();
-  const double* rp = rv.data();
   double poison = 0, lowest_rho = 0;
-  OPD_SIMD(reduction(+ : poison) reduction(min : lowest_rho))
-  for (int q = 0; q < n; ++q) {
-    poison += fp[q] * 0.0 + rp[q] * 0.0;
-    lowest_rho = rp[q] < lowest_rho ? rp[q] : lowest_rho;
+  if (rho) {
+    if (rv.size() < std::size_t(n)) rv.resize(n);
+    rho->values(batch, rv.data());
+    const double* rp = rv.data();
+    OPD_SIMD(reduction(+ : poison) reduction(min : lowest_rho))
+    for (int q = 0; q < n; ++q) {
+      poison += fp[q] * 0.0 + rp[q] * 0.0;
+      lowest_rho = rp[q] < lowest_rho ? rp[q] : lowest_rho;
+    }
+  } else {
+    OPD_SIMD(reduction(+ : poison))
+    for (int q = 0; q < n; ++q) poison += fp[q] * 0.0;
   }
-  if (poison == 0 && lowest_rho >= 0) return true;
+  if (poison == 0 && lowest_rho >= 0) {
+    if (rho) {
+      double* __restrict w = p.weight.data();
+      const double* __restrict rp = rv.data();
+      OPD_SIMD()
+      for (int q = 0; q < n; ++q) w[q] *= rp[q];
+    }
+    return true;
+  }
   for (int q = 0; q < n; ++q) {
-    const bool bad_f = !std::isfinite(fv[q]), bad_rho = !std::isfinite(rv[q]) || rv[q] < 0;
+    const bool bad_f = !std::isfinite(fv[q]), bad_rho = rho && (!std::isfinite(rv[q]) || rv[q] < 0);
     if (!bad_f && !bad_rho) continue;
     std::ostringstream s;
     s.precision(17);
@@ -123,10 +135,10 @@ bool sample(const ScalarField& f, const ScalarField* rho, const QuadraturePoints
 }
 
 // Over samples q in [begin, end) of a facet between cells i and j, with
-// e = rho (f - P)^2: jump = sum of weight (e_i - e_j), moment = sum of
-// weight (e_i - e_j) (x - x_i). One vectorized pass.
+// e = (f - P)^2 and rho in the weights: jump = sum of weight (e_i - e_j),
+// moment = sum of weight (e_i - e_j) (x - x_i). One vectorized pass.
 template <int D>
-void facet_moments(const QuadraturePoints& p, const double* f, const double* rho, int begin, int end,
+void facet_moments(const QuadraturePoints& p, const double* f, int begin, int end,
                    const LinearFit<D>& P_i, const LinearFit<D>& P_j, const Vec<D>& x_i, double& jump,
                    Vec<D>& moment) {
   // P(x) = value + slope . (x - center), written out as LinearFit does.
@@ -143,7 +155,7 @@ void facet_moments(const QuadraturePoints& p, const double* f, const double* rho
     for (int q = begin; q < end; ++q) {
       const double r_i = f[q] - (vi + (gi[0] * (x[q] - ci[0]) + gi[1] * (y[q] - ci[1])));
       const double r_j = f[q] - (vj + (gj[0] * (x[q] - cj[0]) + gj[1] * (y[q] - cj[1])));
-      const double w = weight[q] * rho[q] * (r_i * r_i - r_j * r_j);
+      const double w = weight[q] * (r_i * r_i - r_j * r_j);
       sum += w;
       mx += w * (x[q] - xi[0]);
       my += w * (y[q] - xi[1]);
@@ -156,7 +168,7 @@ void facet_moments(const QuadraturePoints& p, const double* f, const double* rho
           f[q] - (vi + (gi[0] * (x[q] - ci[0]) + gi[1] * (y[q] - ci[1]) + gi[2] * (z[q] - ci[2])));
       const double r_j =
           f[q] - (vj + (gj[0] * (x[q] - cj[0]) + gj[1] * (y[q] - cj[1]) + gj[2] * (z[q] - cj[2])));
-      const double w = weight[q] * rho[q] * (r_i * r_i - r_j * r_j);
+      const double w = weight[q] * (r_i * r_i - r_j * r_j);
       sum += w;
       mx += w * (x[q] - xi[0]);
       my += w * (y[q] - xi[1]);
@@ -236,10 +248,10 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
     BestFitPlane<D> fit(cell.centroid, D == 2 ? std::sqrt(cell.measure) : std::cbrt(cell.measure));  // pow was 1% of a 2D run
     const QuadraturePoints& p = s.points;
     const double* z = D == 3 ? p.z.data() : nullptr;
-    fit.add(p.x.data(), p.y.data(), z, p.weight.data(), s.rho.data(), s.f.data(), p.size());
+    fit.add(p.x.data(), p.y.data(), z, p.weight.data(), s.f.data(), p.size());
     const LinearFit<D> P = fit.solve();
     result.fit[i] = P;
-    result.cell_energy[i] = P.squared_error(p.x.data(), p.y.data(), z, p.weight.data(), s.rho.data(), s.f.data(), p.size());
+    result.cell_energy[i] = P.squared_error(p.x.data(), p.y.data(), z, p.weight.data(), s.f.data(), p.size());
   });
   throw_first_bad("");
   result.n_cells = n;
@@ -303,7 +315,7 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
       const int j = cell.facet[k].neighbor;
       Vec<D> moment;
       double jump;
-      facet_moments<D>(s.points, s.f.data(), s.rho.data(), q, end, P_i, result.fit[j], x_i, jump, moment);
+      facet_moments<D>(s.points, s.f.data(), q, end, P_i, result.fit[j], x_i, jump, moment);
       q = end;
       const Vec<D> x_j = sites.col(j);
       const double inverse_distance = 1 / (x_j - x_i).norm();

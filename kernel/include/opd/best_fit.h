@@ -15,10 +15,10 @@ struct LinearFit {
   double value = 0;
   Vec<D> slope = Vec<D>::Zero();
   double operator()(const Vec<D>& x) const { return value + slope.dot(x - center); }
-  // sum_k weight[k] rho[k] (f[k] - P(x_k))^2 over samples given as arrays
-  // (z is ignored in 2D).
+  // sum_k weight[k] (f[k] - P(x_k))^2 over samples given as arrays (z is
+  // ignored in 2D; a density is part of the weights).
   double squared_error(const double* x, const double* y, const double* z, const double* weight,
-                       const double* rho, const double* f, int count) const;
+                       const double* f, int count) const;
 };
 
 // Accumulates the normal equations of min_P sum_q w_q (f_q - P(x_q))^2 in
@@ -29,11 +29,11 @@ template <int D>
 class BestFitPlane {
  public:
   BestFitPlane(const Vec<D>& center, double scale);
-  // Adds the samples k < count, given as arrays (z is ignored in 2D), with
-  // weights weight[k] * rho[k]. One vectorized pass: a point-by-point update
-  // ran one dependency chain per coefficient, 20% of a 3D evaluation.
-  void add(const double* x, const double* y, const double* z, const double* weight, const double* rho,
-           const double* f, int count);
+  // Adds the samples k < count, given as arrays (z is ignored in 2D; a
+  // density is part of the weights). One vectorized pass: a point-by-point
+  // update ran one dependency chain per coefficient, 20% of a 3D evaluation.
+  void add(const double* x, const double* y, const double* z, const double* weight, const double* f,
+           int count);
   // Solves the small SPD system. If it is singular or nearly so (a sliver cell,
   // a cell where rho vanishes), returns the minimum-norm least-squares fit in
   // the scaled coordinates: the best fit in the cell's own dimension, no slope
@@ -49,14 +49,14 @@ class BestFitPlane {
 
 template <int D>
 inline void BestFitPlane<D>::add(const double* x, const double* y, const double* z, const double* weight,
-                                 const double* rho, const double* f, int count) {
+                                 const double* f, int count) {
   const double cx = center_[0], cy = center_[1], s = inverse_scale_;
   if constexpr (D == 2) {
     (void)z;
     double s1 = 0, su = 0, sv = 0, suu = 0, svu = 0, svv = 0, sf = 0, suf = 0, svf = 0;
     OPD_SIMD(reduction(+ : s1, su, sv, suu, svu, svv, sf, suf, svf))
     for (int k = 0; k < count; ++k) {
-      const double w = weight[k] * rho[k], u = (x[k] - cx) * s, v = (y[k] - cy) * s;
+      const double w = weight[k], u = (x[k] - cx) * s, v = (y[k] - cy) * s;
       const double wu = w * u, wv = w * v;
       s1 += w;
       su += wu;
@@ -83,7 +83,7 @@ inline void BestFitPlane<D>::add(const double* x, const double* y, const double*
     double sf = 0, suf = 0, svf = 0, stf = 0;
     OPD_SIMD(reduction(+ : s1, su, sv, st, suu, svu, svv, stu, stv, stt, sf, suf, svf, stf))
     for (int k = 0; k < count; ++k) {
-      const double w = weight[k] * rho[k], u = (x[k] - cx) * s, v = (y[k] - cy) * s, t = (z[k] - cz) * s;
+      const double w = weight[k], u = (x[k] - cx) * s, v = (y[k] - cy) * s, t = (z[k] - cz) * s;
       const double wu = w * u, wv = w * v, wt = w * t;
       s1 += w;
       su += wu;
@@ -119,7 +119,7 @@ inline void BestFitPlane<D>::add(const double* x, const double* y, const double*
 
 template <int D>
 inline double LinearFit<D>::squared_error(const double* x, const double* y, const double* z, const double* weight,
-                                          const double* rho, const double* f, int count) const {
+                                          const double* f, int count) const {
   const double cx = center[0], cy = center[1], gx = slope[0], gy = slope[1];
   double sum = 0;
   if constexpr (D == 2) {
@@ -127,14 +127,14 @@ inline double LinearFit<D>::squared_error(const double* x, const double* y, cons
     OPD_SIMD(reduction(+ : sum))
     for (int k = 0; k < count; ++k) {
       const double r = f[k] - (value + (gx * (x[k] - cx) + gy * (y[k] - cy)));
-      sum += weight[k] * rho[k] * r * r;
+      sum += weight[k] * r * r;
     }
   } else {
     const double cz = center[2], gz = slope[2];
     OPD_SIMD(reduction(+ : sum))
     for (int k = 0; k < count; ++k) {
       const double r = f[k] - (value + (gx * (x[k] - cx) + gy * (y[k] - cy) + gz * (z[k] - cz)));
-      sum += weight[k] * rho[k] * r * r;
+      sum += weight[k] * r * r;
     }
   }
   return sum;
