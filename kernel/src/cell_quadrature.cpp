@@ -61,8 +61,9 @@ void append_convex_points(const CellView<3>& cell, const SimplexRule& rule, Quad
     const Vec3 e1 = cell.vertex[loop[0]] - apex;
     for (int k = 1; k + 1 < facet.size; ++k) {
       const Vec3 e2 = cell.vertex[loop[k]] - apex, e3 = cell.vertex[loop[k + 1]] - apex;
-      const double volume = e1.dot(e2.cross(e3)) / 6;  // positive: loops are outward
-      if (!(volume > 0)) continue;
+      const double triple = e1.dot(e2.cross(e3));  // positive: loops are outward
+      if (!(triple > 0)) continue;  // tested before the division, which it then need not wait for
+      const double volume = triple / 6;
       // Scalars, not Vec3 members: the compiler could not prove the stores
       // leave the vertices alone, reloaded them per point and kept the loop
       // scalar (13% of a Fig. 15 run).
