@@ -7,9 +7,20 @@
 namespace opd {
 namespace {
 
+using Matrix2 = Eigen::Matrix2d;
+using Matrix3 = Eigen::Matrix3d;
+
+// A vertex or edge vector of a simplex where its points go: B v under a map.
+template <int D>
+Vec<D> placed(const Eigen::Matrix<double, D, D>* map, const Vec<D>& v) {
+  return map ? Vec<D>(*map * v) : v;
+}
+
 // The points of one convex part (a one-part view).
-void append_convex_points(const CellView<2>& cell, const SimplexRule& rule, QuadraturePoints& out) {
-  const Vec2& p0 = cell.vertex[0];
+
+void append_convex_points(const CellView<2>& cell, const SimplexRule& rule, QuadraturePoints& out,
+                          const Matrix2* map) {
+  const Vec2 p0 = placed<2>(map, cell.vertex[0]);
   const int m = rule.size();
   int at = out.extend(m * std::max(cell.vertex_count - 2, 0));
   double* __restrict x = out.x.data();
@@ -18,9 +29,11 @@ void append_convex_points(const CellView<2>& cell, const SimplexRule& rule, Quad
   double* __restrict w = out.weight.data();
   const double *ra = rule.a.data(), *rb = rule.b.data(), *rw = rule.weight.data();
   for (int k = 1; k + 1 < cell.vertex_count; ++k) {
-    const Vec2 e1 = cell.vertex[k] - p0, e2 = cell.vertex[k + 1] - p0;
+    Vec2 e1 = cell.vertex[k] - cell.vertex[0], e2 = cell.vertex[k + 1] - cell.vertex[0];
     const double area = 0.5 * (e1.x() * e2.y() - e1.y() * e2.x());
     if (!(area > 0)) continue;  // collinear vertices of a degenerate edge
+    e1 = placed<2>(map, e1);
+    e2 = placed<2>(map, e2);
     const double ox = p0.x(), oy = p0.y(), ax = e1.x(), ay = e1.y(), bx = e2.x(), by = e2.y();
     OPD_SIMD()
     for (int q = 0; q < m; ++q) {
@@ -42,8 +55,10 @@ bool has_apex(const CellView<3>& cell, const Facet& facet) {
   return false;
 }
 
-void append_convex_points(const CellView<3>& cell, const SimplexRule& rule, QuadraturePoints& out) {
+void append_convex_points(const CellView<3>& cell, const SimplexRule& rule, QuadraturePoints& out,
+                          const Matrix3* map) {
   const Vec3& apex = cell.vertex[0];
+  const Vec3 origin = placed<3>(map, apex);
   const int m = rule.size();
   int tetrahedra = 0;
   for (int f = 0; f < cell.facet_count; ++f)
@@ -58,17 +73,18 @@ void append_convex_points(const CellView<3>& cell, const SimplexRule& rule, Quad
     const Facet& facet = cell.facet[f];
     if (has_apex(cell, facet)) continue;
     const int* loop = cell.loop + facet.first;
-    const Vec3 e1 = cell.vertex[loop[0]] - apex;
+    const Vec3 e1 = cell.vertex[loop[0]] - apex, b1 = placed<3>(map, e1);
     for (int k = 1; k + 1 < facet.size; ++k) {
       const Vec3 e2 = cell.vertex[loop[k]] - apex, e3 = cell.vertex[loop[k + 1]] - apex;
       const double triple = e1.dot(e2.cross(e3));  // positive: loops are outward
       if (!(triple > 0)) continue;  // tested before the division, which it then need not wait for
       const double volume = triple / 6;
+      const Vec3 b2 = placed<3>(map, e2), b3 = placed<3>(map, e3);
       // Scalars, not Vec3 members: the compiler could not prove the stores
       // leave the vertices alone, reloaded them per point and kept the loop
       // scalar (13% of a Fig. 15 run).
-      const double ox = apex.x(), oy = apex.y(), oz = apex.z(), ax = e1.x(), ay = e1.y(), az = e1.z(),
-                   bx = e2.x(), by = e2.y(), bz = e2.z(), cx = e3.x(), cy = e3.y(), cz = e3.z();
+      const double ox = origin.x(), oy = origin.y(), oz = origin.z(), ax = b1.x(), ay = b1.y(), az = b1.z(),
+                   bx = b2.x(), by = b2.y(), bz = b2.z(), cx = b3.x(), cy = b3.y(), cz = b3.z();
       OPD_SIMD()
       for (int q = 0; q < m; ++q) {
         x[at + q] = ox + ra[q] * ax + rb[q] * bx + rc[q] * cx;
@@ -83,12 +99,12 @@ void append_convex_points(const CellView<3>& cell, const SimplexRule& rule, Quad
 }
 
 void append_convex_facet_points(const CellView<2>& cell, int f, const SegmentRule& segment,
-                                const SimplexRule&, QuadraturePoints& out) {
+                                const SimplexRule&, QuadraturePoints& out, const Matrix2* map) {
   const Facet& facet = cell.facet[f];
-  const Vec2& a = cell.vertex[facet.first];
-  const Vec2& b = cell.vertex[facet.first + 1 == cell.vertex_count ? 0 : facet.first + 1];
+  const Vec2& from = cell.vertex[facet.first];
+  const Vec2& to = cell.vertex[facet.first + 1 == cell.vertex_count ? 0 : facet.first + 1];
   if (!(facet.measure > 0)) return;
-  const Vec2 e = b - a;
+  const Vec2 a = placed<2>(map, from), e = placed<2>(map, Vec2(to - from));
   const int m = segment.size(), at = out.extend(m);
   for (int q = 0; q < m; ++q) {
     out.x[at + q] = a.x() + segment.t[q] * e.x();
@@ -99,10 +115,11 @@ void append_convex_facet_points(const CellView<2>& cell, int f, const SegmentRul
 }
 
 void append_convex_facet_points(const CellView<3>& cell, int f, const SegmentRule&,
-                                const SimplexRule& triangle, QuadraturePoints& out) {
+                                const SimplexRule& triangle, QuadraturePoints& out, const Matrix3* map) {
   const Facet& facet = cell.facet[f];
   const int* loop = cell.loop + facet.first;
   const Vec3& p0 = cell.vertex[loop[0]];
+  const Vec3 origin = placed<3>(map, p0);
   const int m = triangle.size();
   int at = out.extend(m * std::max(facet.size - 2, 0));  // one resize per facet, not per triangle
   double* __restrict x = out.x.data();
@@ -114,8 +131,9 @@ void append_convex_facet_points(const CellView<3>& cell, int f, const SegmentRul
     const Vec3 e1 = cell.vertex[loop[k]] - p0, e2 = cell.vertex[loop[k + 1]] - p0;
     const double area = 0.5 * e1.cross(e2).norm();
     if (!(area > 0)) continue;
-    const double ox = p0.x(), oy = p0.y(), oz = p0.z(), ax = e1.x(), ay = e1.y(), az = e1.z(), bx = e2.x(),
-                 by = e2.y(), bz = e2.z();
+    const Vec3 b1 = placed<3>(map, e1), b2 = placed<3>(map, e2);
+    const double ox = origin.x(), oy = origin.y(), oz = origin.z(), ax = b1.x(), ay = b1.y(), az = b1.z(),
+                 bx = b2.x(), by = b2.y(), bz = b2.z();
     OPD_SIMD()
     for (int q = 0; q < m; ++q) {
       x[at + q] = ox + ra[q] * ax + rb[q] * bx;
@@ -131,26 +149,27 @@ void append_convex_facet_points(const CellView<3>& cell, int f, const SegmentRul
 }  // namespace
 
 template <int D>
-void append_cell_points(const CellView<D>& cell, const SimplexRule& rule, QuadraturePoints& out) {
+void append_cell_points(const CellView<D>& cell, const SimplexRule& rule, QuadraturePoints& out,
+                        const Eigen::Matrix<double, D, D>* map) {
   if (cell.empty) return;
-  for (int p = 0; p < cell.part_count; ++p) append_convex_points(cell.part(p), rule, out);
+  for (int p = 0; p < cell.part_count; ++p) append_convex_points(cell.part(p), rule, out, map);
 }
 
 template <int D>
 void append_facet_points(const CellView<D>& cell, int f, const SegmentRule& segment, const SimplexRule& triangle,
-                         QuadraturePoints& out) {
+                         QuadraturePoints& out, const Eigen::Matrix<double, D, D>* map) {
   int p = 0;
   if (cell.part_count > 1)
     while (p + 1 < cell.part_count && f >= cell.parts[p + 1].first_facet) ++p;
   const int first = cell.part_count > 1 ? cell.parts[p].first_facet : 0;
-  append_convex_facet_points(cell.part(p), f - first, segment, triangle, out);
+  append_convex_facet_points(cell.part(p), f - first, segment, triangle, out, map);
 }
 
-template void append_cell_points<2>(const CellView<2>&, const SimplexRule&, QuadraturePoints&);
-template void append_cell_points<3>(const CellView<3>&, const SimplexRule&, QuadraturePoints&);
+template void append_cell_points<2>(const CellView<2>&, const SimplexRule&, QuadraturePoints&, const Matrix2*);
+template void append_cell_points<3>(const CellView<3>&, const SimplexRule&, QuadraturePoints&, const Matrix3*);
 template void append_facet_points<2>(const CellView<2>&, int, const SegmentRule&, const SimplexRule&,
-                                     QuadraturePoints&);
+                                     QuadraturePoints&, const Matrix2*);
 template void append_facet_points<3>(const CellView<3>&, int, const SegmentRule&, const SimplexRule&,
-                                     QuadraturePoints&);
+                                     QuadraturePoints&, const Matrix3*);
 
 }  // namespace opd

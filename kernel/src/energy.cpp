@@ -215,6 +215,30 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
   if (sites.cols() != n)
     throw std::invalid_argument("energy: " + std::to_string(sites.cols()) + " sites for a diagram of " +
                                 std::to_string(n) + " cells");
+  // A field g(B y) with rho absent or of the same map: sample g and rho's g at
+  // points placed by B (see the header).
+  Eigen::Matrix3d map3 = Eigen::Matrix3d::Identity();
+  const ScalarField* field = f.linear_preimage(map3);
+  const ScalarField* density = rho;
+  if (field && rho) {
+    Eigen::Matrix3d rho_map = Eigen::Matrix3d::Identity();
+    density = rho->linear_preimage(rho_map);
+    if (!density || rho_map.topLeftCorner<D, D>() != map3.topLeftCorner<D, D>()) field = nullptr;
+  }
+  if (!field) {
+    field = &f;
+    density = rho;
+  }
+  const Eigen::Matrix<double, D, D> B = map3.topLeftCorner<D, D>();
+  const Eigen::Matrix<double, D, D>* map = field != &f ? &B : nullptr;
+  const Eigen::Matrix<double, D, D> B_inverse = map ? Eigen::Matrix<double, D, D>(B.inverse()) : B;
+  // A bad sample's point in the coordinates of f (y, not B y).
+  const auto unmapped = [&](Vec3& point) {
+    if (map) point.template head<D>() = B_inverse * point.template head<D>();
+  };
+  if (map) mapped_fit_.resize(n);
+  const std::vector<LinearFit<D>>& fits = map ? mapped_fit_ : result.fit;
+
   const SimplexRule& cell_rule =
       D == 2 ? triangle_rule(options.quadrature_degree) : tetrahedron_rule(options.quadrature_degree);
   const SimplexRule& facet_rule = triangle_rule(options.quadrature_degree + 1);
@@ -240,17 +264,24 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
     result.fit[i] = LinearFit<D>{cell.centroid, 0.0, Vec<D>::Zero()};
     if (cell.empty || i > s.bad_cell) return;
     s.points.clear();
-    append_cell_points<D>(cell, cell_rule, s.points);
-    if (!sample<D>(f, rho, s.points, s.f, s.rho, s.bad_what, s.bad_point)) {
+    append_cell_points<D>(cell, cell_rule, s.points, map);
+    if (!sample<D>(*field, density, s.points, s.f, s.rho, s.bad_what, s.bad_point)) {
+      unmapped(s.bad_point);
       s.bad_cell = std::min(s.bad_cell, i);
       return;
     }
-    BestFitPlane<D> fit(cell.centroid, D == 2 ? std::sqrt(cell.measure) : std::cbrt(cell.measure));  // pow was 1% of a 2D run
+    const Vec<D> center = map ? Vec<D>(B * cell.centroid) : cell.centroid;
+    BestFitPlane<D> fit(center, D == 2 ? std::sqrt(cell.measure) : std::cbrt(cell.measure));  // pow was 1% of a 2D run
     const QuadraturePoints& p = s.points;
     const double* z = D == 3 ? p.z.data() : nullptr;
     fit.add(p.x.data(), p.y.data(), z, p.weight.data(), s.f.data(), p.size());
     const LinearFit<D> P = fit.solve();
-    result.fit[i] = P;
+    if (map) {
+      mapped_fit_[i] = P;  // value + slope . (B y - B c) = value + (B^T slope) . (y - c)
+      result.fit[i] = LinearFit<D>{cell.centroid, P.value, B.transpose() * P.slope};
+    } else {
+      result.fit[i] = P;
+    }
     result.cell_energy[i] = P.squared_error(p.x.data(), p.y.data(), z, p.weight.data(), s.f.data(), p.size());
   });
   throw_first_bad("");
@@ -298,16 +329,18 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
         partner = -1;
       }
       s.partner[k] = partner;
-      if (partner != -2) append_facet_points<D>(cell, k, segment_rule, facet_rule, s.points);
+      if (partner != -2) append_facet_points<D>(cell, k, segment_rule, facet_rule, s.points, map);
       s.facet_end.push_back(s.points.size());
     }
     if (s.points.size() == 0) return;
-    if (!sample<D>(f, rho, s.points, s.f, s.rho, s.bad_what, s.bad_point)) {
+    if (!sample<D>(*field, density, s.points, s.f, s.rho, s.bad_what, s.bad_point)) {
+      unmapped(s.bad_point);
       s.bad_cell = std::min(s.bad_cell, i);
       return;
     }
     const Vec<D> x_i = sites.col(i);
-    const LinearFit<D>& P_i = result.fit[i];
+    const Vec<D> sampled_x_i = map ? Vec<D>(B * x_i) : x_i;  // in the samples' coordinates
+    const LinearFit<D>& P_i = fits[i];
     int q = 0;
     for (int k = 0; k < cell.facet_count; ++k) {
       const int end = s.facet_end[k];
@@ -315,7 +348,8 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
       const int j = cell.facet[k].neighbor;
       Vec<D> moment;
       double jump;
-      facet_moments<D>(s.points, s.f.data(), q, end, P_i, result.fit[j], x_i, jump, moment);
+      facet_moments<D>(s.points, s.f.data(), q, end, P_i, fits[j], sampled_x_i, jump, moment);
+      if (map) moment = B_inverse * moment;  // sum of weight (e_i - e_j) (y - y_i)
       q = end;
       const Vec<D> x_j = sites.col(j);
       const double inverse_distance = 1 / (x_j - x_i).norm();

@@ -139,6 +139,13 @@ void FieldInFrame<D>::values(const PointBatch& batch, double* out) const {
 }
 
 template <int D>
+const ScalarField* FieldInFrame<D>::linear_preimage(Eigen::Matrix3d& map) const {
+  map.setIdentity();
+  map.template topLeftCorner<D, D>() = frame_.B;
+  return &field_;
+}
+
+template <int D>
 void FieldInFrame<D>::gradients(const PointBatch& batch, double* out) const {
   field_.gradients(to_x(batch), out);
   for (int k = 0; k < batch.size; ++k) {

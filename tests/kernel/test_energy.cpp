@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -434,4 +435,114 @@ TEST_CASE("bad fields and options give clear errors") {
   CHECK_THROWS_AS(energy_of<2>(c2, cube<2>(-1, 1), *f, nullptr, 0), std::invalid_argument);
   CHECK_THROWS_AS(energy_of<2>(c2, cube<2>(-1, 1), *f, nullptr, 200), std::invalid_argument);
   CHECK_THROWS_AS(FormulaField("x^2+*y"), std::invalid_argument);
+}
+
+namespace {
+
+// g(B y): maps each point itself (the reference), and declares the map as a
+// linear preimage only if `declared` (the integrator's mapped path).
+class Preimage final : public ScalarField {
+ public:
+  Preimage(const ScalarField& g, const Eigen::Matrix3d& B, bool declared) : g_(g), B_(B), declared_(declared) {}
+  void values(const PointBatch& b, double* out) const override {
+    std::vector<double> x(b.size), y(b.size), z(b.size);
+    for (int k = 0; k < b.size; ++k) {
+      const Vec3 p = B_ * Vec3(b.x[k], b.y[k], b.z ? b.z[k] : 0.0);
+      x[k] = p.x(), y[k] = p.y(), z[k] = p.z();
+    }
+    g_.values(PointBatch{x.data(), y.data(), b.z ? z.data() : nullptr, b.size}, out);
+  }
+  const ScalarField* linear_preimage(Eigen::Matrix3d& map) const override {
+    if (!declared_) return nullptr;
+    map = B_;
+    return &g_;
+  }
+  std::string description() const override { return "preimage"; }
+
+ private:
+  const ScalarField& g_;
+  Eigen::Matrix3d B_;
+  bool declared_;
+};
+
+// A volume-preserving map (det 1), sheared and stretched; 2D uses its
+// leading block, made det 1 too.
+Eigen::Matrix3d frame_map(int dimension) {
+  Eigen::Matrix3d B;
+  B << 3.0, 0.4, -0.2, 0.3, 0.5, 0.1, 0.2, -0.1, 0.9;
+  if (dimension == 2) {
+    B.col(2).setZero(), B.row(2).setZero(), B(2, 2) = 1;
+    B.topLeftCorner<2, 2>() /= std::sqrt(B.topLeftCorner<2, 2>().determinant());
+  } else {
+    B /= std::cbrt(B.determinant());
+  }
+  return B;
+}
+
+template <int D>
+void check_mapped(const WeightedSites<D>& c, const Domain<D>& domain, const ScalarField& g, const ScalarField* rho_g) {
+  const Eigen::Matrix3d B = frame_map(D);
+  const Preimage reference(g, B, false), mapped(g, B, true);
+  std::optional<Preimage> rho_reference, rho_mapped;
+  if (rho_g) rho_reference.emplace(*rho_g, B, false), rho_mapped.emplace(*rho_g, B, true);
+  const EnergyResult<D> a = energy_of<D>(c, domain, reference, rho_g ? &*rho_reference : nullptr, 4);
+  const EnergyResult<D> b = energy_of<D>(c, domain, mapped, rho_g ? &*rho_mapped : nullptr, 4);
+  CHECK(b.energy == doctest::Approx(a.energy).epsilon(1e-11));
+  const double scale = std::max(a.position_gradient.cwiseAbs().maxCoeff(), a.weight_gradient.cwiseAbs().maxCoeff());
+  CHECK((b.position_gradient - a.position_gradient).cwiseAbs().maxCoeff() <= 1e-10 * scale);
+  CHECK((b.weight_gradient - a.weight_gradient).cwiseAbs().maxCoeff() <= 1e-10 * scale);
+  for (int i = 0; i < int(c.sites.cols()); ++i) {
+    CHECK(b.cell_energy[i] == doctest::Approx(a.cell_energy[i]).epsilon(1e-10).scale(1e-12 * a.energy));
+    // The same affine function of y: compare at the cell's centre and one step along each axis.
+    const LinearFit<D>& p = a.fit[i];
+    for (int axis = -1; axis < D; ++axis) {
+      Vec<D> y = p.center;
+      if (axis >= 0) y[axis] += 0.1;
+      CHECK(b.fit[i](y) == doctest::Approx(p(y)).epsilon(1e-10).scale(1e-10));
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("a field declared as g(B y) integrates as g at mapped points: the energy, fits and gradient of g(B y)") {
+  // Against the same field mapping its points one by one (no declaration),
+  // with and without a density, on a convex and a non-convex domain.
+  const auto sincos = make_builtin_field("sincos");
+  const auto fig15 = make_builtin_field("fig15");
+  const auto cubic3 = make_builtin_field("cubic3");
+  const FormulaField smooth_rho("1 + 0.5*x^2 + y^2 + 0.3*z^2");
+  check_mapped<2>(jittered<2>(6, -1, 1, 50), cube<2>(-1, 1), *sincos, nullptr);
+  check_mapped<2>(jittered<2>(6, -1, 1, 51), cube<2>(-1, 1), *sincos, &smooth_rho);
+  check_mapped<2>(jittered<2>(5, -1, 1, 52), polygon_file_domain(std::string(OPD_TEST_DATA) + "/l_shape.polygon"),
+                  *sincos, &smooth_rho);
+  check_mapped<3>(jittered<3>(4, -1, 1, 53), cube<3>(-1, 1), *fig15, nullptr);
+  check_mapped<3>(jittered<3>(4, -1, 1, 54), cube<3>(-1, 1), *cubic3, &smooth_rho);
+  check_mapped<3>(jittered<3>(3, 0, 1, 55), mesh_file_domain3(std::string(OPD_TEST_DATA) + "/lblock.msh"), *fig15,
+                  nullptr);
+  // A density that is not declared (or of another map) takes the pointwise path for both.
+  const Preimage rho_pointwise(smooth_rho, frame_map(3), false);
+  const Preimage f_declared(*cubic3, frame_map(3), true), f_pointwise(*cubic3, frame_map(3), false);
+  const WeightedSites<3> c = jittered<3>(3, -1, 1, 56);
+  CHECK(energy_of<3>(c, cube<3>(-1, 1), f_declared, &rho_pointwise, 4).energy ==
+        energy_of<3>(c, cube<3>(-1, 1), f_pointwise, &rho_pointwise, 4).energy);
+  // And the mapped path's gradient against finite differences (quadratic g:
+  // g(B y) is quadratic too, and degree 4 exact).
+  const auto aniso = make_builtin_field("aniso100");
+  check_gradient<3>(jittered<3>(3, -1, 1, 57), cube<3>(-1, 1), Preimage(*fig15, frame_map(3), true), nullptr, 4);
+  check_gradient<2>(jittered<2>(5, -1, 1, 58), cube<2>(-1, 1), Preimage(*aniso, frame_map(2), true), nullptr, 4);
+}
+
+TEST_CASE("a bad sample of a field declared as g(B y) is reported at its point y") {
+  const FormulaField root("sqrt(x + 0.5)");  // NaN where x < -0.5
+  const Eigen::Matrix3d B = frame_map(3);
+  const Preimage declared(root, B, true);
+  try {
+    energy_of<3>(jittered<3>(4, -1, 1, 59), cube<3>(-1, 1), declared, nullptr, 4);
+    FAIL("no error for a NaN of g");
+  } catch (const FieldError& e) {
+    CHECK(e.point.cwiseAbs().maxCoeff() <= 1);  // in the domain of y, not mapped
+    CHECK((B * e.point).x() < -0.5);
+    CHECK(std::isnan(declared.value(e.point.x(), e.point.y(), e.point.z())));
+  }
 }

@@ -79,14 +79,18 @@ struct QuadraturePoints {
 };
 
 // Appends the points of `cell` (empty cells add none). `rule` is a triangle
-// rule in 2D, a tetrahedron rule in 3D.
+// rule in 2D, a tetrahedron rule in 3D. With a `map` B the points are placed
+// at B y for each point y of the cell, their weights unchanged (the measures
+// of the cell's own simplices): sums over them integrate g(B y) over the cell.
 template <int D>
-void append_cell_points(const CellView<D>& cell, const SimplexRule& rule, QuadraturePoints& out);
+void append_cell_points(const CellView<D>& cell, const SimplexRule& rule, QuadraturePoints& out,
+                        const Eigen::Matrix<double, D, D>* map = nullptr);
 
 // Appends the points of facet f of `cell` (0 <= f < facet_count, over all its
-// parts). 2D uses `segment`, 3D `triangle`.
+// parts). 2D uses `segment`, 3D `triangle`; `map` as in append_cell_points.
 template <int D>
 void append_facet_points(const CellView<D>& cell, int f, const SegmentRule& segment,
-                         const SimplexRule& triangle, QuadraturePoints& out);
+                         const SimplexRule& triangle, QuadraturePoints& out,
+                         const Eigen::Matrix<double, D, D>* map = nullptr);
 
 }  // namespace opd

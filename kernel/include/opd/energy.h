@@ -12,6 +12,10 @@
 // Domain-boundary facets contribute nothing. Energy and gradient use the same
 // cells and fits, so a line search sees a consistent function.
 //
+// A field that is g(B y) (ScalarField::linear_preimage; the mesher's metric
+// frame) is sampled as g at points placed by B, fits taken in x = B y (the
+// same affine functions), so no point is mapped one by one.
+//
 // Cells are processed in parallel; every per-cell value lands in its own slot
 // and sums run in index order, so the result does not depend on the thread count.
 #pragma once
@@ -84,6 +88,9 @@ class EnergyEvaluator {
   std::vector<int> facet_start_;
   std::vector<Vec<D>> facet_dx_;
   std::vector<double> facet_dw_;
+  // For a field g(B y) (ScalarField::linear_preimage): the fits as functions
+  // of x = B y, in which the samples are taken.
+  std::vector<LinearFit<D>> mapped_fit_;
 };
 
 // Convenience: the diagram of (sites, weights) in `domain`, then its energy.

@@ -67,6 +67,16 @@ class ScalarField {
   // True when gradients() and hessians() are exact closed forms, not finite differences.
   virtual bool has_analytic_derivatives() const { return false; }
 
+  // If this field is g(B y) for a field g and a linear map B, returns g and
+  // sets `map` to B (in 2D its leading 2 x 2 block; the rest is ignored), else
+  // nullptr. The integrator then builds its quadrature points at B y from the
+  // mapped vertices of each simplex and evaluates g there, instead of mapping
+  // every point (5% of a Fig. 15 run).
+  virtual const ScalarField* linear_preimage(Eigen::Matrix3d& map) const {
+    (void)map;
+    return nullptr;
+  }
+
   // Human-readable definition, e.g. the formula text "x^2+y^2".
   virtual std::string description() const = 0;
 

@@ -62,6 +62,7 @@ class FieldInFrame final : public ScalarField {
   void gradients(const PointBatch& batch, double* out) const override;
   void hessians(const PointBatch& batch, double* out) const override;
   bool has_analytic_derivatives() const override { return field_.has_analytic_derivatives(); }
+  const ScalarField* linear_preimage(Eigen::Matrix3d& map) const override;
   std::string description() const override { return field_.description(); }
 
  private:
