@@ -155,7 +155,7 @@ void facet_moments(const QuadraturePoints& p, const double* f, int begin, int en
     for (int q = begin; q < end; ++q) {
       const double r_i = f[q] - (vi + (gi[0] * (x[q] - ci[0]) + gi[1] * (y[q] - ci[1])));
       const double r_j = f[q] - (vj + (gj[0] * (x[q] - cj[0]) + gj[1] * (y[q] - cj[1])));
-      const double w = weight[q] * (r_i * r_i - r_j * r_j);
+      const double w = weight[q] * ((r_i - r_j) * (r_i + r_j));  // no cancellation of f^2
       sum += w;
       mx += w * (x[q] - xi[0]);
       my += w * (y[q] - xi[1]);
@@ -168,7 +168,7 @@ void facet_moments(const QuadraturePoints& p, const double* f, int begin, int en
           f[q] - (vi + (gi[0] * (x[q] - ci[0]) + gi[1] * (y[q] - ci[1]) + gi[2] * (z[q] - ci[2])));
       const double r_j =
           f[q] - (vj + (gj[0] * (x[q] - cj[0]) + gj[1] * (y[q] - cj[1]) + gj[2] * (z[q] - cj[2])));
-      const double w = weight[q] * (r_i * r_i - r_j * r_j);
+      const double w = weight[q] * ((r_i - r_j) * (r_i + r_j));  // no cancellation of f^2
       sum += w;
       mx += w * (x[q] - xi[0]);
       my += w * (y[q] - xi[1]);
@@ -241,8 +241,8 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
 
   const SimplexRule& cell_rule =
       D == 2 ? triangle_rule(options.quadrature_degree) : tetrahedron_rule(options.quadrature_degree);
-  const SimplexRule& facet_rule = triangle_rule(options.quadrature_degree + 1);
-  const SegmentRule& segment_rule = gauss_legendre((options.quadrature_degree + 3) / 2);
+  const SimplexRule& facet_rule = triangle_rule(options.facet_degree());
+  const SegmentRule& segment_rule = gauss_legendre((options.facet_degree() + 2) / 2);  // degree 2n - 1
 
   // Cells in the diagram's build order: neighbours are near in memory.
   const std::vector<int>& order = diagram.build_order();

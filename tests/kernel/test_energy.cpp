@@ -546,3 +546,25 @@ TEST_CASE("a bad sample of a field declared as g(B y) is reported at its point y
     CHECK(std::isnan(declared.value(e.point.x(), e.point.y(), e.point.z())));
   }
 }
+
+TEST_CASE("the facet rule of degree 4 is exact for quadratic f: the gradient equals a degree-10 evaluation's") {
+  // (f - P_i)^2 - (f - P_j)^2 is of degree 3 for quadratic f, 4 with x - x_i.
+  const auto aniso = make_builtin_field("aniso100");
+  const auto fig15 = make_builtin_field("fig15");
+  const WeightedSites<2> c2 = jittered<2>(6, -1, 1, 60);
+  const WeightedSites<3> c3 = jittered<3>(4, -1, 1, 61);
+  const EnergyResult<2> a2 = energy_of<2>(c2, cube<2>(-1, 1), *aniso, nullptr, 4);
+  const EnergyResult<2> b2 = energy_of<2>(c2, cube<2>(-1, 1), *aniso, nullptr, 10);
+  const EnergyResult<3> a3 = energy_of<3>(c3, cube<3>(-1, 1), *fig15, nullptr, 4);
+  const EnergyResult<3> b3 = energy_of<3>(c3, cube<3>(-1, 1), *fig15, nullptr, 10);
+  const double s2 = b2.position_gradient.cwiseAbs().maxCoeff(), s3 = b3.position_gradient.cwiseAbs().maxCoeff();
+  CHECK((a2.position_gradient - b2.position_gradient).cwiseAbs().maxCoeff() <= 1e-11 * s2);
+  CHECK((a2.weight_gradient - b2.weight_gradient).cwiseAbs().maxCoeff() <= 1e-11 * s2);
+  CHECK((a3.position_gradient - b3.position_gradient).cwiseAbs().maxCoeff() <= 1e-11 * s3);
+  CHECK((a3.weight_gradient - b3.weight_gradient).cwiseAbs().maxCoeff() <= 1e-11 * s3);
+  EnergyOptions o;
+  o.quadrature_degree = 4;
+  CHECK(o.facet_degree() == 4);
+  o.quadrature_degree = 2;
+  CHECK(o.facet_degree() == 3);  // linear f: (P_j - P_i)(2f - ...) (x - x_i) is of degree 3
+}

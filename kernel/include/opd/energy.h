@@ -20,6 +20,7 @@
 // and sums run in index order, so the result does not depend on the thread count.
 #pragma once
 
+#include <algorithm>
 #include <memory>
 #include <stdexcept>
 #include <vector>
@@ -31,12 +32,16 @@
 namespace opd {
 
 struct EnergyOptions {
-  // Degree of the cell rule; facets use one more (their integrand has the extra
-  // factor x - x_i). 4 makes E exact for quadratic f with constant rho.
+  // Degree of the cell rule; 4 makes E exact for quadratic f with constant
+  // rho. Facets use facet_degree(): on a facet (f - P_i)^2 - (f - P_j)^2 =
+  // (P_j - P_i)(2f - P_i - P_j) loses f^2, so with the factor x - x_i its
+  // degree is that of f plus 2, at most the cell rule's wherever that is exact
+  // for f (degree <= quadrature_degree / 2).
   int quadrature_degree = 4;
   int threads = 0;        // 0: OpenMP's default, at most one per kCellsPerThread cells (thread_count.h)
   bool gradient = true;   // also compute dE/dx and dE/dw
   void check() const;     // throws std::invalid_argument
+  int facet_degree() const { return std::max(quadrature_degree, quadrature_degree / 2 + 2); }
 };
 
 template <int D>
