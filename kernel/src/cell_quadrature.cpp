@@ -17,7 +17,6 @@ Vec<D> placed(const Eigen::Matrix<double, D, D>* map, const Vec<D>& v) {
 }
 
 // The points of one convex part (a one-part view).
-
 void append_convex_points(const CellView<2>& cell, const SimplexRule& rule, QuadraturePoints& out,
                           const Matrix2* map) {
   const Vec2 p0 = placed<2>(map, cell.vertex[0]);
