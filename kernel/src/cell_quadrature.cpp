@@ -16,24 +16,32 @@ Vec<D> placed(const Eigen::Matrix<double, D, D>* map, const Vec<D>& v) {
   return map ? Vec<D>(*map * v) : v;
 }
 
-// The points of one convex part (a one-part view).
+// The points of one convex part (a one-part view): a fan of triangles from
+// its centroid over every edge, not from a vertex. Optimized sites find the
+// blind spots of the rule they are optimized with: on Fig. 8's final sites
+// (sin*cos, 500 cells) a vertex fan's degree-4 energy read 11% below the
+// reference (degree 10), Figs 9b and 1b 5% and 4%, and the sites were worse
+// for it; from the centroid the triangles are half as wide, and sites
+// optimized with this fan read 0.5-1.3% off. Costs m triangles for m-2:
+// 6-12% more instructions per 2D evaluation (diagram included).
 void append_convex_points(const CellView<2>& cell, const SimplexRule& rule, QuadraturePoints& out,
                           const Matrix2* map) {
-  const Vec2 p0 = placed<2>(map, cell.vertex[0]);
-  const int m = rule.size();
-  int at = out.extend(m * std::max(cell.vertex_count - 2, 0));
+  const int n = cell.vertex_count, m = rule.size();
+  const Vec2& centre = cell.centroid;
+  const Vec2 origin = placed<2>(map, centre);
+  int at = out.extend(m * n);
   double* __restrict x = out.x.data();
   double* __restrict y = out.y.data();
   double* __restrict z = out.z.data();
   double* __restrict w = out.weight.data();
   const double *ra = rule.a.data(), *rb = rule.b.data(), *rw = rule.weight.data();
-  for (int k = 1; k + 1 < cell.vertex_count; ++k) {
-    Vec2 e1 = cell.vertex[k] - cell.vertex[0], e2 = cell.vertex[k + 1] - cell.vertex[0];
+  for (int k = 0; k < n; ++k) {
+    Vec2 e1 = cell.vertex[k] - centre, e2 = cell.vertex[k + 1 == n ? 0 : k + 1] - centre;
     const double area = 0.5 * (e1.x() * e2.y() - e1.y() * e2.x());
-    if (!(area > 0)) continue;  // collinear vertices of a degenerate edge
+    if (!(area > 0)) continue;  // a degenerate edge, or no area at all
     e1 = placed<2>(map, e1);
     e2 = placed<2>(map, e2);
-    const double ox = p0.x(), oy = p0.y(), ax = e1.x(), ay = e1.y(), bx = e2.x(), by = e2.y();
+    const double ox = origin.x(), oy = origin.y(), ax = e1.x(), ay = e1.y(), bx = e2.x(), by = e2.y();
     OPD_SIMD()
     for (int q = 0; q < m; ++q) {
       x[at + q] = ox + ra[q] * ax + rb[q] * bx;

@@ -79,7 +79,7 @@ awk -F': ' '/"energy"/ { gsub(",", "", $2); e = $2 } /"n_cells"/ { c = $2 } /"gr
 expect 0 "" -- "$opd" energy --sites "$work/two.csv" --f fig15 --rho "1 + x^2" --domain box:0,1,0,1,0,1 --gradient "$work/grad3.csv"
 [ "$(head -1 "$work/grad3.csv")" = "site,gx,gy,gz,gw" ] && pass || fail "3D gradient CSV header"
 expect 1 "position 4" -- "$opd" energy --sites "$work/one.csv" --f "x^2+*y" --domain box:0,1,0,1
-expect 1 "f = .*nan.* at (" -- "$opd" energy --sites "$work/one.csv" --f "log(x-0.5)" --domain box:0,1,0,1
+expect 1 "f = -*\(nan\|inf\) at (" -- "$opd" energy --sites "$work/one.csv" --f "log(x-0.5)" --domain box:0,1,0,1
 expect 1 "negative" -- "$opd" energy --sites "$work/one.csv" --f "x^2" --rho "x-0.5" --domain box:0,1,0,1
 expect 1 "unknown" -- "$opd" energy --sites "$work/one.csv" --f "builtin:nosuch" --domain box:0,1,0,1
 expect 2 "" -- "$opd" energy --sites "$work/one.csv" --domain box:0,1,0,1

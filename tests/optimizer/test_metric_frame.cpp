@@ -29,7 +29,7 @@ TEST_CASE("metric frame of constant Hessians: closed forms") {
   CHECK(aniso.B(1, 1) == doctest::Approx(std::sqrt(10.0)).epsilon(1e-9));
   CHECK(std::abs(aniso.B(0, 1)) < 1e-12);
   // Round Hessians, or round on average by symmetry: identity (up to the
-  // quadrature's asymmetry: cells are fanned from one of their vertices).
+  // quadrature error of the sampling cells).
   for (const char* name : {"x2y2", "x4y4", "xy"}) {
     const MetricFrame<2> round = mean_metric_frame<2>(square, *make_builtin_field(name), nullptr);
     CHECK(round.stretch < 1 + 1e-5);

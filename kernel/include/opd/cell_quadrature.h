@@ -1,9 +1,11 @@
 // Quadrature points over a power cell and over its facets.
 //
-// Cells are fanned from one of their own vertices (never from the site, which
-// may lie outside its cell): triangles (v0, v_k, v_k+1) in 2D, tetrahedra from
-// the cell's first vertex to a fan of every facet not containing it in 3D
-// (PowerDiagram puts first the vertex whose facets hold the most triangles).
+// Cells are fanned from a point of their own (never from the site, which may
+// lie outside its cell): in 2D triangles (c, v_k, v_k+1) from the centroid c
+// over every edge (half as wide as a vertex fan's: see the .cpp), in 3D
+// tetrahedra from the cell's first vertex to a fan of every facet not
+// containing it (PowerDiagram puts first the vertex whose facets hold the
+// most triangles: fewer tetrahedra, and 3D pays for every one).
 // Facets: Gauss–Legendre on 2D edges, a fan of triangles on 3D polygons.
 // A restricted cell of several convex parts is fanned part by part.
 #pragma once
