@@ -295,8 +295,8 @@ void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
     if (!cell.empty()) clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, s);
     clip_by_piece<D>(x, piece, false, cell, ball);
   }
-  // The fan the quadrature uses starts at vertex 0: make it a function of the
-  // cell, not of the order of its clips (which its hints change).
+  // The quadrature's fan (and its sums) starts at vertex 0: make it a function
+  // of the cell, not of the order of its clips (which its hints change).
   if constexpr (D == 2) cell.start_at_lowest_neighbor();
 }
 
