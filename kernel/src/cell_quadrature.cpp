@@ -22,8 +22,8 @@ Vec<D> placed(const Eigen::Matrix<double, D, D>* map, const Vec<D>& v) {
 // (sin*cos, 500 cells) a vertex fan's degree-4 energy read 11% below the
 // reference (degree 10), Figs 9b and 1b 5% and 4%, and the sites were worse
 // for it; from the centroid the triangles are half as wide, and sites
-// optimized with this fan read 0.5-1.3% off. Costs m triangles for m-2:
-// 6-12% more instructions per 2D evaluation (diagram included).
+// optimized with this fan read 0.4-1.1% off. Costs m triangles for m-2:
+// 4-11% more instructions per 2D evaluation (diagram included).
 void append_convex_points(const CellView<2>& cell, const SimplexRule& rule, QuadraturePoints& out,
                           const Matrix2* map) {
   const int n = cell.vertex_count, m = rule.size();
