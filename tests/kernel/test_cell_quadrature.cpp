@@ -3,35 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <random>
 #include <string>
 
 #include "opd/cell_quadrature.h"
 #include "opd/polygon_reader.h"
+#include "test_support.h"
 
 using namespace opd;
 
 namespace {
-
-// Sites on a jittered grid over [-1, 1]^D with small random weights.
-template <int D>
-void random_sites(int per_axis, unsigned seed, Points<D>& sites, Eigen::VectorXd& weights) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-0.5, 0.5);
-  int n = 1;
-  for (int a = 0; a < D; ++a) n *= per_axis;
-  sites.resize(D, n);
-  weights.resize(n);
-  const double h = 2.0 / per_axis;
-  for (int i = 0; i < n; ++i) {
-    int r = i;
-    for (int a = 0; a < D; ++a) {
-      sites(a, i) = -1 + h * (r % per_axis + 0.5 + 0.6 * u(rng));
-      r /= per_axis;
-    }
-    weights[i] = 0.2 * h * h * u(rng);
-  }
-}
 
 // Integral of x^a y^b (z^c) over the box [lo, hi]^D, in closed form.
 double box_moment(const int* power, int d, double lo, double hi) {
@@ -66,12 +46,10 @@ void check_moments(const PowerDiagram<D>& diagram, int degree, const std::functi
 
 TEST_CASE("cell quadrature: 2D cells' points integrate the L-shape's moments to degree 4, inside their parts") {
   // [-1, 1]^2 without [0, 1]^2: cells crossing the notch have two parts.
-  const Domain2 l_shape = polygon_file_domain(std::string(OPD_TEST_DATA) + "/l_shape.polygon");
-  Points<2> sites;
-  Eigen::VectorXd weights;
-  random_sites<2>(7, 3, sites, weights);
+  const Domain2 l_shape = polygon_file_domain(test::data("l_shape.polygon"));
+  const auto sites = test::jittered<2>(7, -1, 1, 3);
   PowerDiagram<2> diagram;
-  diagram.compute(sites, weights, l_shape);
+  diagram.compute(sites.sites, sites.weights, l_shape);
   int parts = 0;
   for (int i = 0; i < diagram.size(); ++i) parts = std::max(parts, diagram.cell(i).part_count);
   CHECK(parts >= 2);  // the notch splits some cell
@@ -102,10 +80,8 @@ TEST_CASE("cell quadrature: 2D cells' points integrate the L-shape's moments to 
 }
 
 TEST_CASE("cell quadrature: 3D cells' points integrate the cube's moments to degree 4") {
-  Points<3> sites;
-  Eigen::VectorXd weights;
-  random_sites<3>(4, 5, sites, weights);
+  const auto sites = test::jittered<3>(4, -1, 1, 5);
   PowerDiagram<3> diagram;
-  diagram.compute(sites, weights, Domain3::box(Vec3::Constant(-1), Vec3::Constant(1)));
+  diagram.compute(sites.sites, sites.weights, Domain3::box(Vec3::Constant(-1), Vec3::Constant(1)));
   check_moments<3>(diagram, 4, [](const int* p) { return box_moment(p, 3, -1, 1); });
 }

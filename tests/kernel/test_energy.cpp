@@ -16,8 +16,11 @@
 #include "opd/mesh_reader.h"
 #include "opd/polygon_reader.h"
 #include "opd/quadrature.h"
+#include "test_support.h"
 
 using namespace opd;
+using opd::test::jittered;
+using opd::test::WeightedSites;
 
 namespace {
 
@@ -39,32 +42,6 @@ LambdaField<F> field(F f) {
   return LambdaField<F>(f);
 }
 
-template <int D>
-struct WeightedSites {
-  Points<D> sites;
-  Eigen::VectorXd weights;
-};
-
-// Jittered lattice in [lo, hi]^D with small random weights: generic positions,
-// no near-degenerate cells, so finite differences see a smooth energy.
-template <int D>
-WeightedSites<D> jittered(int per_axis, double lo, double hi, unsigned seed, double weight_scale = 0.1) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1, 1);
-  int n = 1;
-  for (int a = 0; a < D; ++a) n *= per_axis;
-  const double h = (hi - lo) / per_axis;
-  WeightedSites<D> c{Points<D>(D, n), Eigen::VectorXd(n)};
-  for (int i = 0; i < n; ++i) {
-    int r = i;
-    for (int a = 0; a < D; ++a) {
-      c.sites(a, i) = lo + h * (r % per_axis + 0.5 + 0.3 * u(rng));
-      r /= per_axis;
-    }
-    c.weights[i] = weight_scale * h * h * u(rng);
-  }
-  return c;
-}
 
 template <int D>
 Domain<D> cube(double lo, double hi) {
