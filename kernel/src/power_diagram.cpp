@@ -56,7 +56,9 @@ struct Scratch {
   std::vector<int> facet_plane, facet_size, loop_vertex;
   std::vector<int> plane_facet;  // 3D, see fan_apex
   std::vector<int> found;  // pieces or boundary faces near the cell
-  std::vector<int> hinted; // slots of the hints clipped (see clip_by_sites)
+  // Slots of the hints clipped (see clip_by_sites): hint_mark[slot] == hint_stamp.
+  std::vector<int> hint_mark;
+  int hint_stamp = 0;
 };
 
 // Tag of the trial box's faces (never a site id, never kDomainBoundary), and
@@ -137,9 +139,12 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   // |v - x_j| >= |x_j - x_i| - R this needs |x_j - x_i| < R + sqrt(R^2 + w_max - w_i).
   // A relative margin keeps rounding on the safe side (extra clips are no-ops).
   double reach = 0, reach2 = 0, radius = 0;
+  // The hints' clips need only the radius; the reach is updated once after them.
+  bool track_reach = true;
   auto update_reach = [&] {
     const double r2 = cell.max_squared_radius();
     radius = std::sqrt(r2);
+    if (!track_reach) return;
     reach = radius + std::sqrt(r2 + (w_max - w_i));
     reach2 = reach * reach * (1 + 1e-10);
   };
@@ -165,15 +170,23 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     return true;
   };
 
-  s.hinted.clear();
   const int n = int(slots.hidden.size());
-  for (int h = 0; h < hints.count; ++h) {
-    const int j = hints.site[h];
-    if (j < 0 || j >= n) continue;
-    const int slot = (*hints.slot_of)[j];
-    if (slot == slot_i || hidden[slot]) continue;
-    s.hinted.push_back(slot);
-    if (!clip_by(slot, (point[slot] - x).squaredNorm())) return;
+  bool hinted = false;
+  if (hints.count > 0) {
+    if (int(s.hint_mark.size()) < n) s.hint_mark.assign(n, 0);
+    ++s.hint_stamp;
+    track_reach = false;
+    for (int h = 0; h < hints.count; ++h) {
+      const int j = hints.site[h];
+      if (j < 0 || j >= n) continue;
+      const int slot = (*hints.slot_of)[j];
+      if (slot == slot_i || hidden[slot] || s.hint_mark[slot] == s.hint_stamp) continue;
+      s.hint_mark[slot] = s.hint_stamp;
+      hinted = true;
+      if (!clip_by(slot, (point[slot] - x).squaredNorm())) return;
+    }
+    track_reach = true;
+    update_reach();
   }
   const auto center = grid.bucket_of(x);
   // Calls visit(slot, d2) for every other visible site of rings first..last
@@ -188,11 +201,9 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       }
     });
   };
-  if (!s.hinted.empty() && reach <= kHintedReachBuckets * grid.bucket_size()) {
+  if (hinted && reach <= kHintedReachBuckets * grid.bucket_size()) {
     // Clipped as found: reach only shrinks, and no order shrinks it faster now.
-    scan(0, 1 << 28, [&](int slot, double d2) {
-      return std::find(s.hinted.begin(), s.hinted.end(), slot) != s.hinted.end() || clip_by(slot, d2);
-    });
+    scan(0, 1 << 28, [&](int slot, double d2) { return s.hint_mark[slot] == s.hint_stamp || clip_by(slot, d2); });
     return;
   }
   for (int ring = 0;; ++ring) {
