@@ -39,10 +39,18 @@ summary() {
        END { printf "%s %d %s\n", e, n, t }' "$1"
 }
 
-run() {  # label preset seed options -> $work/label-preset-seed.txt
+# With two CPUs or more and taskset, A and B run pinned to CPUs 0 and 1, swapped from one
+# seed to the next: a slower CPU (a busy neighbour on the host) then slows both alike
+# instead of one side (seen: B 1.3x slower than A for the same evaluations, unpinned).
+pin=""
+if command -v taskset > /dev/null && [ "$(nproc)" -ge 2 ]; then pin=yes; fi
+
+run() {  # label preset seed options cpu -> $work/label-preset-seed.txt
   local out="$work/$1-$2-$3"
+  local launch=()
+  if [ -n "$pin" ]; then launch=(taskset -c "$5"); fi
   # shellcheck disable=SC2086  # the options are words
-  OMP_WAIT_POLICY=PASSIVE "$opd" mesh --preset "$2" --seed "$3" --threads 1 --quiet $4 -o "$out" 2> "$out.err" \
+  OMP_WAIT_POLICY=PASSIVE "${launch[@]}" "$opd" mesh --preset "$2" --seed "$3" --threads 1 --quiet $4 -o "$out" 2> "$out.err" \
     || { echo "$1 $2 seed $3 failed: $(head -1 "$out.err")" >&2; return 1; }
   summary "$out/report.json" > "$out.txt"
 }
@@ -52,8 +60,9 @@ echo "B: ${b:-(defaults)}"
 printf '%-8s %5s  %-12s %7s %7s  %-12s %7s %7s\n' preset seed "E(A)" "evals" "s" "E(B)" "evals" "s"
 for preset in "$@"; do
   for seed in $seeds; do
-    run A "$preset" "$seed" "$a" & pa=$!
-    run B "$preset" "$seed" "$b" & pb=$!
+    cpu_a=$((seed % 2)); cpu_b=$((1 - cpu_a))
+    run A "$preset" "$seed" "$a" "$cpu_a" & pa=$!
+    run B "$preset" "$seed" "$b" "$cpu_b" & pb=$!
     wait $pa
     wait $pb
     read -r ea na ta < "$work/A-$preset-$seed.txt"
