@@ -141,6 +141,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   double reach = 0, reach2 = 0, radius = 0;
   // The hints' clips need only the radius; the reach is updated once after them.
   bool track_reach = true;
+  bool scanning = false;  // set after the hints, which nearly all cut
   auto update_reach = [&] {
     const double r2 = cell.max_squared_radius();
     radius = std::sqrt(r2);
@@ -155,6 +156,12 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   auto clip_by = [&](int slot, double d2) {
     if (d2 == 0) return true;  // a duplicate that i hides: its constraint is void
     const double w_j = slots.weight[slot];
+    if constexpr (D == 2) {
+      // Most sites a scan reaches cut nothing (Fig. 9b: ~5 per cell after its
+      // hints); the vertices tell so without a square root or a division (Fig.
+      // 1b's run: 2.1% fewer instructions, the same sites).
+      if (scanning && !cell.reaches(point[slot] - x, 0.5 * (d2 + (w_i - w_j)))) return true;
+    }
     // The bisector is at distance `offset` from the site; the cell lies in the
     // ball of radius R around it, so an offset beyond R cannot cut.
     const double length = std::sqrt(d2);
@@ -188,6 +195,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     track_reach = true;
     update_reach();
   }
+  scanning = true;
   const auto center = grid.bucket_of(x);
   // Calls visit(slot, d2) for every other visible site of rings first..last
   // within reach (its current value), until visit returns false.

@@ -6,6 +6,8 @@
 // keeps bisector offsets small and the clip signs well conditioned.
 #pragma once
 
+#include <algorithm>
+#include <limits>
 #include <vector>
 
 #include "opd/geometry.h"
@@ -36,6 +38,15 @@ class PowerCell2 {
   int vertex_count() const { return size_; }  // same as size(), the name PowerCell3 uses
   const Vec2& vertex(int k) const { return vertex_[k]; }
   int edge_tag(int k) const { return tag_[k]; }
+
+  // True if some vertex v has v . direction > level (direction need not be a
+  // unit vector). False means clip(direction / |direction|, level / |direction|)
+  // cuts nothing: a test without the normalization.
+  bool reaches(const Vec2& direction, double level) const {
+    double highest = -std::numeric_limits<double>::infinity();
+    for (int k = 0; k < size_; ++k) highest = std::max(highest, direction.dot(vertex_[k]));
+    return highest > level;
+  }
 
   double max_squared_radius() const { return radius2_; }  // max |v|^2 over the vertices
   double area() const;
