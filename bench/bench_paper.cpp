@@ -143,8 +143,12 @@ void run(const Case& c, Init init, bool quick, bool frame, unsigned long long se
   const MeshResult<D>& r = *std::find_if(runs.begin(), runs.end(), [&](const MeshResult<D>& x) { return x.reference_energy == energy; });
   int empty = 0;
   for (const MeshResult<D>& x : runs) empty = std::max(empty, x.n_empty);
+  // The shipped mesh by its path in the repository, not this checkout's.
+  std::string shown = c.domain;
+  if (const std::size_t at = shown.find(OPD_DATA_DIR); at != std::string::npos)
+    shown.replace(at, std::strlen(OPD_DATA_DIR), "data");
   std::printf("| %s | %s%s%s | %s | %d | %s", c.figure, builtin_formula(c.f).c_str(), *c.rho ? ", rho " : "",
-              *c.rho ? c.rho : "", c.domain, int(r.sites.cols()), init_name(r.init_used));
+              *c.rho ? c.rho : "", shown.c_str(), int(r.sites.cols()), init_name(r.init_used));
   if (r.frame_stretch > 1) std::printf(", frame %.2g:1", r.frame_stretch);
   for (const char* name : {"init", "positions", "positions+weights", "polish"}) {
     const auto s = std::find_if(r.stages.begin(), r.stages.end(), [&](const MeshStage& x) { return x.name == name; });
