@@ -1,11 +1,15 @@
 #include "opd/builtin_fields.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cstddef>
 #include <cmath>
 #include <stdexcept>
 #include <system_error>
+#include <type_traits>
 #include <utility>
+
+#include "batch_trig.h"
 
 namespace opd {
 
@@ -114,6 +118,19 @@ struct SinCos {
   static double phase_x(double x) { return kPi * x + kPi * 0.5; }
   double value(double x, double y, double) const {
     return std::sin(phase_x(x)) * std::cos(kPi * y);
+  }
+  // The same within a few ulp, a block of points at a time (see batch_trig.h).
+  void values(const PointBatch& batch, double* out) const {
+    constexpr int kBlock = 128;
+    double phase[kBlock], sine[kBlock];
+    for (int begin = 0; begin < batch.size; begin += kBlock) {
+      const int count = std::min(kBlock, batch.size - begin);
+      for (int k = 0; k < count; ++k) phase[k] = phase_x(batch.x[begin + k]);
+      sin_batch(phase, sine, count);
+      for (int k = 0; k < count; ++k) phase[k] = kPi * batch.y[begin + k];
+      cos_batch(phase, out + begin, count);
+      for (int k = 0; k < count; ++k) out[begin + k] *= sine[k];
+    }
   }
   void gradient(double x, double y, double, double* g) const {
     const double a = phase_x(x);
@@ -299,6 +316,14 @@ struct AnisotropicQuadratic {
   }
 };
 
+// Whether a formula evaluates whole batches itself (values(batch, out)).
+template <class Formula, class = void>
+struct EvaluatesBatches : std::false_type {};
+template <class Formula>
+struct EvaluatesBatches<Formula, std::void_t<decltype(std::declval<const Formula&>().values(
+                                     std::declval<const PointBatch&>(), static_cast<double*>(nullptr)))>>
+    : std::true_type {};
+
 // Calls body(k, x, y, z) for every point, with z = 0 on 2D batches. The branch on z is
 // taken once per batch, so each loop body is a straight inlined formula; k is a
 // std::ptrdiff_t so that the output offsets 3k and 6k cannot overflow an int.
@@ -323,9 +348,13 @@ class CompiledField final : public ScalarField {
       : formula_(std::move(formula)), description_(std::move(description)) {}
 
   void values(const PointBatch& batch, double* out) const override {
-    for_each_point(batch, [&](std::ptrdiff_t k, double x, double y, double z) {
-      out[k] = formula_.value(x, y, z);
-    });
+    if constexpr (EvaluatesBatches<Formula>::value) {
+      formula_.values(batch, out);
+    } else {
+      for_each_point(batch, [&](std::ptrdiff_t k, double x, double y, double z) {
+        out[k] = formula_.value(x, y, z);
+      });
+    }
   }
 
   void gradients(const PointBatch& batch, double* out) const override {
