@@ -53,6 +53,7 @@ template <int D>
 struct Scratch {
   CellOf<D> cell, part;
   std::vector<std::pair<double, int>> candidates;
+  std::vector<std::pair<double, int>> near;  // (squared distance, slot) of one grid run, see scan
   std::vector<int> facet_plane, facet_size, loop_vertex;
   std::vector<int> plane_facet;  // 3D, see fan_apex
   std::vector<int> found;  // pieces or boundary faces near the cell
@@ -202,10 +203,22 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   auto scan = [&](int first, int last, auto&& visit) {
     bool more = true;
     grid.for_each_run(x, center, first, last, reach * (1 + 1e-10), [&](int begin, int end) {
-      for (int slot = begin; slot < end && more; ++slot) {
-        if (slot == slot_i || hidden[slot]) continue;
+      if (!more) return;
+      // The run's sites within reach are gathered without a branch (Fig. 9b:
+      // 43% of them are, a branch mispredicted half the time), then visited,
+      // each against the reach as it has shrunk by then.
+      if (int(s.near.size()) < end - begin) s.near.resize(end - begin);
+      std::pair<double, int>* near = s.near.data();
+      int count = 0;
+      for (int slot = begin; slot < end; ++slot) {
         const double d2 = (point[slot] - x).squaredNorm();
-        if (d2 <= reach2) more = visit(slot, d2);
+        near[count] = {d2, slot};
+        count += d2 <= reach2;
+      }
+      for (int k = 0; k < count && more; ++k) {
+        const auto [d2, slot] = near[k];
+        if (slot == slot_i || hidden[slot] || d2 > reach2) continue;
+        more = visit(slot, d2);
       }
     });
   };
