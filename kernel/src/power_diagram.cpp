@@ -57,9 +57,18 @@ struct Scratch {
   std::vector<int> facet_plane, facet_size, loop_vertex;
   std::vector<int> plane_facet;  // 3D, see fan_apex
   std::vector<int> found;  // pieces or boundary faces near the cell
-  // Slots of the hints clipped (see clip_by_sites): hint_mark[slot] == hint_stamp.
-  std::vector<int> hint_mark;
-  int hint_stamp = 0;
+  // Slots the cell in hand needs no clip by (itself, the hints it was clipped
+  // by; see clip_by_sites): done_mark[slot] == done_stamp.
+  std::vector<int> done_mark;
+  int done_stamp = 0;
+  // A stamp no slot of n carries yet.
+  void new_stamp(int n) {
+    if (int(done_mark.size()) < n || done_stamp == std::numeric_limits<int>::max()) {
+      done_mark.assign(std::max(n, int(done_mark.size())), 0);
+      done_stamp = 0;
+    }
+    ++done_stamp;
+  }
 };
 
 // Tag of the trial box's faces (never a site id, never kDomainBoundary), and
@@ -179,17 +188,19 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   };
 
   const int n = int(slots.hidden.size());
+  s.new_stamp(n);
+  int* done = s.done_mark.data();
+  const int stamp = s.done_stamp;
+  done[slot_i] = stamp;
   bool hinted = false;
   if (hints.count > 0) {
-    if (int(s.hint_mark.size()) < n) s.hint_mark.assign(n, 0);
-    ++s.hint_stamp;
     track_reach = false;
     for (int h = 0; h < hints.count; ++h) {
       const int j = hints.site[h];
       if (j < 0 || j >= n) continue;
       const int slot = (*hints.slot_of)[j];
-      if (slot == slot_i || hidden[slot] || s.hint_mark[slot] == s.hint_stamp) continue;
-      s.hint_mark[slot] = s.hint_stamp;
+      if (hidden[slot] || done[slot] == stamp) continue;
+      done[slot] = stamp;
       hinted = true;
       if (!clip_by(slot, (point[slot] - x).squaredNorm())) return;
     }
@@ -198,33 +209,33 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   }
   scanning = true;
   const auto center = grid.bucket_of(x);
-  // Calls visit(slot, d2) for every other visible site of rings first..last
-  // within reach (its current value), until visit returns false.
+  // Calls visit(slot, d2) for every visible site of rings first..last within
+  // reach (its current value) but those done, until visit returns false.
   auto scan = [&](int first, int last, auto&& visit) {
     bool more = true;
     grid.for_each_run(x, center, first, last, reach * (1 + 1e-10), [&](int begin, int end) {
       if (!more) return;
-      // The run's sites within reach are gathered without a branch (Fig. 9b:
-      // 43% of them are, a branch mispredicted half the time), then visited,
-      // each against the reach as it has shrunk by then.
+      // The run's sites to visit are gathered without a branch (Fig. 9b: 43%
+      // of them within reach, half of those hints: branches mispredicted half
+      // the time), then visited, each against the reach as it has shrunk by then.
       if (int(s.near.size()) < end - begin) s.near.resize(end - begin);
       std::pair<double, int>* near = s.near.data();
       int count = 0;
       for (int slot = begin; slot < end; ++slot) {
         const double d2 = (point[slot] - x).squaredNorm();
         near[count] = {d2, slot};
-        count += d2 <= reach2;
+        count += (d2 <= reach2) & (hidden[slot] == 0) & (done[slot] != stamp);
       }
       for (int k = 0; k < count && more; ++k) {
         const auto [d2, slot] = near[k];
-        if (slot == slot_i || hidden[slot] || d2 > reach2) continue;
+        if (d2 > reach2) continue;
         more = visit(slot, d2);
       }
     });
   };
   if (hinted && reach <= kHintedReachBuckets * grid.bucket_size()) {
     // Clipped as found: reach only shrinks, and no order shrinks it faster now.
-    scan(0, 1 << 28, [&](int slot, double d2) { return s.hint_mark[slot] == s.hint_stamp || clip_by(slot, d2); });
+    scan(0, 1 << 28, clip_by);
     return;
   }
   for (int ring = 0;; ++ring) {
