@@ -109,7 +109,7 @@ int run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   m.local.solver = o.solver == "lbfgsb" ? Solver::lbfgsb : o.solver == "projected" ? Solver::projected : Solver::automatic;
   m.local.energy.threads = o.threads;
   m.local.energy.quadrature_degree = o.quadrature;
-  m.position_iterations = m.position_cap(D);  // resolved, for the progress estimate
+  m = m.resolved(D);  // the caps, for the progress estimate
   m.check();
   make_directory(o.output);
   const auto start = std::chrono::steady_clock::now();
@@ -216,8 +216,8 @@ Action add_mesh_command(CLI::App& app) {
       ->check(CLI::IsMember({"metric", "long", "short"}))->capture_default_str();
   cmd->add_option("--lambda", o->mesher.lambda, "Local perturbation factor")->check(at_least(0))->capture_default_str();
   cmd->add_option("--beta", o->mesher.beta, "Weight perturbation factor")->check(at_least(0))->capture_default_str();
-  cmd->add_option("--position-iterations", o->mesher.position_iterations, "MCM cap, positions (default: 20 in 2D, 0 in 3D)")->check(at_least(0));
-  cmd->add_option("--weight-iterations", o->mesher.weight_iterations, "MCM cap, positions+weights")->check(at_least(0))->capture_default_str();
+  cmd->add_option("--position-iterations", o->mesher.position_iterations, "MCM cap, positions (default: 10 in 2D, 0 in 3D)")->check(at_least(0));
+  cmd->add_option("--weight-iterations", o->mesher.weight_iterations, "MCM cap, positions+weights (default: 10 in 2D, the paper's 5 in 3D)")->check(at_least(0));
   cmd->add_option("--mcm-trials", o->mesher.mcm_trials, "Perturbations each MCM iteration searches side by side (1: the paper's chain)")
       ->check(at_least(1))->capture_default_str();
   cmd->add_flag("--cut-losers,!--no-cut-losers", o->mesher.mcm_cut_losers,
@@ -236,11 +236,11 @@ Action add_mesh_command(CLI::App& app) {
   cmd->add_option("--batch-lbfgs-iterations", o->mesher.batch_lbfgs_iterations,
                   "L-BFGS iterations after intermediate batches (0: as --lbfgs-iterations)")->check(at_least(0))->capture_default_str();
   cmd->add_option("--mcm-relative-decrease", o->mesher.mcm_relative_decrease,
-                  "MCM trials stop when E fell by less than this fraction over the last --mcm-decrease-window L-BFGS iterations (0: converge)")
-      ->check(at_least(0))->capture_default_str();
+                  "MCM trials stop when E fell by less than this fraction over the last --mcm-decrease-window L-BFGS iterations (0: converge; default: 1e-4 in 2D, 3e-4 in 3D)")
+      ->check(at_least(0));
   cmd->add_option("--mcm-remaining-decrease", o->mesher.mcm_remaining_fraction,
-                  "MCM trials also stop when the decrease still to come, extrapolated from the last two windows, is below this fraction of E (0: off)")
-      ->check(at_least(0))->capture_default_str();
+                  "MCM trials also stop when the decrease still to come, extrapolated from the last two windows, is below this fraction of E (0: off; default: 3e-4 in 2D, 1e-3 in 3D)")
+      ->check(at_least(0));
   cmd->add_option("--mcm-decrease-window", o->mesher.mcm_decrease_window, "L-BFGS iterations the MCM trials' decrease is measured over")
       ->check(at_least(1))->capture_default_str();
   cmd->add_flag("--polish,!--no-polish", o->mesher.polish, "Converge the result after the MCM stages (default)");

@@ -115,8 +115,9 @@ MeshResult<D> mesh(const Case& c, Init init, bool quick, bool frame, bool paper_
     o.local.solver = Solver::lbfgsb;
     o.polish = false;
     o.position_iterations = 20;
+    o.weight_iterations = 5;
   }
-  if (quick) o.position_iterations = std::min(3, o.position_cap(D)), o.weight_iterations = 1;
+  if (quick) o.position_iterations = std::min(3, o.resolved(D).position_iterations), o.weight_iterations = 1;
   return optimal_power_diagram<D>(domain, *f, rho.get(), o);
 }
 
@@ -183,7 +184,7 @@ void compare_with_ovt(const Case& c, bool quick, unsigned long long seed) {
   MesherOptions o;
   o.n_sites = n;
   o.seed = seed;
-  if (quick) o.position_iterations = std::min(3, o.position_cap(D)), o.weight_iterations = 1;
+  if (quick) o.position_iterations = std::min(3, o.resolved(D).position_iterations), o.weight_iterations = 1;
   const MeshResult<D> r = optimal_power_diagram<D>(domain, *f, nullptr, o);
   PowerDiagram<D> d;
   d.compute(r.sites, r.weights, domain);

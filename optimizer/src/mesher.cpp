@@ -38,13 +38,25 @@ void MesherOptions::check() const {
   if (!(mcm_rejection_shrink > 0 && mcm_rejection_shrink <= 1))
     throw std::invalid_argument("mesher: mcm_rejection_shrink must be in (0, 1]");
   if (mcm_trials < 1) throw std::invalid_argument("mesher: mcm_trials must be >= 1");
-  if (!(mcm_relative_decrease >= 0) || !(mcm_remaining_fraction >= 0) || mcm_decrease_window < 1)
+  auto fraction_ok = [](double v) { return v >= 0 || v == kAutomatic; };
+  if (!fraction_ok(mcm_relative_decrease) || !fraction_ok(mcm_remaining_fraction) || mcm_decrease_window < 1)
     throw std::invalid_argument(
         "mesher: mcm_relative_decrease and mcm_remaining_fraction must be >= 0, mcm_decrease_window >= 1");
-  if (max_rejections < 1 || (position_iterations < 0 && position_iterations != kAutomatic) || weight_iterations < 0 ||
+  auto cap_ok = [](int v) { return v >= 0 || v == kAutomatic; };
+  if (max_rejections < 1 || !cap_ok(position_iterations) || !cap_ok(weight_iterations) ||
       mcm_lbfgs_iterations < 0 || batch_lbfgs_iterations < 0)
     throw std::invalid_argument("mesher: bad MCM limits");
   local.check();
+}
+
+MesherOptions MesherOptions::resolved(int dimension) const {
+  MesherOptions o = *this;
+  const bool plane = dimension == 2;
+  if (o.position_iterations == kAutomatic) o.position_iterations = plane ? 10 : 0;
+  if (o.weight_iterations == kAutomatic) o.weight_iterations = plane ? 10 : 5;
+  if (o.mcm_relative_decrease == kAutomatic) o.mcm_relative_decrease = plane ? 1e-4 : 3e-4;
+  if (o.mcm_remaining_fraction == kAutomatic) o.mcm_remaining_fraction = plane ? 3e-4 : 1e-3;
+  return o;
 }
 
 const char* init_name(Init init) {
@@ -192,13 +204,13 @@ template <int D>
 class Mesher {
  public:
   Mesher(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho, const MesherOptions& o)
-      : domain_(domain), f_(f), rho_(rho), o_(o), random_(o.seed), start_(clock::now()) {}
+      : domain_(domain), f_(f), rho_(rho), o_(o.resolved(D)), random_(o.seed), start_(clock::now()) {}
 
   MeshResult<D> run() {
     MeshResult<D> out;
     try {
       stage("init", [&] { initialize(out.init_used); }, out);
-      stage("positions", [&] { monte_carlo(false, o_.position_cap(D), out.stages.back()); }, out);
+      stage("positions", [&] { monte_carlo(false, o_.position_iterations, out.stages.back()); }, out);
       stage("positions+weights", [&] { monte_carlo(true, o_.weight_iterations, out.stages.back()); }, out);
       if (o_.polish) stage("polish", [&] { polish(); }, out);
     } catch (const Cancelled&) {
@@ -457,7 +469,7 @@ class Mesher {
       perturb_positions<D>(s.sites, s.shapes, o_.lambda, domain_.bounding_box(), random_);
       if (s.sites.cols() < n) {
         energy_value_ = search(s, false, threads, o_.batch_lbfgs_iterations).energy;
-      } else if (o_.polish || o_.position_cap(D) > 0 || o_.weight_iterations > 0) {
+      } else if (o_.polish || o_.position_iterations > 0 || o_.weight_iterations > 0) {
         // The last batch, with a Monte-Carlo stage (which perturbs every site)
         // or the polish still to come: searched by the MCM trials' rules.
         const LocalSearchOptions trial = trial_options();
@@ -727,7 +739,7 @@ class Mesher {
   const Domain<D>& domain_;
   const ScalarField& f_;
   const ScalarField* rho_;
-  const MesherOptions& o_;
+  const MesherOptions o_;  // resolved for D
   Random random_;
   clock::time_point start_;
   std::string current_stage_;

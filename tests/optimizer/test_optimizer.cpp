@@ -537,14 +537,30 @@ TEST_CASE("end to end: x^2 + y^2 reaches the hexagonal lattice's energy, aniso10
   CHECK(m.energy <= 0.9 * grid);
 }
 
-TEST_CASE("the automatic position cap: the paper's 20 in 2D, no position stage in 3D, an explicit cap wins") {
+TEST_CASE("automatic options: 2D's caps and trial stops, 3D's, and explicit values win") {
   MesherOptions o;
   CHECK(o.position_iterations == MesherOptions::kAutomatic);
-  CHECK(o.position_cap(2) == 20);
-  CHECK(o.position_cap(3) == 0);
+  const MesherOptions plane = o.resolved(2), space = o.resolved(3);
+  CHECK(plane.position_iterations == 10);
+  CHECK(plane.weight_iterations == 10);
+  CHECK(plane.mcm_relative_decrease == 1e-4);
+  CHECK(plane.mcm_remaining_fraction == 3e-4);
+  CHECK(space.position_iterations == 0);
+  CHECK(space.weight_iterations == 5);
+  CHECK(space.mcm_relative_decrease == 3e-4);
+  CHECK(space.mcm_remaining_fraction == 1e-3);
+  CHECK(plane.resolved(3).weight_iterations == 10);  // resolved once, for good
   o.position_iterations = 4;
-  CHECK(o.position_cap(2) == 4);
-  CHECK(o.position_cap(3) == 4);
+  o.weight_iterations = 0;
+  o.mcm_relative_decrease = 0;
+  o.mcm_remaining_fraction = 0.5;
+  for (int dimension : {2, 3}) {
+    const MesherOptions r = o.resolved(dimension);
+    CHECK(r.position_iterations == 4);
+    CHECK(r.weight_iterations == 0);
+    CHECK(r.mcm_relative_decrease == 0);
+    CHECK(r.mcm_remaining_fraction == 0.5);
+  }
   // A 3D run by default: the position stage is there (stage names are a
   // contract of report.json) but does no work.
   const auto f = make_builtin_field("fig15");
@@ -606,8 +622,15 @@ TEST_CASE("bad mesher options are rejected") {
   o.local.max_iterations = 0;
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
   o = MesherOptions{};
-  o.mcm_remaining_fraction = -1;
+  o.mcm_remaining_fraction = -0.5;
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
+  o = MesherOptions{};
+  o.mcm_relative_decrease = -2;
+  CHECK_THROWS_AS(o.check(), std::invalid_argument);
+  o = MesherOptions{};
+  o.weight_iterations = -2;
+  CHECK_THROWS_AS(o.check(), std::invalid_argument);
+  CHECK_NOTHROW(MesherOptions{}.check());  // every automatic value is valid
   o = MesherOptions{};
   o.local.max_move = 0;
   CHECK_THROWS_AS(o.check(), std::invalid_argument);

@@ -66,21 +66,29 @@ struct MesherOptions {
   // A trial still running when another has stopped lower is stopped there
   // (mesher.cpp, search_trials): the iteration does not wait for a loser.
   bool mcm_cut_losers = true;
-  // MCM cap of the position stage; kAutomatic: the paper's 20 in 2D, none in
-  // 3D (position_cap). In 3D the position+weight stage, which moves the
-  // positions too, gains far more per evaluation: Fig. 12b (seeds 1-2) spent
-  // 1887-2072 evaluations for 5-7% in the position stage against 973-1483 for
-  // 20-21% in the next. Without it (single thread, seeds 1-2): 12b 0.44-0.47x
-  // the time at energies +0.15%, +0.36%; 15 0.62x at +0.3%; 12a 0.87-1.0x at
-  // -2.2%, -1.5%; 10 1.0-1.1x at +0.2%, -0.9%; 11a 0.51-0.68x at +1.3%,
-  // +0.4% (the one row that trades energy for time). In 2D the position stage
-  // pays: without it Figs 1b, 1c, 9a and 13 ended 0.9-2% higher (seeds 1-4).
+  // Options left kAutomatic take their dimension's value (resolved(D)). 2D
+  // spends what its cheap diagrams can afford on lower energies: the MCM caps
+  // 10 / 10 instead of the paper's 20 / 5 (the position+weight stage, which
+  // moves the positions too, was capped still accepting on Figs 1b and 9b), and
+  // trial searches stopped closer to convergence (mcm_relative_decrease 1e-4,
+  // mcm_remaining_fraction 3e-4). Against 20 / 5, 3e-4, 1e-3 (single thread,
+  // seeds 1-12, 2026-12-18): mean energies 1b -1.6%, 1c 0.0%, 7 -1.4%, 8 -2.0%,
+  // 9a -0.8%, 9b -0.7% (14 -1.6%, 13 +0.1%, 1a 0.0%, seeds 1-6) at 0.95x (1c)
+  // to 2.0x (1b, 14) the time; with the caps 5 / 10 Fig. 1c ended +0.3%
+  // (its position stage is capped still accepting), with 20 / 10 Fig. 7 took
+  // 1.26x the evaluations. Against the paper's pipeline (docs/bench-notes.md)
+  // that is level instead of 0.1-1.5% above.
   static constexpr int kAutomatic = -1;
+  // MCM cap of the position stage: 10 in 2D, none in 3D. In 3D the
+  // position+weight stage gains far more per evaluation: Fig. 12b (seeds 1-2)
+  // spent 1887-2072 evaluations for 5-7% in the position stage against 973-1483
+  // for 20-21% in the next. Without it (single thread, seeds 1-2): 12b
+  // 0.44-0.47x the time at energies +0.15%, +0.36%; 15 0.62x at +0.3%; 12a
+  // 0.87-1.0x at -2.2%, -1.5%; 10 1.0-1.1x at +0.2%, -0.9%; 11a 0.51-0.68x at
+  // +1.3%, +0.4% (the one row that trades energy for time). In 2D the position
+  // stage pays: without it Figs 1b, 1c, 9a and 13 ended 0.9-2% higher (seeds 1-4).
   int position_iterations = kAutomatic;
-  int position_cap(int dimension) const {
-    return position_iterations != kAutomatic ? position_iterations : dimension == 2 ? 20 : 0;
-  }
-  int weight_iterations = 5;         // MCM cap, position+weight stage
+  int weight_iterations = kAutomatic;  // MCM cap, position+weight stage: 10 in 2D, the paper's 5 in 3D
   // L-BFGS iterations of the local search after each MCM perturbation (0: as
   // `local`). 100 instead of 150 took 6-11% fewer evaluations at n = 1000
   // (x^2+y^2 and 100x^2+y^2, seeds 1-6, mean energies within 0.1%) and 17% at
@@ -95,12 +103,14 @@ struct MesherOptions {
   // convergence tails (150 L-BFGS iterations, the last 100 worth 0.1-0.5%)
   // were mostly wasted. Every trial stops by the same rule, so the comparison
   // stays fair; `polish` converges the final state. 3e-4 against 1e-4
-  // (single thread, seeds 1-6; Figs 7 and 14 seeds 1-4): evaluations -16% on
+  // (single thread, seeds 1-6; Figs 7 and 14 seeds 1-4; the caps 20 / 5 and a
+  // slower 2D diagram, 2026-12): evaluations -16% on
   // 1c, -4% on 8, -21% on 9a, -8% on 9b, -3% on 7, -15% on 14, mean energies
   // -1.0% (9b) to +0.25% (14). Looser is not better everywhere: 3e-3 saved
   // 21-38% on the 500-800-site rows at their energies, but the 2000-site rows,
   // whose trials still fall steadily at their cap, ended 5-6% higher (1.2e-3: 2%).
-  double mcm_relative_decrease = 3e-4;
+  // Automatic: 1e-4 in 2D (see kAutomatic), 3e-4 in 3D.
+  double mcm_relative_decrease = kAutomatic;
   int mcm_decrease_window = 10;
   // A trial also stops once the decrease still to come, extrapolated from its
   // last two windows (local_search.h, remaining_fraction), is below this
@@ -113,7 +123,8 @@ struct MesherOptions {
   // on 8, -25% on 9a, -29% on 9b, mean energies +0.6%, +0.25%, +0.2%, +0.04%;
   // Figs 7 and 14 (seeds 1-4) within their seed-to-seed spread. 3e-3: up to
   // -47%, but +1.8% on 9a.
-  double mcm_remaining_fraction = 1e-3;
+  // Automatic: 3e-4 in 2D (see kAutomatic), 1e-3 in 3D.
+  double mcm_remaining_fraction = kAutomatic;
   bool polish = true;                // a full local search (positions and weights) after the MCM stages
   // L-BFGS iterations after each intermediate batch of the initialization (0:
   // as `local`). The next batch splits and perturbs the cells anyway, so
@@ -135,6 +146,8 @@ struct MesherOptions {
   // far is returned, with `cancelled` set).
   std::function<bool(const MeshProgress&)> progress;
   void check() const;                // throws std::invalid_argument
+  // These options with every kAutomatic value replaced by the dimension's.
+  MesherOptions resolved(int dimension) const;
 };
 
 const char* init_name(Init init);
