@@ -236,8 +236,8 @@ Action add_mesh_command(CLI::App& app) {
   cmd->add_option("--batch-lbfgs-iterations", o->mesher.batch_lbfgs_iterations,
                   "L-BFGS iterations after intermediate batches (0: as --lbfgs-iterations)")->check(at_least(0))->capture_default_str();
   cmd->add_option("--mcm-relative-decrease", o->mesher.mcm_relative_decrease,
-                  "MCM trials stop when E fell by less than this fraction over the last --mcm-decrease-window L-BFGS iterations (0: converge; default: 1e-4 in 2D, 3e-4 in 3D)")
-      ->check(at_least(0));
+                  "MCM trials stop when E fell by less than this fraction over the last --mcm-decrease-window L-BFGS iterations (0: converge)")
+      ->check(at_least(0))->capture_default_str();
   cmd->add_option("--mcm-remaining-decrease", o->mesher.mcm_remaining_fraction,
                   "MCM trials also stop when the decrease still to come, extrapolated from the last two windows, is below this fraction of E (0: off; default: 3e-4 in 2D, 1e-3 in 3D)")
       ->check(at_least(0));

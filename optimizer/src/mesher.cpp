@@ -38,8 +38,8 @@ void MesherOptions::check() const {
   if (!(mcm_rejection_shrink > 0 && mcm_rejection_shrink <= 1))
     throw std::invalid_argument("mesher: mcm_rejection_shrink must be in (0, 1]");
   if (mcm_trials < 1) throw std::invalid_argument("mesher: mcm_trials must be >= 1");
-  auto fraction_ok = [](double v) { return v >= 0 || v == kAutomatic; };
-  if (!fraction_ok(mcm_relative_decrease) || !fraction_ok(mcm_remaining_fraction) || mcm_decrease_window < 1)
+  if (!(mcm_relative_decrease >= 0) || !(mcm_remaining_fraction >= 0 || mcm_remaining_fraction == kAutomatic) ||
+      mcm_decrease_window < 1)
     throw std::invalid_argument(
         "mesher: mcm_relative_decrease and mcm_remaining_fraction must be >= 0, mcm_decrease_window >= 1");
   auto cap_ok = [](int v) { return v >= 0 || v == kAutomatic; };
@@ -54,7 +54,6 @@ MesherOptions MesherOptions::resolved(int dimension) const {
   const bool plane = dimension == 2;
   if (o.position_iterations == kAutomatic) o.position_iterations = plane ? 10 : 0;
   if (o.weight_iterations == kAutomatic) o.weight_iterations = plane ? 10 : 5;
-  if (o.mcm_relative_decrease == kAutomatic) o.mcm_relative_decrease = plane ? 1e-4 : 3e-4;
   if (o.mcm_remaining_fraction == kAutomatic) o.mcm_remaining_fraction = plane ? 3e-4 : 1e-3;
   return o;
 }

@@ -543,22 +543,18 @@ TEST_CASE("automatic options: 2D's caps and trial stops, 3D's, and explicit valu
   const MesherOptions plane = o.resolved(2), space = o.resolved(3);
   CHECK(plane.position_iterations == 10);
   CHECK(plane.weight_iterations == 10);
-  CHECK(plane.mcm_relative_decrease == 1e-4);
   CHECK(plane.mcm_remaining_fraction == 3e-4);
   CHECK(space.position_iterations == 0);
   CHECK(space.weight_iterations == 5);
-  CHECK(space.mcm_relative_decrease == 3e-4);
   CHECK(space.mcm_remaining_fraction == 1e-3);
   CHECK(plane.resolved(3).weight_iterations == 10);  // resolved once, for good
   o.position_iterations = 4;
   o.weight_iterations = 0;
-  o.mcm_relative_decrease = 0;
   o.mcm_remaining_fraction = 0.5;
   for (int dimension : {2, 3}) {
     const MesherOptions r = o.resolved(dimension);
     CHECK(r.position_iterations == 4);
     CHECK(r.weight_iterations == 0);
-    CHECK(r.mcm_relative_decrease == 0);
     CHECK(r.mcm_remaining_fraction == 0.5);
   }
   // A 3D run by default: the position stage is there (stage names are a
@@ -625,7 +621,7 @@ TEST_CASE("bad mesher options are rejected") {
   o.mcm_remaining_fraction = -0.5;
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
   o = MesherOptions{};
-  o.mcm_relative_decrease = -2;
+  o.mcm_relative_decrease = MesherOptions::kAutomatic;  // not automatic: one value for 2D and 3D
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
   o = MesherOptions{};
   o.weight_iterations = -2;

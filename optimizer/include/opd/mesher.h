@@ -69,15 +69,15 @@ struct MesherOptions {
   // Options left kAutomatic take their dimension's value (resolved(D)). 2D
   // spends what its cheap diagrams can afford on lower energies: the MCM caps
   // 10 / 10 instead of the paper's 20 / 5 (the position+weight stage, which
-  // moves the positions too, was capped still accepting on Figs 1b and 9b), and
-  // trial searches stopped closer to convergence (mcm_relative_decrease 1e-4,
-  // mcm_remaining_fraction 3e-4). Against 20 / 5, 3e-4, 1e-3 (single thread,
-  // seeds 1-12, 2026-12-18): mean energies 1b -1.6%, 1c 0.0%, 7 -1.4%, 8 -2.0%,
-  // 9a -0.8%, 9b -0.7% (14 -1.6%, 13 +0.1%, 1a 0.0%, seeds 1-6) at 0.95x (1c)
-  // to 2.0x (1b, 14) the time; with the caps 5 / 10 Fig. 1c ended +0.3%
-  // (its position stage is capped still accepting), with 20 / 10 Fig. 7 took
-  // 1.26x the evaluations. Against the paper's pipeline (docs/bench-notes.md)
-  // that is level instead of 0.1-1.5% above.
+  // moves the positions too, was capped still accepting on Figs 1b and 9b),
+  // and trial searches that run longer (mcm_remaining_fraction 3e-4 instead of
+  // 1e-3). Against 20 / 5 and 1e-3 (single thread, seeds 1-8, 2026-12-18):
+  // mean energies 1b -1.6%, 1c 0.0%, 8 -1.85%, 9a -0.3%, 9b -0.8% at 1.0x (1c)
+  // to 1.48x (1b) the evaluations. Caps alone with mcm_relative_decrease 1e-4
+  // were cheaper (1.0-1.25x) but left 8 at -0.5%; all three tighter (1e-4 and
+  // 3e-4) took Figs 8 and 9b under 50x their paper times. Caps 5 / 10: Fig. 1c
+  // +0.3% (its position stage stops at the cap still accepting); 20 / 10: Fig.
+  // 7 1.26x the evaluations. Against the paper's pipeline: docs/bench-notes.md.
   static constexpr int kAutomatic = -1;
   // MCM cap of the position stage: 10 in 2D, none in 3D. In 3D the
   // position+weight stage gains far more per evaluation: Fig. 12b (seeds 1-2)
@@ -109,8 +109,7 @@ struct MesherOptions {
   // -1.0% (9b) to +0.25% (14). Looser is not better everywhere: 3e-3 saved
   // 21-38% on the 500-800-site rows at their energies, but the 2000-site rows,
   // whose trials still fall steadily at their cap, ended 5-6% higher (1.2e-3: 2%).
-  // Automatic: 1e-4 in 2D (see kAutomatic), 3e-4 in 3D.
-  double mcm_relative_decrease = kAutomatic;
+  double mcm_relative_decrease = 3e-4;
   int mcm_decrease_window = 10;
   // A trial also stops once the decrease still to come, extrapolated from its
   // last two windows (local_search.h, remaining_fraction), is below this
