@@ -57,10 +57,14 @@ test-sanitize: deps deps-sanitize
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 30
 # CI must not turn red by chance: a fixed seed and an execution cap make each run
-# the same prefix of one deterministic search (checked clean locally); longer
-# local hunts: make fuzz FUZZ_RUNS=-1 FUZZ_SEED=0 FUZZ_SECONDS=600.
+# the same prefix of one deterministic search (checked clean locally), provided
+# nothing else varies between runs: no corpus reloads on a timer (-reload=0), and
+# no address-space randomization (setarch -R, where permitted), since traced
+# pointer comparisons feed addresses into the mutations. Longer local hunts:
+# make fuzz FUZZ_RUNS=-1 FUZZ_SEED=0 FUZZ_SECONDS=600.
 FUZZ_RUNS ?= 20000
 FUZZ_SEED ?= 1
+FUZZ_NO_ASLR := $(shell setarch -R true 2>/dev/null && echo setarch -R)
 FUZZ_HARNESSES = formula sites_csv domain_spec polygon_reader mesh_reader
 FUZZ_PACKAGES = clang libclang-rt-14-dev
 deps-fuzz:
@@ -76,7 +80,8 @@ fuzz: deps deps-fuzz
 	@for h in $(FUZZ_HARNESSES); do \
 	  mkdir -p $(FUZZ_BUILD)/corpus/$$h; \
 	  echo "fuzz_$$h: $(FUZZ_SECONDS) s"; \
-	  $(FUZZ_BUILD)/tests/fuzz/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) -runs=$(FUZZ_RUNS) -seed=$(FUZZ_SEED) -timeout=30 -rss_limit_mb=2048 \
+	  $(FUZZ_NO_ASLR) $(FUZZ_BUILD)/tests/fuzz/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) -runs=$(FUZZ_RUNS) -seed=$(FUZZ_SEED) \
+	    -reload=0 -timeout=30 -rss_limit_mb=2048 \
 	    -print_final_stats=1 -artifact_prefix=$(FUZZ_BUILD)/artifacts/$$h- \
 	    $(FUZZ_BUILD)/corpus/$$h tests/fuzz/corpus/$$h 2>$(FUZZ_BUILD)/fuzz_$$h.log \
 	    || { tail -n 60 $(FUZZ_BUILD)/fuzz_$$h.log; exit 1; }; \

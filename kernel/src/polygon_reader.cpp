@@ -132,10 +132,11 @@ void check_polygon(const PolygonWithHoles& polygon, const std::string& name) {
     }
     // Cells are cut out with rounding relative to the coordinates, so their
     // measures err by about eps * extent^2 / area of the loop: a loop thinner
-    // than 1e-7 of its extent cannot be partitioned to 1e-9 (fuzz_polygon_reader:
+    // than 1e-6 of its extent cannot be partitioned to 1e-9 (fuzz_polygon_reader:
     // a triangle 3e-13 wide and 10 long got cells summing to twice its area; a
-    // quadrilateral 1 wide and 1.1e8 long, to 3e-9 less than its area).
-    if (!(std::abs(twice) > 1e-7 * extent * extent))
+    // quadrilateral 1 wide and 1.1e8 long, to 3e-9 less than its area; a notched
+    // triangle 2 wide and 1.1e7 long, 1.7e-7 of its extent, to 3e-9 less).
+    if (!(std::abs(twice) > 1e-6 * extent * extent))
       throw std::invalid_argument(where(name, line_of(l, 0)) + what + " has (almost) zero area: " +
                                   std::to_string(std::abs(twice) / 2) + " for edges up to " + std::to_string(extent) +
                                   " long");

@@ -5,8 +5,6 @@
 // input split at the first "@@" into the two files). Any bytes either give a domain
 // or throw std::invalid_argument naming the file. A domain must have a positive
 // finite measure and be partitioned by the power diagram of a few sites.
-#include <unistd.h>
-
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -17,6 +15,7 @@
 
 #include "opd/mesh_reader.h"
 #include "opd/power_diagram.h"
+#include "scratch_dir.h"
 
 namespace {
 
@@ -25,16 +24,10 @@ namespace {
   std::abort();
 }
 
-// The scratch files' common name, removed at exit (one object owns the name and the
-// removal, so the name cannot be destroyed first).
-struct ScratchFiles {
-  std::string base = "/tmp/opd-fuzz-mesh-" + std::to_string(getpid());
-  ~ScratchFiles() {
-    for (const char* ext : {".msh", ".mesh", ".node", ".ele"}) std::remove((base + ext).c_str());
-  }
-} scratch;
-
-const std::string& base_path() { return scratch.base; }
+opd_fuzz::ScratchDir scratch;
+const std::string msh_path = scratch.path("mesh.msh"), medit_path = scratch.path("mesh.mesh"),
+                  node_path = scratch.path("mesh.node"), ele_path = scratch.path("mesh.ele");
+const std::string mesh_prefix = scratch.dir() + "/mesh.";  // what every message begins with
 
 void write(const std::string& path, const std::string& text) {
   std::FILE* f = std::fopen(path.c_str(), "wb");
@@ -64,18 +57,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::string path;
   switch (data[0] % 3) {
     case 0:
-      path = base_path() + ".msh";
+      path = msh_path;
       write(path, text);
       break;
     case 1:
-      path = base_path() + ".mesh";
+      path = medit_path;
       write(path, text);
       break;
     default: {
       const std::size_t split = text.find("@@");
-      write(base_path() + ".node", text.substr(0, split));
-      write(base_path() + ".ele", split == std::string::npos ? "" : text.substr(split + 2));
-      path = base_path() + ".node";
+      write(node_path, text.substr(0, split));
+      write(ele_path, split == std::string::npos ? "" : text.substr(split + 2));
+      path = node_path;
     }
   }
   try {
@@ -85,7 +78,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       check_domain<3>(opd::mesh_file_domain3(path));
     }
   } catch (const std::invalid_argument& e) {
-    if (std::string(e.what()).rfind(base_path(), 0) != 0) fail("message without the file name");
+    if (!opd_fuzz::starts_with_untraced(e.what(), mesh_prefix)) fail("message without the file name");
   }
   return 0;
 }

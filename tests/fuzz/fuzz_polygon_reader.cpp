@@ -4,8 +4,6 @@
 // Any bytes either give a domain or throw std::invalid_argument naming FILE:LINE
 // (or FILE). A domain must have a positive finite measure and be partitioned by the
 // power diagram of a few sites.
-#include <unistd.h>
-
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -16,6 +14,7 @@
 
 #include "opd/polygon_reader.h"
 #include "opd/power_diagram.h"
+#include "scratch_dir.h"
 
 namespace {
 
@@ -24,17 +23,14 @@ namespace {
   std::abort();
 }
 
-// The scratch file, removed at exit (one object owns the name and the removal).
-struct ScratchFile {
-  std::string path = "/tmp/opd-fuzz-polygon-" + std::to_string(getpid()) + ".polygon";
-  ~ScratchFile() { std::remove(path.c_str()); }
-} scratch;
+opd_fuzz::ScratchDir scratch;
+const std::string scratch_path = scratch.path("input.polygon");
 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size > 4096) return 0;  // triangulation is quadratic; long inputs only slow the search
-  const std::string& path = scratch.path;
+  const std::string& path = scratch_path;
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) fail("cannot write the scratch file");
   if (size && std::fwrite(data, 1, size, f) != size) fail("short write");
@@ -43,7 +39,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     domain = opd::polygon_file_domain(path);
   } catch (const std::invalid_argument& e) {
-    if (std::string(e.what()).rfind(path, 0) != 0) fail("message without the file name");
+    if (!opd_fuzz::starts_with_untraced(e.what(), path)) fail("message without the file name");
     return 0;
   }
   const double measure = domain.measure();

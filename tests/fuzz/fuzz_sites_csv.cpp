@@ -1,9 +1,6 @@
 // libFuzzer harness: the sites CSV reader (apps/sites_csv.cpp, compiled in from source).
 //
-// The reader takes a path, so each input is written to a private temporary file first.
 // Any bytes either give a consistent SitesFile or throw std::runtime_error.
-#include <unistd.h>
-
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -12,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "scratch_dir.h"
 #include "sites_csv.h"
 
 namespace {
@@ -21,24 +19,14 @@ namespace {
   std::abort();
 }
 
-// The scratch file, removed at exit. One object owns both the name and the removal,
-// so the name cannot be destroyed before the removal uses it.
-struct ScratchFile {
-  std::string path;
-  ScratchFile() {
-    char name[] = "/tmp/opd-fuzz-sites-XXXXXX";
-    const int fd = mkstemp(name);
-    if (fd < 0) fail("mkstemp failed");
-    close(fd);
-    path = name;
-  }
-  ~ScratchFile() { std::remove(path.c_str()); }
-} scratch;
+opd_fuzz::ScratchDir scratch;
+const std::string scratch_path = scratch.path("input.csv");
+const std::string message_prefix = scratch_path + ":";
 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string& path = scratch.path;
+  const std::string& path = scratch_path;
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) fail("cannot write the scratch file");
   if (size && std::fwrite(data, 1, size, f) != size) fail("short write");
@@ -53,7 +41,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const std::runtime_error& e) {
     // Messages are FILE:LINE: what, or "cannot read".
     const std::string what = e.what();
-    if (what.rfind(path + ":", 0) != 0 && what.rfind("cannot read", 0) != 0) fail("message without FILE:LINE");
+    if (!opd_fuzz::starts_with_untraced(what.c_str(), message_prefix) && what.rfind("cannot read", 0) != 0) fail("message without FILE:LINE");
   }
   return 0;
 }

@@ -67,6 +67,8 @@ TEST_CASE("malformed polygons: a clear error naming the file and the line") {
   // (cells summed to twice its area); 1 wide and 1.1e8 long, cells 3e-9 short.
   check_error("3e-13 0\n0 10\n0 1\n", 1, "zero area");
   check_error("0 0\n1 0\n1 1\n0 0110101001\n", 1, "zero area");
+  // fuzz_polygon_reader: a notched triangle 2 wide and 1.1e7 long, cells 3e-9 short.
+  check_error("0 0\n1 0\n2 0\n0 11010101\n.3 0.4\n", 1, "zero area");
   // A bow tie: the edge from line 3 crosses the edge from line 1.
   check_error("0 0\n2 2\n2 0\n0 1\n", 3, "self-intersecting");
   // A figure eight touching itself at a vertex.
@@ -98,4 +100,25 @@ TEST_CASE("an edge of slope 1e-9 is not an axis-aligned face (fuzz_polygon_reade
   CHECK(domain.measure() == doctest::Approx(area).epsilon(1e-12));
   diagram.compute(sites, Eigen::VectorXd(), domain);
   CHECK(diagram.total_measure() == doctest::Approx(area).epsilon(1e-7));
+}
+
+TEST_CASE("a loop just thicker than the limit is partitioned to 1e-9 (fuzz_polygon_reader's notched triangle)") {
+  // The fuzz finding scaled down to 1e6 long: twice its area is 1.7e-6 of its
+  // longest edge squared, above the reader's 1e-6. Its area by hand: the triangle
+  // (0,0), (2,0), (0,L) less the notch (0,0), (0,L), (0.3,0.4), less the hole.
+  const double L = 1e6;
+  const std::string path = write_temp("notch.polygon",
+                                      "0 0\n1 0\n2 0\n0 1000000\n.3 0.4\nhole\n0.55 0.5\n0.55 0.7\n0.85 0.7\n0.85 0.5\n");
+  const Domain2 domain = polygon_file_domain(path);
+  std::remove(path.c_str());
+  const double area = L - 0.5 * 0.3 * L - 0.3 * 0.2;
+  CHECK(domain.measure() == doctest::Approx(area).epsilon(1e-12));
+  for (int n : {3, 50}) {
+    Points<2> sites(2, n);
+    for (int k = 0; k < n; ++k) sites.col(k) = Vec2(0.2 + 1.5 * ((k * 7) % n) / n, L * (k + 0.5) / n * 0.9);
+    PowerDiagram2 diagram;
+    diagram.compute(sites, Eigen::VectorXd(), domain);
+    CAPTURE(n);
+    CHECK(std::abs(diagram.total_measure() - area) <= 1e-9 * area);
+  }
 }
