@@ -26,10 +26,13 @@
 
 #include <muParser.h>
 
+#include "batch_formula.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
@@ -50,6 +53,13 @@ constexpr double kE = 2.71828182845904523536;
 // is ln (2.3.3 agrees; older versions documented log as base 10).
 double natural_log(double v) { return std::log(v); }
 double power(double base, double exponent) { return std::pow(base, exponent); }
+// muparser 2.3.3 takes asinh as log(v + sqrt(v^2 + 1)) (13 digits lost beside 0
+// and below it), acosh, atanh and log2 by such formulas too: glibc's instead, which
+// the batch program (batch_formula.h) calls as well.
+double inverse_sinh(double v) { return std::asinh(v); }
+double inverse_cosh(double v) { return std::acosh(v); }
+double inverse_tanh(double v) { return std::atanh(v); }
+double binary_log(double v) { return std::log2(v); }
 
 int current_thread_index() {
 #ifdef _OPENMP
@@ -83,6 +93,10 @@ struct alignas(64) Evaluator {
     parser.DefineFun("log", natural_log);
     parser.DefineFun("ln", natural_log);
     parser.DefineFun("pow", power);
+    parser.DefineFun("asinh", inverse_sinh);
+    parser.DefineFun("acosh", inverse_cosh);
+    parser.DefineFun("atanh", inverse_tanh);
+    parser.DefineFun("log2", binary_log);
     parser.SetExpr(formula);
     // The first Eval() parses the text into bytecode; later ones only run the bytecode.
     x = 0.5;
@@ -253,7 +267,7 @@ class FormulaField::EvaluatorPool {
   std::vector<std::unique_ptr<Table>> tables_;          // every table ever published; mutex_
 };
 
-FormulaField::FormulaField(const std::string& formula) : formula_(formula) {
+FormulaField::FormulaField(const std::string& formula, Evaluation evaluation) : formula_(formula) {
   reject_assignment(formula);
   try {
     pool_ = std::make_unique<EvaluatorPool>(formula, expected_thread_count());
@@ -264,12 +278,57 @@ FormulaField::FormulaField(const std::string& formula) : formula_(formula) {
     throw std::invalid_argument("formula \"" + formula + "\": " + std::to_string(pool_->result_count()) +
                                 " comma-separated expressions; a field is one expression");
   }
+  if (evaluation == Evaluation::kBatches) {
+    batch_ = BatchFormula::compile(formula);
+    if (batch_ && !batch_agrees()) batch_.reset();
+  }
+}
+
+bool FormulaField::batch_agrees() const {
+  // Points off any grid (no coordinate a short binary fraction, where rounding
+  // differences would hide), in 3D and on the plane, and a few large ones.
+  constexpr int kCount = 40;
+  double x[kCount], y[kCount], z[kCount];
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;
+  auto uniform = [&state] {  // in [-1.5, 1.5)
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return 3.0 * static_cast<double>(state >> 11) * 0x1.0p-53 - 1.5;
+  };
+  for (int k = 0; k < kCount; ++k) {
+    const double scale = k % 8 == 7 ? 40.0 : 1.0;
+    x[k] = scale * uniform();
+    y[k] = scale * uniform();
+    z[k] = scale * uniform();
+  }
+  double expected[kCount], got[kCount];
+  for (const double* zs : {static_cast<const double*>(z), static_cast<const double*>(nullptr)}) {
+    const PointBatch batch{x, y, zs, kCount};
+    muparser_values(batch, expected);
+    batch_->values(batch, got);
+    double scale = 0;
+    for (double v : expected)
+      if (std::isfinite(v)) scale = std::max(scale, std::abs(v));
+    for (int k = 0; k < kCount; ++k) {
+      const double a = expected[k], b = got[k];
+      const bool agree = std::isnan(a) || std::isnan(b) ? std::isnan(a) && std::isnan(b)
+                         : std::isinf(a) || std::isinf(b)
+                             ? a == b
+                             : std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b)) + 1e-14 * scale;
+      if (!agree) return false;
+    }
+  }
+  return true;
 }
 
 FormulaField::~FormulaField() = default;
 
 void FormulaField::values(const PointBatch& batch, double* out) const {
   if (batch.size <= 0) return;
+  if (batch_) return batch_->values(batch, out);
+  muparser_values(batch, out);
+}
+
+void FormulaField::muparser_values(const PointBatch& batch, double* out) const {
   Evaluator* evaluator = nullptr;
   int k = 0;  // first point not yet written
   try {

@@ -14,9 +14,12 @@
 //   numbers     1, 0.5, 1e-5 (decimal point, always '.')
 // Assignments ("x=1") and comma-separated lists of expressions are rejected.
 //
-// Cost: about 10 ns per point for a short formula, an order of magnitude slower than a
-// compiled built-in (builtin_fields.h); see formula_field.cpp for why evaluation is per
-// point rather than through muparser's bulk mode.
+// Evaluation: formulas within muparser's arithmetic subset (numbers, variables,
+// constants, + - * / ^, the functions above but sign rint sum avg atan2) run as a
+// batch program (kernel/src/batch_formula.h), checked against muparser at sample
+// points when the field is made; the rest, and Evaluation::kMuparser, run muparser
+// point by point (about 10 ns per point for a short formula; formula_field.cpp says
+// why not its bulk mode). Fig. 8's formula: see batch_formula.h.
 //
 // Derivatives are the finite-difference defaults of ScalarField.
 #pragma once
@@ -28,14 +31,24 @@
 
 namespace opd {
 
+class BatchFormula;
+
 class FormulaField final : public ScalarField {
  public:
   // Parses the formula and evaluates it once at a sample point. Throws
   // std::invalid_argument for a malformed formula, with the formula, muparser's message,
   // the position (0-based character index) and the offending token, e.g.
   //   formula "x^2+*y": unexpected operator "*" found at position 4
-  explicit FormulaField(const std::string& formula);
+  //
+  // kBatches evaluates through the batch program where it knows the formula and
+  // agrees with muparser at the sample points; kMuparser always through muparser
+  // (the reference the tests compare with).
+  enum class Evaluation { kBatches, kMuparser };
+  explicit FormulaField(const std::string& formula, Evaluation evaluation = Evaluation::kBatches);
   ~FormulaField() override;
+
+  // Whether values() runs the batch program.
+  bool evaluates_batches() const { return batch_ != nullptr; }
 
   FormulaField(const FormulaField&) = delete;
   FormulaField& operator=(const FormulaField&) = delete;
@@ -46,8 +59,13 @@ class FormulaField final : public ScalarField {
 
  private:
   class EvaluatorPool;  // one muparser parser per concurrently evaluating thread
+  void muparser_values(const PointBatch& batch, double* out) const;
+  // Whether the batch program's values match muparser's at sample points.
+  bool batch_agrees() const;
+
   std::string formula_;
   std::unique_ptr<EvaluatorPool> pool_;
+  std::unique_ptr<BatchFormula> batch_;  // null: muparser evaluates
 };
 
 }  // namespace opd
