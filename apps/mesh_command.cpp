@@ -33,6 +33,7 @@ namespace {
 struct MeshCommandOptions {
   std::string f = "aniso100", rho, domain = "box:-1,1,-1,1", method = "opd", init = "paper", output = "opd-out";
   std::string preset;
+  std::string sites;  // start from these sites instead of an initialization
   int n = 1000, threads = 0, quadrature = EnergyOptions{}.quadrature_degree;
   unsigned long long seed = 1;
   bool quiet = false, svg_sites = false;
@@ -97,8 +98,30 @@ void run_baseline(const MeshCommandOptions& o, const Domain<D>& domain, const Sc
   r.stages.push_back(MeshStage{"lloyd", seconds, 0, 0, 0});
 }
 
+// The sites of --sites, checked against the domain (dimension, bounding box).
 template <int D>
-int run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
+SitesFile start_sites(const MeshCommandOptions& o, const Domain<D>& domain) {
+  SitesFile start = read_sites_csv(o.sites);
+  require_same_dimension(start, o.domain);
+  const Box<D>& box = domain.bounding_box();
+  for (int i = 0; i < start.positions.cols(); ++i) {
+    const Vec<D> p = start.positions.col(i);
+    if ((p.array() < box.lo.array()).any() || (p.array() > box.hi.array()).any()) {
+      std::ostringstream where;
+      where << o.sites << ": site " << i + 1 << " of " << start.positions.cols() << " (";
+      for (int a = 0; a < D; ++a) where << (a ? ", " : "") << p[a];
+      where << ") lies outside the domain's bounding box";
+      throw std::runtime_error(where.str());
+    }
+  }
+  return start;
+}
+
+template <int D>
+int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
+  MeshCommandOptions o = o_in;
+  const SitesFile given = o.sites.empty() ? SitesFile{} : start_sites<D>(o, domain);
+  if (!o.sites.empty()) o.n = int(given.positions.cols());
   const std::unique_ptr<ScalarField> f = make_field(o.f);
   const std::unique_ptr<ScalarField> rho = o.rho.empty() ? nullptr : make_field(o.rho);
   MesherOptions m = o.mesher;
@@ -122,7 +145,8 @@ int run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   nlohmann::ordered_json report;
   MeshResult<D> r;
   if (o.method == "opd") {
-    r = optimal_power_diagram<D>(domain, *f, rho.get(), m);
+    r = o.sites.empty() ? optimal_power_diagram<D>(domain, *f, rho.get(), m)
+                        : optimal_power_diagram<D>(domain, *f, rho.get(), m, Points<D>(given.positions), given.weights);
     progress.finish();
   } else {
     run_baseline<D>(o, domain, *f, r, report, seconds());
@@ -156,7 +180,8 @@ int run_mesh(const MeshCommandOptions& o, const Domain<D>& domain) {
   report["seed"] = o.seed;
   report["method"] = o.method;
   if (o.method == "opd") {
-    report["init"] = init_name(r.init_used);
+    report["init"] = r.from_start ? "sites" : init_name(r.init_used);
+    if (r.from_start) report["start"] = o.sites;
     report["frame_stretch"] = r.frame_stretch;
   }
   report["quadrature"] = o.quadrature;
@@ -205,10 +230,14 @@ Action add_mesh_command(CLI::App& app) {
   cmd->add_option("--f", o->f, "Target function: formula in x, y, z or a built-in name")->capture_default_str();
   cmd->add_option("--rho", o->rho, "Density (formula or built-in); default 1");
   cmd->add_option("--domain", o->domain, kDomainHelp)->capture_default_str();
-  cmd->add_option("-n", o->n, "Number of sites")->check(at_least(1))->capture_default_str();
+  CLI::Option* n_option = cmd->add_option("-n", o->n, "Number of sites")->check(at_least(1))->capture_default_str();
   cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
   cmd->add_option("--method", o->method, "opd | ovt | cvt")->check(CLI::IsMember({"opd", "ovt", "cvt"}))->capture_default_str();
-  cmd->add_option("--init", o->init, "paper | metric | random")->check(CLI::IsMember({"paper", "metric", "random"}))->capture_default_str();
+  CLI::Option* init_option = cmd->add_option("--init", o->init, "paper | metric | random")->check(CLI::IsMember({"paper", "metric", "random"}))->capture_default_str();
+  cmd->add_option("--sites", o->sites,
+                  "Start from these sites (CSV x,y[,w] or x,y,z[,w], e.g. a previous sites.csv) instead of an initialization; n is their count")
+      ->excludes(n_option)
+      ->excludes(init_option);
   cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(at_least(0));
   cmd->add_option("--quadrature", o->quadrature, "Quadrature degree")->check(at_least(1))->capture_default_str();
   cmd->add_option("--batches", o->mesher.batches, "Initialization batches m")->check(at_least(1))->capture_default_str();
@@ -262,6 +291,8 @@ Action add_mesh_command(CLI::App& app) {
       if (!cmd->count("-n")) o->n = p.n;
       if (!cmd->count("--output")) o->output = "opd-" + p.name;
     }
+    if (!o->sites.empty() && o->method != "opd")
+      throw std::runtime_error("--sites starts the opd method only, not --method " + o->method);
     int status = 0;
     with_domain(o->domain, [&](const auto& domain) {
       status = run_mesh<std::decay_t<decltype(domain)>::dimension>(*o, domain);

@@ -199,16 +199,30 @@ int total_threads(int requested) {
 // 2.7, 7 and 14 7.1-7.2).
 constexpr double kFarSites = 1.0;
 
+// Given sites and weights to start from (in the coordinates the mesher runs in).
+template <int D>
+struct Start {
+  Points<D> sites;
+  Eigen::VectorXd weights;
+};
+
 template <int D>
 class Mesher {
  public:
-  Mesher(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho, const MesherOptions& o)
-      : domain_(domain), f_(f), rho_(rho), o_(o.resolved(D)), random_(o.seed), start_(clock::now()) {}
+  Mesher(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho, const MesherOptions& o,
+         const Start<D>* start = nullptr)
+      : domain_(domain), f_(f), rho_(rho), o_(o.resolved(D)), random_(o.seed), start_(clock::now()),
+        given_(start) {}
 
   MeshResult<D> run() {
     MeshResult<D> out;
+    out.from_start = given_ != nullptr;
     try {
-      stage("init", [&] { initialize(out.init_used); }, out);
+      if (given_) {
+        stage("start", [&] { start_from_given(); }, out);
+      } else {
+        stage("init", [&] { initialize(out.init_used); }, out);
+      }
       stage("positions", [&] { monte_carlo(false, o_.position_iterations, out.stages.back()); }, out);
       stage("positions+weights", [&] { monte_carlo(true, o_.weight_iterations, out.stages.back()); }, out);
       if (o_.polish) stage("polish", [&] { polish(); }, out);
@@ -377,6 +391,19 @@ class Mesher {
       s.weights = revived_weights;
       analyze(s, threads);
     }
+  }
+
+  // The given diagram as it is, its empty cells revived (with weights: the
+  // start may be weighted).
+  void start_from_given() {
+    State<D>& s = state_;
+    const int threads = o_.local.energy.threads;
+    s.sites = given_->sites;
+    s.weights = given_->weights;
+    analyze(s, threads);
+    revive_empty(s, true, threads);
+    energy_value_ = s.energy.energy;
+    report(0);
   }
 
   void initialize(Init& used) {
@@ -742,6 +769,7 @@ class Mesher {
   Random random_;
   clock::time_point start_;
   std::string current_stage_;
+  const Start<D>* given_;          // null: initialize
   State<D> state_;                 // the current point
   std::vector<State<D>> trials_;   // MCM trials of one round
   long trial_evaluations_ = 0;
@@ -773,19 +801,39 @@ void add_reference_energy(const Domain<D>& domain, const ScalarField& f, const S
   result.reference_error = reference.error;
 }
 
+// `start` (may be null) as the same diagram in the frame: q = B^T p, then in
+// the gauge that brings its sites nearest to their cells' centroids (B^T p
+// is far from B^-1 p where the frame stretches), inside the framed box.
+template <int D>
+Start<D> start_in_frame(const Start<D>& start, const MetricFrame<D>& frame, const Domain<D>& framed, int threads) {
+  Start<D> s = start;
+  diagram_to_frame<D>(frame, s.sites, s.weights);
+  PowerDiagram<D> diagram;
+  diagram.compute(s.sites, s.weights, framed, DiagramOptions{threads, 2.0});
+  Points<D> centroids = s.sites;
+  for (int i = 0; i < s.sites.cols(); ++i)
+    if (!diagram.cell(i).empty) centroids.col(i) = diagram.cell(i).centroid;
+  align_power_diagram<D>(s.sites, s.weights, centroids);
+  fit_power_diagram_in_box<D>(s.sites, s.weights, framed.bounding_box());
+  return s;
+}
+
 template <int D>
 MeshResult<D> mesh_in_frame(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
-                            const MesherOptions& options) {
-  if (!options.metric_frame) return Mesher<D>(domain, f, rho, options).run();
+                            const MesherOptions& options, const Start<D>* given) {
+  if (!options.metric_frame) return Mesher<D>(domain, f, rho, options, given).run();
   const auto start = std::chrono::steady_clock::now();
   const MetricFrame<D> frame = mean_metric_frame<D>(domain, f, rho, options.max_frame_stretch);
-  if (!(frame.stretch > kRoundEnough)) return Mesher<D>(domain, f, rho, options).run();
+  if (!(frame.stretch > kRoundEnough)) return Mesher<D>(domain, f, rho, options, given).run();
   const Domain<D> framed = domain_in_frame<D>(domain, frame);
   const FieldInFrame<D> f_framed(f, frame);
   const std::optional<FieldInFrame<D>> rho_framed = rho ? std::optional<FieldInFrame<D>>(std::in_place, *rho, frame) : std::nullopt;
+  const std::optional<Start<D>> given_framed =
+      given ? std::optional<Start<D>>(start_in_frame<D>(*given, frame, framed, options.local.energy.threads))
+            : std::nullopt;
   MeshResult<D> result;
   try {
-    result = Mesher<D>(framed, f_framed, rho ? &*rho_framed : nullptr, options).run();
+    result = Mesher<D>(framed, f_framed, rho ? &*rho_framed : nullptr, options, given ? &*given_framed : nullptr).run();
   } catch (const FieldError& e) {  // the bad point in the user's coordinates, not the frame's
     Vec3 x = e.point;
     x.template head<D>() = frame.B * e.point.template head<D>();
@@ -804,22 +852,53 @@ MeshResult<D> mesh_in_frame(const Domain<D>& domain, const ScalarField& f, const
   return result;
 }
 
+template <int D>
+MeshResult<D> run_mesher(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
+                         const MesherOptions& options, const Start<D>* given) {
+  options.check();
+  const auto start = std::chrono::steady_clock::now();
+  MeshResult<D> result = mesh_in_frame<D>(domain, f, rho, options, given);
+  add_reference_energy<D>(domain, f, rho, options, result);
+  result.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
 }  // namespace
 
 template <int D>
 MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
                                     const MesherOptions& options) {
-  options.check();
-  const auto start = std::chrono::steady_clock::now();
-  MeshResult<D> result = mesh_in_frame<D>(domain, f, rho, options);
-  add_reference_energy<D>(domain, f, rho, options, result);
-  result.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return result;
+  return run_mesher<D>(domain, f, rho, options, nullptr);
+}
+
+template <int D>
+MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
+                                    const MesherOptions& options, const Points<D>& start_sites,
+                                    const Eigen::VectorXd& start_weights) {
+  const int n = int(start_sites.cols());
+  if (n < 1) throw std::invalid_argument("mesher: no start sites");
+  if (start_weights.size() != 0 && start_weights.size() != n)
+    throw std::invalid_argument("mesher: " + std::to_string(start_weights.size()) + " start weights for " +
+                                std::to_string(n) + " start sites");
+  const Box<D>& box = domain.bounding_box();
+  for (int i = 0; i < n; ++i) {
+    if (!start_sites.col(i).allFinite() || (start_weights.size() && !std::isfinite(start_weights[i])))
+      throw std::invalid_argument("mesher: start site " + std::to_string(i) + " is not finite");
+    if ((start_sites.col(i).array() < box.lo.array()).any() || (start_sites.col(i).array() > box.hi.array()).any())
+      throw std::invalid_argument("mesher: start site " + std::to_string(i) +
+                                  " lies outside the domain's bounding box");
+  }
+  const Start<D> given{start_sites, start_weights.size() ? start_weights : Eigen::VectorXd(Eigen::VectorXd::Zero(n))};
+  return run_mesher<D>(domain, f, rho, options, &given);
 }
 
 template MeshResult<2> optimal_power_diagram<2>(const Domain<2>&, const ScalarField&, const ScalarField*,
                                                 const MesherOptions&);
 template MeshResult<3> optimal_power_diagram<3>(const Domain<3>&, const ScalarField&, const ScalarField*,
                                                 const MesherOptions&);
+template MeshResult<2> optimal_power_diagram<2>(const Domain<2>&, const ScalarField&, const ScalarField*,
+                                                const MesherOptions&, const Points<2>&, const Eigen::VectorXd&);
+template MeshResult<3> optimal_power_diagram<3>(const Domain<3>&, const ScalarField&, const ScalarField*,
+                                                const MesherOptions&, const Points<3>&, const Eigen::VectorXd&);
 
 }  // namespace opd

@@ -99,6 +99,19 @@ void diagram_from_frame(const MetricFrame<D>& frame, Points<D>& sites, Eigen::Ve
 }
 
 template <int D>
+void diagram_to_frame(const MetricFrame<D>& frame, Points<D>& sites, Eigen::VectorXd& weights) {
+  // x-space power |x|^2 - 2 p.x + c with x = B y: -2 (B^T p).y + c orders the
+  // cells as |y|^2 - 2 q.y + c does.
+  const Matrix<D> transpose = frame.B.transpose();
+  if (weights.size() != sites.cols()) weights = Eigen::VectorXd::Zero(sites.cols());
+  for (int i = 0; i < sites.cols(); ++i) {
+    const double c = sites.col(i).squaredNorm() - weights[i];
+    sites.col(i) = transpose * sites.col(i);
+    weights[i] = sites.col(i).squaredNorm() - c;
+  }
+}
+
+template <int D>
 PointBatch FieldInFrame<D>::to_x(const PointBatch& batch) const {
   thread_local std::vector<double> buffer;
   const int n = batch.size;
@@ -167,6 +180,8 @@ template Domain<2> domain_in_frame<2>(const Domain<2>&, const MetricFrame<2>&);
 template Domain<3> domain_in_frame<3>(const Domain<3>&, const MetricFrame<3>&);
 template void diagram_from_frame<2>(const MetricFrame<2>&, Points<2>&, Eigen::VectorXd&);
 template void diagram_from_frame<3>(const MetricFrame<3>&, Points<3>&, Eigen::VectorXd&);
+template void diagram_to_frame<2>(const MetricFrame<2>&, Points<2>&, Eigen::VectorXd&);
+template void diagram_to_frame<3>(const MetricFrame<3>&, Points<3>&, Eigen::VectorXd&);
 template class FieldInFrame<2>;
 template class FieldInFrame<3>;
 

@@ -96,6 +96,15 @@ reported=$(awk -F': ' '/^  "energy"/ { gsub(",", "", $2); print $2 }' "$work/mes
 fresh=$(awk -F': ' '/"reference_energy"/ { gsub(",", "", $2); print $2 }' "$work/e.json")
 [ "$reported" = "$fresh" ] && pass || fail "reported energy $reported != fresh $fresh"
 ls "$work/mesh" | grep -q tmp && fail "temporary file left in the mesh directory" || pass
+# --sites: that result as the start; n is the file's, and the energy no higher.
+expect 0 "" -- "$opd" mesh --sites "$work/mesh/sites.csv" --f aniso100 --position-iterations 1 --weight-iterations 1 --quiet -o "$work/again"
+grep -q '"init": "sites"' "$work/again/report.json" && [ "$(wc -l < "$work/again/sites.csv")" = 41 ] && pass || fail "--sites start"
+objective=$(awk -F': ' '/^  "objective_energy"/ { gsub(",", "", $2); print $2 }' "$work/mesh/report.json")
+again=$(awk -F': ' '/^  "objective_energy"/ { gsub(",", "", $2); print $2 }' "$work/again/report.json")
+awk "BEGIN { exit !($again <= $objective * (1 + 1e-9)) }" && pass || fail "--sites raised the objective: $objective -> $again"
+expect 2 "excludes" -- "$opd" mesh --sites "$work/mesh/sites.csv" -n 10 -o "$work/bad"
+expect 1 "site 1 of 40 .* lies outside the domain's bounding box" -- "$opd" mesh --sites "$work/mesh/sites.csv" --domain box:5,6,5,6 --quiet -o "$work/bad"
+expect 1 "opd method only" -- "$opd" mesh --sites "$work/mesh/sites.csv" --method cvt --quiet -o "$work/bad"
 expect 0 "" -- "$opd" mesh -n 30 --method cvt --quiet -o "$work/cvt"
 expect 0 "" -- "$opd" mesh -n 30 --method ovt --f fig14 --quiet -o "$work/ovt"
 expect 0 "" -- "$opd" mesh -n 20 --domain box:0,1,0,1,0,1 --f fig15 --position-iterations 1 --weight-iterations 0 --quiet -o "$work/mesh3"

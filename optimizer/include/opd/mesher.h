@@ -174,11 +174,24 @@ struct MeshResult {
   std::vector<MeshStage> stages;
   double total_seconds = 0;
   Init init_used = Init::paper;  // the start used (the one asked for)
+  bool from_start = false;       // started from given sites (no initialization)
   double frame_stretch = 1;      // aspect ratio of the metric frame used (1: none)
 };
 
 template <int D>
 MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& f,
                                     const ScalarField* rho, const MesherOptions& options);
+
+// The same from given sites and weights instead of an initialization: a
+// previous result to improve further (or to finish after a cancel), or a layout
+// of one's own. `start_weights` may be empty (zeros); options.n_sites and
+// options.init are ignored. The first stage is "start" (the start's cells, any
+// empty one revived), then the Monte-Carlo stages and the polish. Throws
+// std::invalid_argument for no sites, a non-finite value, a site outside the
+// domain's bounding box or a weight count that differs from the site count.
+template <int D>
+MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& f,
+                                    const ScalarField* rho, const MesherOptions& options,
+                                    const Points<D>& start_sites, const Eigen::VectorXd& start_weights);
 
 }  // namespace opd

@@ -52,6 +52,10 @@ Domain<D> domain_in_frame(const Domain<D>& domain, const MetricFrame<D>& frame);
 template <int D>
 void diagram_from_frame(const MetricFrame<D>& frame, Points<D>& sites, Eigen::VectorXd& weights);
 
+// The inverse: an x-space diagram as the same diagram in y-space, q = B^T p.
+template <int D>
+void diagram_to_frame(const MetricFrame<D>& frame, Points<D>& sites, Eigen::VectorXd& weights);
+
 // g(y) = field(B y), with gradients B^T grad and Hessians B^T H B. Keeps a
 // reference to `field`.
 template <int D>
