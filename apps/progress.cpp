@@ -30,7 +30,7 @@ ProgressDisplay::ProgressDisplay(Mode mode, const MesherOptions& plan) : mode_(m
 
 double ProgressDisplay::estimate_left(const MeshProgress& p) const {
   const double m = plan_.batches;
-  const double init_units = plan_.init == Init::paper ? (m + 1) / 2 : 1;
+  const double init_units = from_start_ ? 0 : plan_.init == Init::paper ? (m + 1) / 2 : 1;
   const double total = init_units + plan_.position_iterations + plan_.weight_iterations;
   double done = 0;
   if (p.stage == "init") {
@@ -54,6 +54,7 @@ void ProgressDisplay::stage_line(const MeshProgress& p) {
 }
 
 bool ProgressDisplay::update(const MeshProgress& p) {
+  if (p.stage == "start") from_start_ = true;
   if (mode_ != Mode::quiet) {
     if (started_ && p.stage != last_.stage) stage_line(last_);
     if (mode_ == Mode::live) {

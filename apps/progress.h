@@ -34,6 +34,7 @@ class ProgressDisplay {
   Mode mode_;
   MesherOptions plan_;
   MeshProgress last_;
+  bool from_start_ = false;  // the run began with a "start" stage: no initialization to count
   bool started_ = false;
 };
 
