@@ -40,6 +40,14 @@ class BatchFormula {
   // safe to call concurrently.
   void values(const PointBatch& batch, double* out) const;
 
+  // Exact first and second derivatives, by forward differentiation of the
+  // program (each operand carries its value, gradient and Hessian): gradient
+  // (df/dx, df/dy, df/dz) at gradient[3k..], Hessian (xx, yy, zz, xy, xz, yz)
+  // at hessian[6k..]; either may be null. On a 2D batch the z components are 0.
+  // Where f is not differentiable (abs at 0, min and max at a tie) the branch
+  // that values() takes. Allocates nothing; safe to call concurrently.
+  void derivatives(const PointBatch& batch, double* gradient, double* hessian) const;
+
   static constexpr int kMaxDepth = 24;  // operands pending at once (stack slots)
 
   enum class Op : std::uint8_t {

@@ -328,6 +328,18 @@ void FormulaField::values(const PointBatch& batch, double* out) const {
   muparser_values(batch, out);
 }
 
+void FormulaField::gradients(const PointBatch& batch, double* out) const {
+  if (batch.size <= 0) return;
+  if (batch_) return batch_->derivatives(batch, out, nullptr);
+  ScalarField::gradients(batch, out);
+}
+
+void FormulaField::hessians(const PointBatch& batch, double* out) const {
+  if (batch.size <= 0) return;
+  if (batch_) return batch_->derivatives(batch, nullptr, out);
+  ScalarField::hessians(batch, out);
+}
+
 void FormulaField::muparser_values(const PointBatch& batch, double* out) const {
   Evaluator* evaluator = nullptr;
   int k = 0;  // first point not yet written

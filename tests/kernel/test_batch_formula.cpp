@@ -167,3 +167,92 @@ TEST_CASE("batch formulas: what the program does not know stays with muparser") 
   CHECK(value_at(wide, 0.5, 0.25) == doctest::Approx(expected).epsilon(1e-14));
 }
 #endif
+
+#ifdef OPD_WITH_MUPARSER
+TEST_CASE("batch formulas: exact derivatives against muparser's finite differences, for every operation") {
+  // Points in [0.2, 0.9]^3, where every function here is smooth.
+  SamplePoints p = random_points(200, 0.35, 31);
+  for (int k = 0; k < p.size(); ++k) p.x[k] += 0.55, p.y[k] += 0.55, p.z[k] += 0.55;
+  for (const char* formula :
+       {"x^2*y-3*x*z^3+y^4", "-x^2+y", "sin(2*x)*cos(3*y)+tan(z)", "asin(x)*acos(y)+atan(z/2)",
+        "sinh(x)*cosh(y)+tanh(2*z)", "asinh(x)+acosh(1.5+y)+atanh(z/2)", "exp(-x^2-y^2)*log(1+z)",
+        "log10(x)+log2(y)+ln(z)", "sqrt(x^2+y^2+z^2)", "abs(x-0.55)*y", "x/y+y/(z+x)", "x^y", "pow(y,2.5)*z",
+        "2^(x*y)", "(x+z)^y", "min(x,y)*z+max(y^2,z)", "1/(1+25*(x-0.5)^2)", "(x*y*z)^3+x^4", "pi*(x+0.5)*e"}) {
+    const std::string text = formula;
+    CAPTURE(text);
+    const FormulaField exact(text), reference(text, FormulaField::Evaluation::kMuparser);
+    REQUIRE(exact.has_analytic_derivatives());
+    for (const PointBatch& batch : {p.batch3(), p.batch2()}) {
+      std::vector<double> ga(3 * p.size()), gf(3 * p.size()), ha(6 * p.size()), hf(6 * p.size());
+      exact.gradients(batch, ga.data());
+      reference.gradients(batch, gf.data());
+      exact.hessians(batch, ha.data());
+      reference.hessians(batch, hf.data());
+      double worst_gradient = 0, worst_hessian = 0;
+      for (std::size_t k = 0; k < ga.size(); ++k)
+        worst_gradient = std::max(worst_gradient, std::abs(ga[k] - gf[k]) / (1 + std::abs(ga[k])));
+      for (std::size_t k = 0; k < ha.size(); ++k)
+        worst_hessian = std::max(worst_hessian, std::abs(ha[k] - hf[k]) / (1 + std::abs(ha[k])));
+      CHECK(worst_gradient <= 1e-7);
+      CHECK(worst_hessian <= 1e-4);
+    }
+  }
+}
+
+TEST_CASE("batch formulas: exact derivatives against closed forms") {
+  SamplePoints p = random_points(100, 0.4, 32);
+  for (int k = 0; k < p.size(); ++k) p.x[k] += 1, p.y[k] += 1;  // x, y in [0.6, 1.4]
+  struct Case {
+    const char* formula;
+    // gradient (3) and Hessian (xx yy zz xy xz yz) at (x, y, z)
+    void (*exact)(double x, double y, double z, double* g, double* h);
+  };
+  const Case cases[] = {
+      {"x*y*z", [](double x, double y, double z, double* g, double* h) {
+         const double gg[3] = {y * z, x * z, x * y}, hh[6] = {0, 0, 0, z, y, x};
+         std::copy(gg, gg + 3, g), std::copy(hh, hh + 6, h);
+       }},
+      {"x^y", [](double x, double y, double, double* g, double* h) {
+         const double v = std::pow(x, y), l = std::log(x);
+         const double gg[3] = {y * v / x, v * l, 0};
+         const double hh[6] = {y * (y - 1) * v / (x * x), v * l * l, 0, v / x * (1 + y * l), 0, 0};
+         std::copy(gg, gg + 3, g), std::copy(hh, hh + 6, h);
+       }},
+      {"x/y", [](double x, double y, double, double* g, double* h) {
+         const double gg[3] = {1 / y, -x / (y * y), 0}, hh[6] = {0, 2 * x / (y * y * y), 0, -1 / (y * y), 0, 0};
+         std::copy(gg, gg + 3, g), std::copy(hh, hh + 6, h);
+       }},
+      {"sin(x*y)", [](double x, double y, double, double* g, double* h) {
+         const double s = std::sin(x * y), c = std::cos(x * y);
+         const double gg[3] = {y * c, x * c, 0}, hh[6] = {-y * y * s, -x * x * s, 0, c - x * y * s, 0, 0};
+         std::copy(gg, gg + 3, g), std::copy(hh, hh + 6, h);
+       }},
+  };
+  for (const Case& c : cases) {
+    const std::string text = c.formula;
+    CAPTURE(text);
+    const FormulaField field(text);
+    std::vector<double> g(3 * p.size()), h(6 * p.size());
+    field.gradients(p.batch3(), g.data());
+    field.hessians(p.batch3(), h.data());
+    for (int k = 0; k < p.size(); ++k) {
+      double eg[3], eh[6];
+      c.exact(p.x[k], p.y[k], p.z[k], eg, eh);
+      for (int a = 0; a < 3; ++a) CHECK(g[3 * k + a] == doctest::Approx(eg[a]).epsilon(1e-13).scale(1));
+      for (int a = 0; a < 6; ++a) CHECK(h[6 * k + a] == doctest::Approx(eh[a]).epsilon(1e-13).scale(1));
+    }
+  }
+  // On the plane z = 0 the z components are 0, whatever the formula does with z.
+  const FormulaField mixed("x*z+y*z^2+x*y");
+  std::vector<double> g(3 * p.size()), h(6 * p.size());
+  mixed.gradients(p.batch2(), g.data());
+  mixed.hessians(p.batch2(), h.data());
+  for (int k = 0; k < p.size(); ++k) {
+    CHECK(g[3 * k] == p.y[k]);
+    CHECK(g[3 * k + 1] == p.x[k]);
+    CHECK(g[3 * k + 2] == 0);
+    CHECK(h[6 * k + 3] == 1);
+    CHECK((h[6 * k + 2] == 0 && h[6 * k + 4] == 0 && h[6 * k + 5] == 0));
+  }
+}
+#endif

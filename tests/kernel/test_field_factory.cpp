@@ -5,6 +5,7 @@
 #include <string>
 
 #include "opd/field_factory.h"
+#include "opd/formula_field.h"
 
 TEST_CASE("make_field: built-in names, with or without the builtin: prefix") {
   const auto plain = opd::make_field("x2y2");
@@ -33,7 +34,7 @@ TEST_CASE("make_field: built-in names, with or without the builtin: prefix") {
 #ifdef OPD_WITH_MUPARSER
 TEST_CASE("make_field: anything else is a formula") {
   const auto field = opd::make_field("x^2+y^2");
-  CHECK_FALSE(field->has_analytic_derivatives());
+  CHECK(dynamic_cast<const opd::FormulaField*>(field.get()) != nullptr);
   CHECK(field->description() == "x^2+y^2");
   CHECK(field->value(1, 2) == 5.0);
   try {

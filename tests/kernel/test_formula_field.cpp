@@ -123,10 +123,12 @@ TEST_CASE("FormulaField: malformed formulas throw at construction, naming positi
   CHECK(eval("(x==1)+(x<=1)+(x>=1)+(x!=1)", 1) == 3.0);
 }
 
-TEST_CASE("FormulaField: description, no analytic derivatives, 2D batches use z = 0") {
+TEST_CASE("FormulaField: description, analytic derivatives with the batch program only, 2D batches use z = 0") {
   const opd::FormulaField field("x+2*y+4*z");
   CHECK(field.description() == "x+2*y+4*z");
-  CHECK_FALSE(field.has_analytic_derivatives());
+  CHECK(field.has_analytic_derivatives());
+  CHECK_FALSE(opd::FormulaField("x+2*y+4*z", opd::FormulaField::Evaluation::kMuparser).has_analytic_derivatives());
+  CHECK_FALSE(opd::FormulaField("x>0?x:2*y").has_analytic_derivatives());
   const double x[2] = {1, 2}, y[2] = {10, 20};
   double out[2];
   field.values({x, y, nullptr, 2}, out);
@@ -155,21 +157,28 @@ TEST_CASE("FormulaField: a batch of 1000 points equals 1000 single-point evaluat
   }
 }
 
-TEST_CASE("FormulaField: finite-difference derivatives of a polynomial") {
-  // f = x^3 y - 2 x y^2 z + z^4 + 3 x z. Tolerances: gradient 1e-9, Hessian 1e-6,
-  // relative to 1 + |exact| (see ScalarField for the error model).
-  const opd::FormulaField field("x^3*y - 2*x*y^2*z + z^4 + 3*x*z");
-  const SamplePoints p = random_points(100, 1.0, 22);
-  std::vector<double> g(3 * p.size()), h(6 * p.size());
-  field.gradients(p.batch3(), g.data());
-  field.hessians(p.batch3(), h.data());
-  for (int k = 0; k < p.size(); ++k) {
-    const double x = p.x[k], y = p.y[k], z = p.z[k];
-    const double eg[3] = {3 * x * x * y - 2 * y * y * z + 3 * z, x * x * x - 4 * x * y * z,
-                          -2 * x * y * y + 4 * z * z * z + 3 * x};
-    const double eh[6] = {6 * x * y, -4 * x * z, 12 * z * z, 3 * x * x - 4 * y * z, -2 * y * y + 3, -4 * x * y};
-    for (int a = 0; a < 3; ++a) CHECK(std::abs(g[3 * k + a] - eg[a]) < 1e-9 * (1 + std::abs(eg[a])));
-    for (int a = 0; a < 6; ++a) CHECK(std::abs(h[6 * k + a] - eh[a]) < 1e-6 * (1 + std::abs(eh[a])));
+TEST_CASE("FormulaField: derivatives of a polynomial, exact by the batch program, by differences through muparser") {
+  // f = x^3 y - 2 x y^2 z + z^4 + 3 x z. Tolerances relative to 1 + |exact|: the
+  // batch program's 1e-13; muparser's finite differences gradient 1e-9, Hessian
+  // 1e-6 (see ScalarField for the error model).
+  for (const auto evaluation : {opd::FormulaField::Evaluation::kBatches, opd::FormulaField::Evaluation::kMuparser}) {
+    const bool exact = evaluation == opd::FormulaField::Evaluation::kBatches;
+    CAPTURE(exact);
+    const opd::FormulaField field("x^3*y - 2*x*y^2*z + z^4 + 3*x*z", evaluation);
+    CHECK(field.has_analytic_derivatives() == exact);
+    const SamplePoints p = random_points(100, 1.0, 22);
+    std::vector<double> g(3 * p.size()), h(6 * p.size());
+    field.gradients(p.batch3(), g.data());
+    field.hessians(p.batch3(), h.data());
+    const double gradient_tolerance = exact ? 1e-13 : 1e-9, hessian_tolerance = exact ? 1e-13 : 1e-6;
+    for (int k = 0; k < p.size(); ++k) {
+      const double x = p.x[k], y = p.y[k], z = p.z[k];
+      const double eg[3] = {3 * x * x * y - 2 * y * y * z + 3 * z, x * x * x - 4 * x * y * z,
+                            -2 * x * y * y + 4 * z * z * z + 3 * x};
+      const double eh[6] = {6 * x * y, -4 * x * z, 12 * z * z, 3 * x * x - 4 * y * z, -2 * y * y + 3, -4 * x * y};
+      for (int a = 0; a < 3; ++a) CHECK(std::abs(g[3 * k + a] - eg[a]) < gradient_tolerance * (1 + std::abs(eg[a])));
+      for (int a = 0; a < 6; ++a) CHECK(std::abs(h[6 * k + a] - eh[a]) < hessian_tolerance * (1 + std::abs(eh[a])));
+    }
   }
 }
 

@@ -21,7 +21,8 @@
 // point by point (about 10 ns per point for a short formula; formula_field.cpp says
 // why not its bulk mode). Fig. 8's formula: see batch_formula.h.
 //
-// Derivatives are the finite-difference defaults of ScalarField.
+// Derivatives: exact (forward differentiation of the batch program) where the batch
+// program evaluates, else the finite-difference defaults of ScalarField.
 #pragma once
 
 #include <memory>
@@ -55,6 +56,9 @@ class FormulaField final : public ScalarField {
 
   // Never throws; safe to call concurrently from any threads (see formula_field.cpp).
   void values(const PointBatch& batch, double* out) const override;
+  void gradients(const PointBatch& batch, double* out) const override;
+  void hessians(const PointBatch& batch, double* out) const override;
+  bool has_analytic_derivatives() const override { return batch_ != nullptr; }
   std::string description() const override { return formula_; }
 
  private:
