@@ -21,6 +21,7 @@
 #include "opd/builtin_fields.h"
 #include "opd/energy.h"
 #include "opd/field_factory.h"
+#include "opd/formula_field.h"
 #include "opd/mesher.h"
 #include "opd/ovt.h"
 #include "opd/site_operations.h"
@@ -57,6 +58,16 @@ std::string readable(const std::string& field) {
   const std::vector<std::string> names = builtin_field_names();
   const bool builtin = std::find(names.begin(), names.end(), field) != names.end() || field.rfind("aniso:", 0) == 0;
   return builtin ? builtin_formula(field) : field;
+}
+
+// How a field is evaluated: "built-in", "program" (a formula compiled to a batch
+// program, kernel/src/batch_formula.h) or "muparser" (a formula point by point).
+std::string evaluation_of(const ScalarField& field) {
+#ifdef OPD_WITH_MUPARSER
+  if (const auto* formula = dynamic_cast<const FormulaField*>(&field))
+    return formula->evaluates_batches() ? "program" : "muparser";
+#endif
+  return "built-in";
 }
 
 template <int D>
@@ -175,6 +186,8 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   report["objective_energy"] = mesh.objective_energy;
   report["f"] = o.f;
   report["rho"] = o.rho.empty() ? "1" : o.rho;
+  report["f_evaluation"] = evaluation_of(*f);
+  if (rho) report["rho_evaluation"] = evaluation_of(*rho);
   report["domain"] = o.domain;
   if (!o.preset.empty()) report["preset"] = o.preset;
   report["seed"] = o.seed;
