@@ -114,16 +114,10 @@ template <int D>
 SitesFile start_sites(const MeshCommandOptions& o, const Domain<D>& domain) {
   SitesFile start = read_sites_csv(o.sites);
   require_same_dimension(start, o.domain);
-  const Box<D>& box = domain.bounding_box();
-  for (int i = 0; i < start.positions.cols(); ++i) {
-    const Vec<D> p = start.positions.col(i);
-    if ((p.array() < box.lo.array()).any() || (p.array() > box.hi.array()).any()) {
-      std::ostringstream where;
-      where << o.sites << ": site " << i + 1 << " of " << start.positions.cols() << " (";
-      for (int a = 0; a < D; ++a) where << (a ? ", " : "") << p[a];
-      where << ") lies outside the domain's bounding box";
-      throw std::runtime_error(where.str());
-    }
+  try {
+    check_start<D>(domain, Points<D>(start.positions), start.weights);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(o.sites + ": " + e.what());
   }
   return start;
 }

@@ -12,6 +12,7 @@
 #include <limits>
 #include <numeric>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -872,22 +873,31 @@ MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& 
 }
 
 template <int D>
+void check_start(const Domain<D>& domain, const Points<D>& sites, const Eigen::VectorXd& weights) {
+  const int n = int(sites.cols());
+  if (n < 1) throw std::invalid_argument("no start sites");
+  if (weights.size() != 0 && weights.size() != n)
+    throw std::invalid_argument(std::to_string(weights.size()) + " start weights for " + std::to_string(n) +
+                                " start sites");
+  const Box<D>& box = domain.bounding_box();
+  for (int i = 0; i < n; ++i) {
+    const std::string site = "start site " + std::to_string(i + 1) + " of " + std::to_string(n);
+    if (!sites.col(i).allFinite() || (weights.size() && !std::isfinite(weights[i])))
+      throw std::invalid_argument(site + " is not finite");
+    if ((sites.col(i).array() < box.lo.array()).any() || (sites.col(i).array() > box.hi.array()).any()) {
+      std::ostringstream at;
+      for (int a = 0; a < D; ++a) at << (a ? ", " : "") << sites(a, i);
+      throw std::invalid_argument(site + " (" + at.str() + ") lies outside the domain's bounding box");
+    }
+  }
+}
+
+template <int D>
 MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
                                     const MesherOptions& options, const Points<D>& start_sites,
                                     const Eigen::VectorXd& start_weights) {
+  check_start<D>(domain, start_sites, start_weights);
   const int n = int(start_sites.cols());
-  if (n < 1) throw std::invalid_argument("mesher: no start sites");
-  if (start_weights.size() != 0 && start_weights.size() != n)
-    throw std::invalid_argument("mesher: " + std::to_string(start_weights.size()) + " start weights for " +
-                                std::to_string(n) + " start sites");
-  const Box<D>& box = domain.bounding_box();
-  for (int i = 0; i < n; ++i) {
-    if (!start_sites.col(i).allFinite() || (start_weights.size() && !std::isfinite(start_weights[i])))
-      throw std::invalid_argument("mesher: start site " + std::to_string(i) + " is not finite");
-    if ((start_sites.col(i).array() < box.lo.array()).any() || (start_sites.col(i).array() > box.hi.array()).any())
-      throw std::invalid_argument("mesher: start site " + std::to_string(i) +
-                                  " lies outside the domain's bounding box");
-  }
   const Start<D> given{start_sites, start_weights.size() ? start_weights : Eigen::VectorXd(Eigen::VectorXd::Zero(n))};
   return run_mesher<D>(domain, f, rho, options, &given);
 }
@@ -896,6 +906,8 @@ template MeshResult<2> optimal_power_diagram<2>(const Domain<2>&, const ScalarFi
                                                 const MesherOptions&);
 template MeshResult<3> optimal_power_diagram<3>(const Domain<3>&, const ScalarField&, const ScalarField*,
                                                 const MesherOptions&);
+template void check_start<2>(const Domain<2>&, const Points<2>&, const Eigen::VectorXd&);
+template void check_start<3>(const Domain<3>&, const Points<3>&, const Eigen::VectorXd&);
 template MeshResult<2> optimal_power_diagram<2>(const Domain<2>&, const ScalarField&, const ScalarField*,
                                                 const MesherOptions&, const Points<2>&, const Eigen::VectorXd&);
 template MeshResult<3> optimal_power_diagram<3>(const Domain<3>&, const ScalarField&, const ScalarField*,

@@ -99,8 +99,8 @@ TEST_CASE("bad starts are refused, naming the site") {
   CHECK(message(sites, Eigen::VectorXd::Zero(9)).find("9 start weights for 10") != std::string::npos);
   Points<2> outside = sites;
   outside(0, 4) = 1.5;
-  CHECK(message(outside, Eigen::VectorXd()).find("start site 4 lies outside") != std::string::npos);
+  CHECK(message(outside, Eigen::VectorXd()).find("start site 5 of 10 (1.5, ") != std::string::npos);
   Points<2> nan = sites;
   nan(1, 7) = std::numeric_limits<double>::quiet_NaN();
-  CHECK(message(nan, Eigen::VectorXd()).find("start site 7 is not finite") != std::string::npos);
+  CHECK(message(nan, Eigen::VectorXd()).find("start site 8 of 10 is not finite") != std::string::npos);
 }

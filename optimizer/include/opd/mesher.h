@@ -186,12 +186,17 @@ MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& 
 // previous result to improve further (or to finish after a cancel), or a layout
 // of one's own. `start_weights` may be empty (zeros); options.n_sites and
 // options.init are ignored. The first stage is "start" (the start's cells, any
-// empty one revived), then the Monte-Carlo stages and the polish. Throws
-// std::invalid_argument for no sites, a non-finite value, a site outside the
-// domain's bounding box or a weight count that differs from the site count.
+// empty one revived), then the Monte-Carlo stages and the polish. Throws what
+// check_start throws.
 template <int D>
 MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& f,
                                     const ScalarField* rho, const MesherOptions& options,
                                     const Points<D>& start_sites, const Eigen::VectorXd& start_weights);
+
+// Throws std::invalid_argument for no sites, a non-finite value, a site outside
+// the domain's bounding box ("start site k of n (x, y) lies outside ...", k from
+// 1) or a weight count that differs from the site count (`weights` may be empty).
+template <int D>
+void check_start(const Domain<D>& domain, const Points<D>& sites, const Eigen::VectorXd& weights);
 
 }  // namespace opd
