@@ -1,10 +1,13 @@
 // Helpers shared by the subcommands (commands.h).
 #include "commands.h"
 
-#include <cstdlib>
 #include <functional>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
+
+#include "opd/domain_spec.h"
+#include "opd/parse_number.h"
 
 namespace opd::app {
 
@@ -16,10 +19,9 @@ CLI::Validator number_check(std::function<bool(double)> accept, const std::strin
                             const std::string& name) {
   return CLI::Validator(
       [accept, complaint](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        if (text.empty() || end != text.c_str() + text.size()) return "\"" + text + "\" is not a number";
-        return accept(v) ? "" : text + " " + complaint;
+        const std::optional<double> v = parse_finite_double(text);
+        if (!v) return "\"" + text + "\" is not a number";
+        return accept(*v) ? "" : text + " " + complaint;
       },
       name);
 }

@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "opd/domain_spec.h"
 #include "opd/domain.h"
 #include "sites_csv.h"
 

@@ -61,7 +61,7 @@ std::string readable(const std::string& field) {
 }
 
 // How a field is evaluated: "built-in", "program" (a formula compiled to a batch
-// program, kernel/src/batch_formula.h) or "muparser" (a formula point by point).
+// program, kernel/fields/internal/opd/batch_formula.h) or "muparser" (a formula point by point).
 std::string evaluation_of(const ScalarField& field) {
 #ifdef OPD_WITH_MUPARSER
   if (const auto* formula = dynamic_cast<const FormulaField*>(&field))

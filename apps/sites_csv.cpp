@@ -1,5 +1,9 @@
 #include "sites_csv.h"
 
+#include <optional>
+
+#include "opd/parse_number.h"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -61,12 +65,9 @@ SitesFile read_sites_csv(const std::string& path) {
       fail(number, "expected " + std::to_string(columns) + " values, found " + std::to_string(fields.size()));
     for (std::size_t c = 0; c < columns; ++c) {
       const std::string& f = fields[c];
-      errno = 0;
-      char* end = nullptr;
-      const double v = std::strtod(f.c_str(), &end);
-      if (f.empty() || end != f.c_str() + f.size() || errno == ERANGE || !std::isfinite(v))
-        fail(number, "column " + header[c] + ": \"" + f + "\" is not a finite number");
-      values.push_back(v);
+      const std::optional<double> v = parse_finite_double(f);
+      if (!v) fail(number, "column " + header[c] + ": \"" + f + "\" is not a finite number");
+      values.push_back(*v);
     }
   }
   if (in.bad()) fail(number, "read error");

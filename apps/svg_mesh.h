@@ -7,7 +7,7 @@
 
 #include <Eigen/Core>
 
-#include "opd/best_fit.h"
+#include "opd/linear_fit.h"
 #include "opd/power_diagram.h"
 
 namespace opd::app {

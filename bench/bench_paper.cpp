@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "bench_common.h"
+#include "opd/domain_spec.h"
 #include "opd/builtin_fields.h"
 #include "opd/mesher.h"
 #include "opd/metrics.h"

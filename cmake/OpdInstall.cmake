@@ -1,5 +1,6 @@
-# `cmake --install` puts the two libraries, their public headers and a package
-# config under the prefix, so that another project can write
+# `cmake --install` puts the libraries, their contract headers (each library's
+# include/ folder; never internal/ or src/) and a package config under the
+# prefix, so that another project can write
 #   find_package(opd 0.1 REQUIRED)
 #   target_link_libraries(app PRIVATE opd::kernel opd::optimizer)
 # (tests/consumer builds such a project, and one that uses add_subdirectory).
@@ -8,12 +9,14 @@ include(CMakePackageConfigHelpers)
 
 set(OPD_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/opd)
 
-install(TARGETS opd_kernel opd_optimizer EXPORT opdTargets
+install(TARGETS opd_geometry opd_fields opd_integration opd_io opd_kernel opd_optimizer EXPORT opdTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/kernel/include/opd ${PROJECT_SOURCE_DIR}/optimizer/include/opd
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/kernel/geometry/include/opd ${PROJECT_SOURCE_DIR}/kernel/fields/include/opd
+                  ${PROJECT_SOURCE_DIR}/kernel/integration/include/opd ${PROJECT_SOURCE_DIR}/kernel/io/include/opd
+                  ${PROJECT_SOURCE_DIR}/optimizer/include/opd
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
 if(TARGET opd)
   install(TARGETS opd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

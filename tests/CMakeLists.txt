@@ -1,13 +1,16 @@
 # One doctest executable with every suite; files mirror the library's layout.
 file(GLOB OPD_TEST_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/kernel/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/geometry/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/fields/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/integration/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/optimizer/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/oracle/*.cpp)
 add_executable(opd_tests main.cpp ${OPD_TEST_SOURCES})
 target_include_directories(opd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Small meshes and polygons for the domain readers and restricted cells.
 target_compile_definitions(opd_tests PRIVATE OPD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-target_link_libraries(opd_tests PRIVATE opd::kernel opd::optimizer doctest::doctest opd_warnings)
+target_link_libraries(opd_tests PRIVATE opd::kernel opd::optimizer opd_kernel_internal opd_optimizer_internal doctest::doctest opd_warnings)
 # The suites compile as two unity files, the kernel's and the others' (main.cpp,
 # doctest's runner, on its own): each suite file spent seconds parsing the same
 # headers, and Release took 225 s of CPU for them, 92 s as two unity files (one
@@ -18,7 +21,7 @@ if(OPD_UNITY_BUILD)
   foreach(source ${OPD_TEST_SOURCES})
     get_filename_component(dir ${source} DIRECTORY)
     get_filename_component(dir ${dir} NAME)
-    if(dir STREQUAL "kernel")
+    if(dir MATCHES "^(geometry|fields|integration|io)$")
       set_source_files_properties(${source} PROPERTIES UNITY_GROUP kernel)
     else()
       set_source_files_properties(${source} PROPERTIES UNITY_GROUP optimizer_oracle)
@@ -51,3 +54,6 @@ if(OPD_INSTALL AND NOT OPD_SANITIZE)
   add_test(NAME consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
   set_tests_properties(consumer PROPERTIES ENVIRONMENT OMP_WAIT_POLICY=PASSIVE TIMEOUT 900)
 endif()
+
+# The libraries include one another in one direction only (docs/architecture.md).
+add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering/test_check_layering.sh ${PROJECT_SOURCE_DIR})

@@ -267,7 +267,7 @@ expect 2 "0 is less than 1" -- "$opd" mesh -n 0 -o "$work/bad"
 grep -q "usage: opd mesh" "$work/err" && pass || fail "n < 1: usage of opd mesh"
 expect 2 "usage: opd mesh" -- "$opd" mesh --quadrature x -o "$work/bad"
 expect 2 "mcm-rejection-shrink: 0 is not in (0, 1]" -- "$opd" mesh --mcm-rejection-shrink 0 -o "$work/bad"
-expect 2 "mcm-rejection-shrink: nan is not in (0, 1]" -- "$opd" mesh --mcm-rejection-shrink nan -o "$work/bad"
+expect 2 'mcm-rejection-shrink: "nan" is not a number' -- "$opd" mesh --mcm-rejection-shrink nan -o "$work/bad"
 expect 2 "lbfgs-max-move: 0 is not > 0" -- "$opd" mesh --lbfgs-max-move 0 -o "$work/bad"
 expect 2 "solver: abc not in {auto,projected,lbfgsb}" -- "$opd" mesh --solver abc -o "$work/bad"
 expect 2 "usage: opd cells" -- "$opd" cells --domain box:0,1,0,1

@@ -9,7 +9,7 @@ endif()
 function(opd_fuzzer name)
   add_executable(${name} ${ARGN})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
-  target_link_libraries(${name} PRIVATE opd::kernel opd_warnings)
+  target_link_libraries(${name} PRIVATE opd::kernel opd_warnings opd_kernel_internal)
 endfunction()
 
 opd_fuzzer(fuzz_formula fuzz_formula.cpp)

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "opd/domain_spec.h"
 #include "opd/domain.h"
 #include "opd/power_diagram.h"
 

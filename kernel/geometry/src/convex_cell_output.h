@@ -1,0 +1,99 @@
+// Copying a clipped convex cell (PowerCell2 / PowerCell3) out into flat
+// vertex / facet / loop arrays, with its measure and centroid: shared by the
+// power diagram and by the half-space intersection of domains, so that both
+// give the same polytope to the last bit.
+#pragma once
+
+#include <type_traits>
+#include <vector>
+
+#include "opd/power_cell_2d.h"
+#include "opd/power_cell_3d.h"
+#include "opd/power_diagram.h"
+
+namespace opd {
+
+template <int D>
+using CellOf = std::conditional_t<D == 2, PowerCell2, PowerCell3>;
+
+// Working vectors of append_convex, kept between cells to avoid allocation.
+struct FacetScratch {
+  std::vector<int> facet_plane, facet_size, loop_vertex;
+  std::vector<int> plane_facet;  // 3D, see fan_apex
+};
+
+// The quadrature fans tetrahedra from a 3D cell's vertex 0 to every facet not
+// on it (cell_quadrature): the apex should be the vertex whose facets hold the
+// most triangles, which need no tetrahedra (random cells: 7% fewer than from
+// the first vertex). Returns it, the lowest index among equals.
+inline int fan_apex(const PowerCell3& c, FacetScratch& s) {
+  s.plane_facet.assign(c.planes().size(), 0);  // per plane, its facet's triangles
+  for (std::size_t f = 0; f < s.facet_plane.size(); ++f) s.plane_facet[s.facet_plane[f]] = s.facet_size[f] - 2;
+  int apex = 0, most = -1;
+  for (int v = 0; v < c.vertex_count(); ++v) {
+    const int* p = c.vertex_planes(v);
+    const int triangles = s.plane_facet[p[0]] + s.plane_facet[p[1]] + s.plane_facet[p[2]];
+    if (triangles > most) apex = v, most = triangles;
+  }
+  return apex;
+}
+
+// Appends the convex cell `c` (local coordinates around x) to `block`: its
+// vertices, facets and loops, indices relative to its own first vertex / loop.
+// Returns false if the cell's facets could not be recovered (3D: a facet loop
+// did not close, PowerCell3::facets); the caller flags the cell degenerate.
+template <int D, class Block>
+bool append_convex(const CellOf<D>& c, const Vec<D>& x, Block& block, FacetScratch& s, CellPart<D>& part) {
+  part.first_vertex = int(block.vertex.size());
+  part.first_facet = int(block.facet.size());
+  part.first_loop = int(block.loop.size());
+  if constexpr (D == 2) {
+    const int m = c.size();
+    for (int k = 0; k < m; ++k) {
+      block.vertex.push_back(c.vertex(k) + x);
+      const Vec2 edge = c.vertex(k + 1 == m ? 0 : k + 1) - c.vertex(k);
+      block.facet.push_back(Facet{c.edge_tag(k), k, 2, edge.norm()});
+    }
+    part.vertex_count = part.facet_count = m;
+    part.measure = c.area();
+    part.centroid = c.centroid() + x;
+    return true;
+  } else {
+    const bool closed = c.facets(s.facet_plane, s.facet_size, s.loop_vertex);
+    // Vertex 0 and the apex swap places (the loops are renamed to match).
+    const int apex_vertex = fan_apex(c, s), nv = c.vertex_count();
+    const auto renamed = [apex_vertex](int v) { return v == 0 ? apex_vertex : v == apex_vertex ? 0 : v; };
+    const auto vertex = [&](int v) -> const Vec3& { return c.vertex(renamed(v)); };
+    for (int v = 0; v < nv; ++v) block.vertex.push_back(vertex(v) + x);
+    for (int& v : s.loop_vertex) v = renamed(v);
+    block.loop.insert(block.loop.end(), s.loop_vertex.begin(), s.loop_vertex.end());
+    // Volume and centroid from tetrahedra (apex, facet fan), in local coordinates.
+    const Vec3 apex = vertex(0);
+    double volume = 0;
+    Vec3 moment = Vec3::Zero();
+    int at = 0;
+    for (std::size_t f = 0; f < s.facet_plane.size(); ++f) {
+      const int size = s.facet_size[f];
+      const int* loop = &s.loop_vertex[at];
+      const Vec3& p0 = vertex(loop[0]);
+      Vec3 area_vector = Vec3::Zero();
+      for (int k = 1; k + 1 < size; ++k) {
+        const Vec3& p1 = vertex(loop[k]);
+        const Vec3& p2 = vertex(loop[k + 1]);
+        area_vector += (p1 - p0).cross(p2 - p0);
+        const double v6 = (p0 - apex).dot((p1 - apex).cross(p2 - apex));
+        volume += v6;
+        moment += v6 * (apex + p0 + p1 + p2);
+      }
+      block.facet.push_back(Facet{c.planes()[s.facet_plane[f]].tag, at, size, 0.5 * area_vector.norm()});
+      at += size;
+    }
+    part.vertex_count = nv;
+    part.facet_count = int(s.facet_plane.size());
+    part.measure = volume / 6;
+    part.centroid = (volume > 0 ? Vec3(moment / (4 * volume)) : apex) + x;
+    return closed;
+  }
+}
+
+}  // namespace opd

@@ -1,0 +1,627 @@
+#include "opd/power_diagram.h"
+#include "opd/thread_count.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "opd/domain_index.h"
+#include "opd/grid.h"
+#include "opd/power_cell_2d.h"
+#include "opd/power_cell_3d.h"
+#include "convex_cell_output.h"
+
+namespace opd {
+
+void DiagramOptions::check() const {
+  if (threads < 0) throw std::invalid_argument("threads must be >= 0, got " + std::to_string(threads));
+  if (!(points_per_bucket > 0) || !std::isfinite(points_per_bucket))
+    throw std::invalid_argument("points_per_bucket must be positive, got " +
+                                std::to_string(points_per_bucket));
+}
+
+namespace {
+
+template <int D>
+void validate(const Points<D>& sites, const Eigen::VectorXd& weights) {
+  const long n = sites.cols();
+  if (n < 1) throw std::invalid_argument("power diagram: no sites (need at least one)");
+  if (weights.size() != 0 && weights.size() != n)
+    throw std::invalid_argument("power diagram: " + std::to_string(weights.size()) +
+                                " weights for " + std::to_string(n) + " sites");
+  for (long i = 0; i < n; ++i) {
+    if (!sites.col(i).allFinite())
+      throw std::invalid_argument("power diagram: site " + std::to_string(i) +
+                                  " has a non-finite coordinate");
+    if (weights.size() && !std::isfinite(weights[i]))
+      throw std::invalid_argument("power diagram: site " + std::to_string(i) +
+                                  " has a non-finite weight");
+  }
+}
+
+// Per-thread working memory, reused from cell to cell.
+template <int D>
+struct Scratch : FacetScratch {
+  CellOf<D> cell, part;
+  std::vector<std::pair<double, int>> candidates;
+  std::vector<std::pair<double, int>> near;  // (squared distance, slot) of one grid run, see scan
+  std::vector<int> found;  // pieces or boundary faces near the cell
+  // Slots the cell in hand needs no clip by (itself, the hints it was clipped
+  // by; see clip_by_sites): done_mark[slot] == done_stamp.
+  std::vector<int> done_mark;
+  int done_stamp = 0;
+  // A stamp no slot of n carries yet.
+  void new_stamp(int n) {
+    if (int(done_mark.size()) < n || done_stamp == std::numeric_limits<int>::max()) {
+      done_mark.assign(std::max(n, int(done_mark.size())), 0);
+      done_stamp = 0;
+    }
+    ++done_stamp;
+  }
+};
+
+// Tag of the trial box's faces (never a site id, never kDomainBoundary), and
+// the trial box's half-size in bucket widths.
+constexpr int kTrialFace = -2;
+// Below this many sites the duplicate scan runs on one thread.
+constexpr int kParallelSlots = 20000;
+constexpr double kTrialBoxBuckets = 2.0;
+// A piece with at most this many half-spaces has them clipped before the
+// sites when a cell outgrows its trial box (see build_cell).
+constexpr std::size_t kAllPlanesFirst = 32;
+
+// Per-site data in the grid's slot order, so a cell's neighbours are read
+// from contiguous memory.
+struct SlotData {
+  std::vector<double>& weight;
+  std::vector<std::uint8_t>& hidden;  // hidden by an exact duplicate (see fill_slots)
+};
+
+// A cell's neighbours in the previous diagram (site ids, possibly stale or
+// out of range: any set of sites is a correct start, see clip_by_sites).
+struct Hints {
+  const int* site = nullptr;
+  int count = 0;
+  const std::vector<int>* slot_of = nullptr;  // site id -> slot
+};
+
+// 2D only: a 3D cell's vertex and facet order (its quadrature fans) follow its
+// clips, and the energy of given sites must not depend on the diagram's past.
+// (A layout made canonical cost more than the hints saved: on 1000 random
+// sites, moved 1e-3 between evaluations, the hints took 1.3% off a 3D
+// evaluation's instructions, sorting planes, vertices and facets added 3.2%.)
+template <int D>
+constexpr bool kUseHints = D == 2;
+
+// After its hints, a cell whose reach is within this many bucket widths takes
+// the sites within reach in one unsorted scan: it is (nearly) final, so the
+// order of the remaining clips does not shrink it further.
+constexpr double kHintedReachBuckets = 2.0;
+
+// Orders (squared distance, slot) pairs so the nearest come first, and
+// returns how many lead in sorted order: all of a short list, else the
+// kNearestSorted nearest, the rest after them in no particular order (each
+// farther than any of the sorted ones). Clipping by the nearest sites first is
+// what shrinks the security radius; the order of the far ones matters little,
+// and sorting them was 17% of a 3D profile (rings 0 and 1 hold ~54 sites).
+// Insertion sort on the distance alone: a few dozen entries, where std::sort
+// on pairs cost several times more. Ties keep their (deterministic) gather order.
+constexpr std::size_t kNearestSorted = 16;
+std::size_t order_nearest_first(std::vector<std::pair<double, int>>& candidates) {
+  const auto nearer = [](const std::pair<double, int>& a, const std::pair<double, int>& b) { return a.first < b.first; };
+  std::size_t sorted = candidates.size();
+  if (sorted > 2 * kNearestSorted) {
+    sorted = kNearestSorted;
+    std::nth_element(candidates.begin(), candidates.begin() + sorted, candidates.end(), nearer);
+  }
+  std::pair<double, int>* c = candidates.data();
+  for (std::size_t k = 1; k < sorted; ++k) {
+    const std::pair<double, int> moving = c[k];
+    std::size_t at = k;
+    for (; at > 0 && c[at - 1].first > moving.first; --at) c[at] = c[at - 1];
+    c[at] = moving;
+  }
+  return sorted;
+}
+
+// Clips s.cell (local coordinates) by the bisectors of every site that can
+// cut it: first by its hints, then by the sites within the security radius,
+// found in one scan if the hints made the cell small, else ring by ring
+// nearest first. Clipping by any sites leaves a superset of the cell, so
+// wrong or stale hints cost time, never correctness.
+template <int D>
+void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid, const SlotData& slots,
+                   double w_max, const Hints& hints, Scratch<D>& s) {
+  auto& cell = s.cell;
+  // No site farther than `reach` can cut the cell: a site j cuts at vertex v
+  // only if |v-x_j|^2 - w_j < |v-x_i|^2 - w_i; with R = max |v - x_i| and
+  // |v - x_j| >= |x_j - x_i| - R this needs |x_j - x_i| < R + sqrt(R^2 + w_max - w_i).
+  // A relative margin keeps rounding on the safe side (extra clips are no-ops).
+  double reach = 0, reach2 = 0, radius = 0;
+  // The hints' clips need only the radius; the reach is updated once after them.
+  bool track_reach = true;
+  bool scanning = false;  // set after the hints, which nearly all cut
+  auto update_reach = [&] {
+    const double r2 = cell.max_squared_radius();
+    radius = std::sqrt(r2);
+    if (!track_reach) return;
+    reach = radius + std::sqrt(r2 + (w_max - w_i));
+    reach2 = reach * reach * (1 + 1e-10);
+  };
+  update_reach();
+  const Vec<D>* point = &grid.point(0);
+  const std::uint8_t* hidden = slots.hidden.data();
+  // Clips by the site in `slot` (at squared distance d2); false once the cell is empty.
+  auto clip_by = [&](int slot, double d2) {
+    if (d2 == 0) return true;  // a duplicate that i hides: its constraint is void
+    const double w_j = slots.weight[slot];
+    if constexpr (D == 2) {
+      // Most sites a scan reaches cut nothing (Fig. 9b: ~5 per cell after its
+      // hints); the vertices tell so without a square root or a division (Fig.
+      // 1b's run: 2.1% fewer instructions, the same sites).
+      if (scanning && !cell.reaches(point[slot] - x, 0.5 * (d2 + (w_i - w_j)))) return true;
+    }
+    // The bisector is at distance `offset` from the site; the cell lies in the
+    // ball of radius R around it, so an offset beyond R cannot cut.
+    const double length = std::sqrt(d2);
+    // w_i - w_j first: weights far larger than d2 (all near 1e6, say) then differ
+    // exactly instead of rounding d2 away.
+    const double offset = (d2 + (w_i - w_j)) / (2 * length);
+    if (offset > radius * (1 + 1e-10)) return true;
+    const Vec<D> e = point[slot] - x;
+    if (cell.clip(e / length, offset, grid.point_index(slot))) {
+      if (cell.empty()) return false;
+      update_reach();
+    }
+    return true;
+  };
+
+  const int n = int(slots.hidden.size());
+  s.new_stamp(n);
+  int* done = s.done_mark.data();
+  const int stamp = s.done_stamp;
+  done[slot_i] = stamp;
+  bool hinted = false;
+  if (hints.count > 0) {
+    track_reach = false;
+    for (int h = 0; h < hints.count; ++h) {
+      const int j = hints.site[h];
+      if (j < 0 || j >= n) continue;
+      const int slot = (*hints.slot_of)[j];
+      if (hidden[slot] || done[slot] == stamp) continue;
+      done[slot] = stamp;
+      hinted = true;
+      if (!clip_by(slot, (point[slot] - x).squaredNorm())) return;
+    }
+    track_reach = true;
+    update_reach();
+  }
+  scanning = true;
+  const auto center = grid.bucket_of(x);
+  // Calls visit(slot, d2) for every visible site of rings first..last within
+  // reach (its current value) but those done, until visit returns false.
+  auto scan = [&](int first, int last, auto&& visit) {
+    bool more = true;
+    grid.for_each_run(x, center, first, last, reach * (1 + 1e-10), [&](int begin, int end) {
+      if (!more) return;
+      // The run's sites to visit are gathered without a branch (Fig. 9b: 43%
+      // of them within reach, half of those hints: branches mispredicted half
+      // the time), then visited, each against the reach as it has shrunk by then.
+      if (int(s.near.size()) < end - begin) s.near.resize(end - begin);
+      std::pair<double, int>* near = s.near.data();
+      int count = 0;
+      for (int slot = begin; slot < end; ++slot) {
+        const double d2 = (point[slot] - x).squaredNorm();
+        near[count] = {d2, slot};
+        count += (d2 <= reach2) & (hidden[slot] == 0) & (done[slot] != stamp);
+      }
+      for (int k = 0; k < count && more; ++k) {
+        const auto [d2, slot] = near[k];
+        if (d2 > reach2) continue;
+        more = visit(slot, d2);
+      }
+    });
+  };
+  if (hinted && reach <= kHintedReachBuckets * grid.bucket_size()) {
+    // Clipped as found: reach only shrinks, and no order shrinks it faster now.
+    scan(0, 1 << 28, clip_by);
+    return;
+  }
+  for (int ring = 0;; ++ring) {
+    s.candidates.clear();
+    const int first = ring;
+    if (ring == 0) ring = 1;  // rings 0 and 1 are sorted together
+    scan(first, ring, [&](int slot, double d2) {
+      s.candidates.emplace_back(d2, slot);
+      return true;
+    });
+    const std::size_t sorted = order_nearest_first(s.candidates);
+    for (std::size_t k = 0; k < s.candidates.size(); ++k) {
+      const auto [d2, slot] = s.candidates[k];
+      if (d2 > reach2) {
+        if (k < sorted) break;  // so is every later one (see order_nearest_first)
+        continue;
+      }
+      if (!clip_by(slot, d2)) return;
+    }
+    const double clearance = grid.ring_clearance(x, center, ring);
+    if (clearance == std::numeric_limits<double>::infinity() || clearance * clearance > reach2) break;
+  }
+}
+
+// A ball inside a convex piece: a cell within it needs none of the piece's
+// half-spaces (a 128-gon disk made 500 cells' diagram 57% slower than a box's
+// by testing every cell against every side). Centred at the piece's box centre,
+// the radius its distance to the nearest plane; 0 (no ball) if the centre is
+// outside or the piece has no half-spaces.
+template <int D>
+struct InnerBall {
+  Vec<D> center = Vec<D>::Zero();
+  double radius = 0;
+};
+
+template <int D>
+InnerBall<D> inner_ball(const ConvexPiece<D>& piece) {
+  InnerBall<D> ball;
+  if (piece.halfspaces.empty()) return ball;
+  ball.center = 0.5 * (piece.box.lo + piece.box.hi);
+  double radius = std::numeric_limits<double>::infinity();
+  for (const HalfSpace<D>& h : piece.halfspaces) radius = std::min(radius, h.offset - h.normal.dot(ball.center));
+  ball.radius = radius > 0 ? radius * (1 - 1e-9) : 0;  // margin: rounding stays on the clipping side
+  return ball;
+}
+
+template <int D>
+void clip_by_piece(const Vec<D>& x, const ConvexPiece<D>& piece, bool with_box, CellOf<D>& cell,
+                   const InnerBall<D>& ball = InnerBall<D>());
+
+// Builds the cell of the site in grid slot `slot_i` in `s.cell` (local coordinates, origin at the site).
+template <int D>
+void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w_max,
+                const ConvexPiece<D>& piece, const InnerBall<D>& ball, const Hints& hints, Scratch<D>& s) {
+  auto& cell = s.cell;
+  if (slots.hidden[slot_i]) {
+    cell.make_empty();
+    return;
+  }
+  const Vec<D> x = grid.point(slot_i);
+  const double w_i = slots.weight[slot_i];
+  // First try inside a small box around the site (a few bucket widths): the
+  // early clips are cheaper and the security radius shrinks sooner. If the
+  // result still touches that box's own faces, the box was too small: redo
+  // from the domain's box. Otherwise the trial box constrained nothing.
+  int face_tag[2 * D];
+  Vec<D> lo = piece.box.lo - x, hi = piece.box.hi - x;
+  const double half = kTrialBoxBuckets * grid.bucket_size();
+  for (int a = 0; a < D; ++a) {
+    face_tag[2 * a] = -half > lo[a] ? kTrialFace : kDomainBoundary;
+    face_tag[2 * a + 1] = half < hi[a] ? kTrialFace : kDomainBoundary;
+    lo[a] = std::max(lo[a], -half);
+    hi[a] = std::min(hi[a], half);
+  }
+  if (!(lo.array() < hi.array()).all()) {  // site far outside the domain's box
+    lo = piece.box.lo - x;
+    hi = piece.box.hi - x;
+    std::fill(face_tag, face_tag + 2 * D, kDomainBoundary);
+  }
+  cell.reset(lo, hi, face_tag);
+  clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, s);
+  // The piece before the test: a cell on the domain's boundary then loses the
+  // trial faces outside the domain (T ∩ P ∩ Ω with no face on T is P ∩ Ω, all
+  // three convex). Tested after the sites only, the disk's boundary cells all
+  // took the second pass (Fig. 8: 1.6 us per cell against 1.0 in a box).
+  if (!cell.empty()) clip_by_piece<D>(x, piece, false, cell, ball);
+  // An empty trial says nothing: the cell may lie away from its site.
+  if (cell.empty() || cell.has_tag(kTrialFace)) {
+    // The cell reaches past the trial box, where there may be no sites to
+    // bound it (outside the domain's convex superset). A piece of few
+    // half-spaces (a non-convex domain's convex superset) is clipped by them
+    // first, so the security radius does not span its whole box (Fig. 11's
+    // bracket: 12% of its cells took 55% of the site clipping so). Not a
+    // ball's 320 or a disk's 128: every later clip of the cell pays for the
+    // facets they add (Fig. 10: 5-13% more instructions, with all of them,
+    // those the trial cell crosses, or the 26 facing most along the axes and
+    // diagonals).
+    cell.reset(piece.box.lo - x, piece.box.hi - x, nullptr);
+    if (piece.halfspaces.size() <= kAllPlanesFirst) clip_by_piece<D>(x, piece, false, cell);
+    if (!cell.empty()) clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, s);
+    clip_by_piece<D>(x, piece, false, cell, ball);
+  }
+  // The quadrature's fan (and its sums) starts at vertex 0: make it a function
+  // of the cell, not of the order of its clips (which its hints change).
+  if constexpr (D == 2) cell.start_at_lowest_neighbor();
+}
+
+// Clips `cell` (local coordinates around x) by the piece's half-spaces, and by
+// its box faces if `with_box`; skips the planes that the cell's bounding ball
+// (centre x, radius R) does not reach.
+template <int D>
+void clip_by_piece(const Vec<D>& x, const ConvexPiece<D>& piece, bool with_box, CellOf<D>& cell,
+                   const InnerBall<D>& ball) {
+  double r2 = cell.max_squared_radius();
+  if (with_box) {
+    for (int a = 0; a < D && !cell.empty(); ++a) {
+      Vec<D> normal = Vec<D>::Zero();
+      normal[a] = -1;
+      const double lower = x[a] - piece.box.lo[a], upper = piece.box.hi[a] - x[a];
+      if (!(lower >= 0 && lower * lower >= r2) && cell.clip(normal, lower, piece.box_tag[2 * a]))
+        r2 = cell.max_squared_radius();
+      normal[a] = 1;
+      if (!cell.empty() && !(upper >= 0 && upper * upper >= r2) && cell.clip(normal, upper, piece.box_tag[2 * a + 1]))
+        r2 = cell.max_squared_radius();
+    }
+  }
+  if (cell.empty() || (ball.radius > 0 && (x - ball.center).norm() + std::sqrt(r2) <= ball.radius)) return;
+  const bool tagged = !piece.halfspace_tag.empty();
+  for (std::size_t k = 0; k < piece.halfspaces.size(); ++k) {
+    if (cell.empty()) break;
+    const HalfSpace<D>& h = piece.halfspaces[k];
+    const double offset = h.offset - h.normal.dot(x);
+    if (offset >= 0 && offset * offset >= r2) continue;
+    cell.clip(h.normal, offset, tagged ? piece.halfspace_tag[k] : kDomainBoundary);
+  }
+}
+
+// Bounding box of a cell's vertices, in local coordinates; the cell is not empty.
+template <int D>
+Box<D> cell_box(const CellOf<D>& cell) {
+  const int n = cell.vertex_count();
+  Box<D> b{cell.vertex(0), cell.vertex(0)};
+  for (int k = 1; k < n; ++k) {
+    b.lo = b.lo.cwiseMin(cell.vertex(k));
+    b.hi = b.hi.cwiseMax(cell.vertex(k));
+  }
+  return b;
+}
+
+// Whether some boundary face's plane passes strictly through the cell (local
+// coordinates around x, world box `box`): only then may the cell straddle the
+// boundary. Conservative: a plane may cut the cell away from its face.
+template <int D>
+bool may_cross_boundary(const CellOf<D>& cell, const Vec<D>& x, const Box<D>& box, const Domain<D>& domain,
+                        Scratch<D>& s) {
+  domain.index().boundary_faces.overlapping(box, s.found);
+  if (s.found.empty()) return false;
+  const int n = cell.vertex_count();
+  const double tolerance = 1e-12 * std::sqrt(cell.max_squared_radius());
+  for (int f : s.found) {
+    const HalfSpace<D>& h = domain.boundary_faces()[f].plane;
+    const double offset = h.offset - h.normal.dot(x);
+    bool in = false, out = false;
+    for (int k = 0; k < n && !(in && out); ++k) {
+      const double side = h.normal.dot(cell.vertex(k)) - offset;
+      in |= side < -tolerance;
+      out |= side > tolerance;
+    }
+    if (in && out) return true;
+  }
+  return false;
+}
+
+// Whether one of the piece's half-spaces has the whole cell (local
+// coordinates around x) outside it: then the cell has no part in the piece,
+// found without copying and clipping the cell (a cell straddling the
+// boundary of a meshed domain overlaps the boxes of several pieces, most of
+// which it does not meet).
+template <int D>
+bool outside_piece(const CellOf<D>& cell, const Vec<D>& x, const ConvexPiece<D>& piece, double tolerance) {
+  const int n = cell.vertex_count();
+  for (const HalfSpace<D>& h : piece.halfspaces) {
+    const double offset = h.offset - h.normal.dot(x);
+    int k = 0;
+    while (k < n && h.normal.dot(cell.vertex(k)) - offset > tolerance) ++k;
+    if (k == n) return true;
+  }
+  return false;
+}
+
+// Fills `slots`. A site is hidden if an exact duplicate is heavier, or as heavy
+// with a lower index: its cell is empty and it never constrains another cell
+// (its dominating twin imposes the same or a stronger constraint). Duplicates
+// share a grid bucket, so this is one scan of each bucket.
+template <int D>
+void fill_slots(const Eigen::VectorXd& weights, const Grid<D>& grid, int n, const SlotData& slots, int threads) {
+  slots.weight.resize(n);
+  slots.hidden.assign(n, 0);
+  for (int k = 0; k < n; ++k) slots.weight[k] = weights.size() ? weights[grid.point_index(k)] : 0.0;
+  // A cheap scan: threads pay only for large inputs (an idle team spinning
+  // between regions costs more than the scan on small ones).
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) num_threads(threads) if (n >= kParallelSlots)
+#else
+  (void)threads;
+#endif
+  for (int k = 0; k < n; ++k) {
+    const Vec<D> x = grid.point(k);
+    const int i = grid.point_index(k);
+    const auto center = grid.bucket_of(x);
+    grid.for_each_run(x, center, 0, 0, 0.0, [&](int begin, int end) {
+      for (int slot = begin; slot < end; ++slot) {
+        if (slot == k || grid.point(slot) != x) continue;
+        const double w_i = slots.weight[k], w_j = slots.weight[slot];
+        if (w_j > w_i || (w_j == w_i && grid.point_index(slot) < i)) slots.hidden[k] = 1;
+      }
+    });
+  }
+}
+
+}  // namespace
+
+template <int D>
+void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& weights,
+                              const Domain<D>& domain, const DiagramOptions& options) {
+  options.check();
+  validate<D>(sites, weights);
+  if constexpr (kUseHints<D>) take_hints();
+  const bool convex = domain.pieces().size() == 1;
+  // Cells are first built in a convex piece holding the domain (the domain itself if convex).
+  const ConvexPiece<D>& shell = domain.convex_superset();
+  const InnerBall<D> ball = inner_ball<D>(shell);
+  const int n = int(sites.cols());
+  const double w_max = weights.size() ? weights.maxCoeff() : 0.0;
+  const Grid<D> grid(sites, options.points_per_bucket);
+  const SlotData slots{slot_weight_, slot_hidden_};
+  // No more threads than blocks; by default few enough that each has work
+  // worth waking it for (thread_count.h).
+  const int threads = thread_count<D>(options.threads, n, (n + kBlock - 1) / kBlock);
+  fill_slots<D>(weights, grid, n, slots, threads);
+  if constexpr (kUseHints<D>) {
+    slot_of_.resize(n);
+    for (int k = 0; k < n; ++k) slot_of_[grid.point_index(k)] = k;
+  }
+  const int hinted_cells = int(hint_start_.size()) - 1;
+
+  info_.resize(n);
+  order_ = grid.bucket_order();
+  const std::vector<int>& order = order_;
+  const int blocks = (n + kBlock - 1) / kBlock;
+  if (int(block_.size()) < blocks) block_.resize(blocks);
+
+#ifdef _OPENMP
+#pragma omp parallel num_threads(threads) if (threads > 1)
+#endif
+  {
+    Scratch<D> s;
+#ifdef _OPENMP
+#pragma omp for schedule(dynamic, 1)
+#endif
+    for (int b = 0; b < blocks; ++b) {
+      Block& block = block_[b];
+      block.vertex.clear();
+      block.facet.clear();
+      block.loop.clear();
+      block.part.clear();
+      for (int at = b * kBlock, end = std::min(n, (b + 1) * kBlock); at < end; ++at) {
+        const int i = order[at];
+        Hints hints;
+        if (kUseHints<D> && i < hinted_cells) {
+          hints.site = hint_.data() + hint_start_[i];
+          hints.count = hint_start_[i + 1] - hint_start_[i];
+          hints.slot_of = &slot_of_;
+        }
+        build_cell<D>(at, grid, slots, w_max, shell, ball, hints, s);
+        Info& info = info_[i];
+        info.block = b;
+        info.first_vertex = int(block.vertex.size());
+        info.first_facet = int(block.facet.size());
+        info.first_loop = int(block.loop.size());
+        info.first_part = int(block.part.size());
+        info.vertex_count = info.facet_count = info.part_count = 0;
+        info.measure = 0;
+        info.centroid = sites.col(i);
+        info.degenerate = false;
+        if constexpr (D == 3) info.degenerate = s.cell.degenerate_clips() > 0;
+        if (s.cell.empty()) continue;
+        const Vec<D> x = sites.col(i);
+        CellPart<D> part;
+        Box<D> box = domain.bounding_box();
+        if (!convex) {
+          box = cell_box<D>(s.cell);
+          box.lo += x;
+          box.hi += x;
+        }
+        if (convex || !may_cross_boundary<D>(s.cell, x, box, domain, s)) {
+          if (!convex) {
+            // Wholly inside or wholly outside: test an interior point.
+            const int nv = s.cell.vertex_count();
+            Vec<D> mean = Vec<D>::Zero();
+            for (int k = 0; k < nv; ++k) mean += s.cell.vertex(k);
+            if (!domain.contains(mean / nv + x)) continue;
+          }
+          if (!append_convex<D>(s.cell, x, block, s, part)) info.degenerate = true;
+          info.vertex_count = part.vertex_count;
+          info.facet_count = part.facet_count;
+          info.part_count = 1;
+          info.measure = part.measure;
+          info.centroid = part.centroid;
+          continue;
+        }
+        // Straddles the boundary: one part per overlapping piece, in piece order.
+        domain.index().pieces.overlapping(box, s.found);
+        Vec<D> moment = Vec<D>::Zero();
+        const double tolerance = 1e-12 * std::sqrt(s.cell.max_squared_radius());
+        for (int k : s.found) {
+          if (outside_piece<D>(s.cell, x, domain.pieces()[k], tolerance)) continue;
+          s.part = s.cell;
+          clip_by_piece<D>(x, domain.pieces()[k], true, s.part);
+          if (s.part.empty()) continue;
+          if (!append_convex<D>(s.part, x, block, s, part)) info.degenerate = true;
+          part.first_vertex -= info.first_vertex;
+          part.first_facet -= info.first_facet;
+          part.first_loop -= info.first_loop;
+          block.part.push_back(part);
+          info.vertex_count += part.vertex_count;
+          info.facet_count += part.facet_count;
+          info.measure += part.measure;
+          moment += part.measure * part.centroid;
+          ++info.part_count;
+        }
+        if (info.part_count == 1) block.part.pop_back();  // the part is the whole cell
+        if (info.part_count > 1) info.centroid = info.measure > 0 ? Vec<D>(moment / info.measure) : part.centroid;
+        else if (info.part_count == 1) info.centroid = part.centroid;
+      }
+    }
+  }
+  if (convex) return;
+  // A restricted cell is clipped by its neighbours before the domain's pieces,
+  // so a bisector that coincides with the domain boundary keeps the tag of a
+  // neighbour whose own cell is empty (it lies outside). That facet is boundary
+  // (the convex path, which starts from the domain, tags it so).
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+#endif
+  for (int b = 0; b < blocks; ++b)
+    for (Facet& facet : block_[b].facet)
+      if (facet.neighbor >= 0 && info_[facet.neighbor].vertex_count == 0) facet.neighbor = kDomainBoundary;
+}
+
+// The neighbours of every cell of the diagram as it stands, before compute()
+// reuses its storage.
+template <int D>
+void PowerDiagram<D>::take_hints() {
+  const int m = size();
+  hint_start_.resize(m + 1);
+  hint_.clear();
+  hint_start_[0] = 0;
+  for (int i = 0; i < m; ++i) {
+    const Info& info = info_[i];
+    const Facet* facet = info.facet_count ? block_[info.block].facet.data() + info.first_facet : nullptr;
+    for (int k = 0; k < info.facet_count; ++k)
+      if (facet[k].neighbor >= 0) hint_.push_back(facet[k].neighbor);
+    hint_start_[i + 1] = int(hint_.size());
+  }
+}
+
+template <int D>
+int PowerDiagram<D>::empty_count() const {
+  int count = 0;
+  for (const Info& info : info_) count += info.vertex_count == 0;
+  return count;
+}
+
+template <int D>
+int PowerDiagram<D>::degenerate_count() const {
+  int count = 0;
+  for (const Info& info : info_) count += info.degenerate;
+  return count;
+}
+
+template <int D>
+double PowerDiagram<D>::total_measure() const {
+  double sum = 0;
+  for (const Info& info : info_) sum += info.measure;
+  return sum;
+}
+
+template class PowerDiagram<2>;
+template class PowerDiagram<3>;
+
+}  // namespace opd

@@ -1,0 +1,138 @@
+#include "opd/domain_spec.h"
+
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "opd/mesh_reader.h"
+#include "opd/parse_number.h"
+#include "opd/polygon_reader.h"
+
+namespace opd {
+
+namespace {
+
+struct Spec {
+  std::string kind;
+  std::vector<double> numbers;
+  std::string file;  // polygon:FILE, mesh:FILE
+};
+
+Spec split_spec(const std::string& spec) {
+  const auto colon = spec.find(':');
+  if (colon == std::string::npos)
+    throw std::invalid_argument("domain \"" + spec +
+                                "\": expected KIND:NUMBERS or KIND:FILE, e.g. box:-1,1,-1,1 "
+                                "(kinds: box, disk, ball, polygon, mesh)");
+  Spec s{spec.substr(0, colon), {}, {}};
+  if (s.kind != "box" && s.kind != "disk" && s.kind != "ball" && s.kind != "polygon" && s.kind != "mesh")
+    throw std::invalid_argument("domain \"" + spec + "\": unknown kind \"" + s.kind +
+                                "\" (known: box, disk, ball, polygon, mesh)");
+  std::string rest = spec.substr(colon + 1);
+  if (s.kind == "polygon" || s.kind == "mesh") {
+    if (rest.empty()) throw std::invalid_argument("domain \"" + spec + "\": no file name after \"" + s.kind + ":\"");
+    s.file = rest;
+    return s;
+  }
+  std::size_t start = 0;
+  while (true) {
+    const auto comma = rest.find(',', start);
+    const std::string token = rest.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const std::optional<double> value = parse_finite_double(token);
+    if (!value)
+      throw std::invalid_argument("domain \"" + spec + "\": \"" + token + "\" is not a finite number");
+    s.numbers.push_back(*value);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return s;
+}
+
+int integer_parameter(const std::string& spec, double value, const char* name) {
+  if (value != std::floor(value) || std::abs(value) > 1e9)
+    throw std::invalid_argument("domain \"" + spec + "\": " + name + " must be an integer");
+  return int(value);
+}
+
+void expect_count(const std::string& spec, const Spec& s, std::size_t lo, std::size_t hi,
+                  const char* form) {
+  if (s.numbers.size() < lo || s.numbers.size() > hi)
+    throw std::invalid_argument("domain \"" + spec + "\": expected " + form + ", got " +
+                                std::to_string(s.numbers.size()) + " numbers");
+}
+
+}  // namespace
+
+int domain_spec_dimension(const std::string& spec) {
+  const Spec s = split_spec(spec);
+  if (s.kind == "polygon") return 2;
+  if (s.kind == "mesh") {
+    try {
+      return mesh_file_dimension(s.file);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("domain \"" + spec + "\": " + e.what());
+    }
+  }
+  if (s.kind == "disk") return 2;
+  if (s.kind == "ball") return 3;
+  if (s.numbers.size() == 4) return 2;
+  if (s.numbers.size() == 6) return 3;
+  throw std::invalid_argument("domain \"" + spec +
+                              "\": a box needs 4 numbers (x0,x1,y0,y1) or 6 (x0,x1,y0,y1,z0,z1), got " +
+                              std::to_string(s.numbers.size()));
+}
+
+Domain2 parse_domain2(const std::string& spec) {
+  const Spec s = split_spec(spec);
+  Domain2 d;
+  try {
+    if (s.kind == "box") {
+      expect_count(spec, s, 4, 4, "box:x0,x1,y0,y1");
+      d = Domain2::box(Vec2(s.numbers[0], s.numbers[2]), Vec2(s.numbers[1], s.numbers[3]));
+    } else if (s.kind == "disk") {
+      expect_count(spec, s, 3, 4, "disk:cx,cy,r[,segments]");
+      const int segments = s.numbers.size() > 3 ? integer_parameter(spec, s.numbers[3], "segments") : 64;
+      d = disk_domain(Vec2(s.numbers[0], s.numbers[1]), s.numbers[2], segments);
+    } else if (s.kind == "polygon") {
+      d = polygon_file_domain(s.file);
+    } else if (s.kind == "mesh") {
+      d = mesh_file_domain2(s.file);
+    } else {
+      throw std::invalid_argument("domain \"" + spec + "\": a " + s.kind + " is not a 2D domain");
+    }
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    if (what.rfind("domain \"", 0) == 0) throw;
+    throw std::invalid_argument("domain \"" + spec + "\": " + what);
+  }
+  return d;
+}
+
+Domain3 parse_domain3(const std::string& spec) {
+  const Spec s = split_spec(spec);
+  Domain3 d;
+  try {
+    if (s.kind == "box") {
+      expect_count(spec, s, 6, 6, "box:x0,x1,y0,y1,z0,z1");
+      d = Domain3::box(Vec3(s.numbers[0], s.numbers[2], s.numbers[4]),
+                       Vec3(s.numbers[1], s.numbers[3], s.numbers[5]));
+    } else if (s.kind == "ball") {
+      expect_count(spec, s, 4, 5, "ball:cx,cy,cz,r[,level]");
+      const int level = s.numbers.size() > 4 ? integer_parameter(spec, s.numbers[4], "level") : 2;
+      d = ball_domain(Vec3(s.numbers[0], s.numbers[1], s.numbers[2]), s.numbers[3], level);
+    } else if (s.kind == "mesh") {
+      d = mesh_file_domain3(s.file);
+    } else {
+      throw std::invalid_argument("domain \"" + spec + "\": a " + s.kind + " is not a 3D domain");
+    }
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    if (what.rfind("domain \"", 0) == 0) throw;
+    throw std::invalid_argument("domain \"" + spec + "\": " + what);
+  }
+  return d;
+}
+
+}  // namespace opd

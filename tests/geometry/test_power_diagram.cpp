@@ -1,0 +1,631 @@
+// The kernel against the brute-force oracle (tests/oracle), conservation laws,
+// facet symmetry, thread independence and input validation.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "opd/domain_spec.h"
+#include "opd/mesh_reader.h"
+#include "opd/polygon_reader.h"
+#include "opd/power_diagram.h"
+#include "oracle/brute_force_cells.h"
+#include "test_support.h"
+
+using namespace opd;
+
+namespace {
+
+template <int D>
+struct Config {
+  Points<D> sites;
+  Eigen::VectorXd weights;
+};
+
+// Facets smaller than this fraction of a typical facet are rounding artefacts of
+// degenerate (co-circular / co-spherical) configurations: they may or may not
+// appear, in either implementation.
+constexpr double kTinyFacet = 1e-9;
+
+template <int D>
+std::vector<oracle::OracleCell> run_oracle(const Config<D>& c, const Domain<D>& domain) {
+  const ConvexPiece<D>& piece = domain.pieces().front();
+  std::vector<double> w(c.sites.cols(), 0.0);
+  for (int i = 0; i < int(w.size()); ++i) w[i] = c.weights.size() ? c.weights[i] : 0.0;
+  if (domain.pieces().size() > 1) {  // restricted: every site in every piece, no index
+    if constexpr (D == 2) {
+      std::vector<Eigen::Vector2d> s;
+      for (int i = 0; i < c.sites.cols(); ++i) s.push_back(c.sites.col(i));
+      std::vector<oracle::OraclePiece2> pieces;
+      for (const ConvexPiece<2>& p : domain.pieces()) {
+        oracle::OraclePiece2 o{oracle::box_halfplanes_2d(p.box.lo, p.box.hi), p.box.lo, p.box.hi};
+        for (const auto& h : p.halfspaces) o.halfplanes.emplace_back(h.normal.x(), h.normal.y(), h.offset);
+        pieces.push_back(o);
+      }
+      return oracle::brute_force_restricted_cells_2d(s, w, pieces);
+    } else {
+      std::vector<Eigen::Vector3d> s;
+      for (int i = 0; i < c.sites.cols(); ++i) s.push_back(c.sites.col(i));
+      std::vector<oracle::OraclePiece3> pieces;
+      for (const ConvexPiece<3>& p : domain.pieces()) {
+        oracle::OraclePiece3 o{oracle::box_halfspaces_3d(p.box.lo, p.box.hi), p.box.lo, p.box.hi};
+        for (const auto& h : p.halfspaces) o.halfspaces.emplace_back(h.normal.x(), h.normal.y(), h.normal.z(), h.offset);
+        pieces.push_back(o);
+      }
+      return oracle::brute_force_restricted_cells_3d(s, w, pieces);
+    }
+  }
+  if constexpr (D == 2) {
+    std::vector<Eigen::Vector2d> s;
+    for (int i = 0; i < c.sites.cols(); ++i) s.push_back(c.sites.col(i));
+    auto hp = oracle::box_halfplanes_2d(piece.box.lo, piece.box.hi);
+    for (const auto& h : piece.halfspaces) hp.emplace_back(h.normal.x(), h.normal.y(), h.offset);
+    return oracle::brute_force_cells_2d(s, w, hp, piece.box.lo, piece.box.hi);
+  } else {
+    std::vector<Eigen::Vector3d> s;
+    for (int i = 0; i < c.sites.cols(); ++i) s.push_back(c.sites.col(i));
+    auto hs = oracle::box_halfspaces_3d(piece.box.lo, piece.box.hi);
+    for (const auto& h : piece.halfspaces)
+      hs.emplace_back(h.normal.x(), h.normal.y(), h.normal.z(), h.offset);
+    return oracle::brute_force_cells_3d(s, w, hs, piece.box.lo, piece.box.hi);
+  }
+}
+
+// Neighbour id -> facet measure, facets of one neighbour summed.
+template <int D>
+std::map<int, double> facets_of(const CellView<D>& c) {
+  std::map<int, double> m;
+  for (int f = 0; f < c.facet_count; ++f) m[c.facet[f].neighbor] += c.facet[f].measure;
+  return m;
+}
+
+// `reused`: a diagram that already holds other cells (compute() then starts
+// each cell from its old neighbours); a fresh one if null.
+template <int D>
+void compare_with_oracle(const Config<D>& c, const Domain<D>& domain, const std::string& what,
+                         PowerDiagram<D>* reused = nullptr) {
+  CAPTURE(what);
+  PowerDiagram<D> fresh;
+  PowerDiagram<D>& diagram = reused ? *reused : fresh;
+  diagram.compute(c.sites, c.weights, domain);
+  const auto expected = run_oracle<D>(c, domain);
+  const int n = int(c.sites.cols());
+  const double mean_measure = domain.measure() / n;
+  const double typical_facet = std::pow(mean_measure, (D - 1.0) / D);
+  double total = 0;
+  for (int i = 0; i < n; ++i) {
+    CAPTURE(i);
+    const CellView<D> cell = diagram.cell(i);
+    const auto& o = expected[i];
+    total += cell.measure;
+    // A cell of measure ~1e-13 of the mean is a sliver whose emptiness rounding decides.
+    if (cell.empty != o.empty) {
+      CHECK(std::max(cell.measure, o.measure) < 1e-12 * mean_measure);
+      continue;
+    }
+    CHECK(std::abs(cell.measure - o.measure) <= 1e-12 * std::max(o.measure, 1e-3 * mean_measure));
+    if (o.empty) continue;
+    for (int a = 0; a < D; ++a)
+      CHECK(std::abs(cell.centroid[a] - o.centroid[a]) <=
+            1e-9 * std::pow(mean_measure, 1.0 / D) * std::max(1.0, mean_measure / o.measure));
+    const auto got = facets_of<D>(cell);
+    // On a non-convex domain the oracle's key -1 also holds the interfaces
+    // between pieces; only neighbour facets are comparable.
+    const bool neighbours_only = !domain.is_convex();
+    for (const auto& [j, m] : o.facets) {
+      if (m < kTinyFacet * typical_facet || (neighbours_only && j < 0)) continue;
+      const int neighbour = j;  // CAPTURE takes no structured binding (clang 14)
+      CAPTURE(neighbour);
+      REQUIRE(got.count(j));
+      CHECK(std::abs(got.at(j) - m) <= 1e-9 * std::max(m, typical_facet * 1e-3));
+    }
+    for (const auto& [j, m] : got) {
+      if (m < kTinyFacet * typical_facet || (neighbours_only && j < 0)) continue;
+      const int neighbour = j;  // CAPTURE takes no structured binding (clang 14)
+      CAPTURE(neighbour);
+      CHECK(o.facets.count(j));
+    }
+  }
+  CHECK(std::abs(total - domain.measure()) <= 1e-12 * domain.measure());
+}
+
+template <int D>
+Config<D> random_config(std::mt19937_64& rng, int n, const Box<D>& box, double weight_spread,
+                        double outside = 0) {
+  std::uniform_real_distribution<double> u(0, 1);
+  Config<D> c{Points<D>(D, n), Eigen::VectorXd(n)};
+  const Vec<D> extent = box.hi - box.lo;
+  const double h = std::pow(box.measure() / n, 1.0 / D);
+  for (int i = 0; i < n; ++i) {
+    for (int a = 0; a < D; ++a)
+      c.sites(a, i) = box.lo[a] + extent[a] * ((1 + 2 * outside) * u(rng) - outside);
+    c.weights[i] = weight_spread * h * h * u(rng);
+  }
+  return c;
+}
+
+template <int D>
+std::vector<Domain<D>> test_domains();
+template <>
+std::vector<Domain2> test_domains<2>() {
+  return {Domain2::box(Vec2(0, 0), Vec2(1, 1)), Domain2::box(Vec2(-1, -2), Vec2(3, 0.5)),
+          convex_polygon_domain({Vec2(0, 0), Vec2(2, 0.2), Vec2(1.6, 1.4), Vec2(0.3, 1.1)}),
+          disk_domain(Vec2(0.5, 0.5), 0.5, 24)};
+}
+template <>
+std::vector<Domain3> test_domains<3>() {
+  return {Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)), Domain3::box(Vec3(-1, 0, 0), Vec3(1, 0.5, 2)),
+          ball_domain(Vec3(0.5, 0.5, 0.5), 0.5, 1),
+          Domain3::convex({{Vec3(-1, 0, 0), 0}, {Vec3(0, -1, 0), 0}, {Vec3(0, 0, -1), 0},
+                           {Vec3(1, 1, 1), 1}})};
+}
+
+template <int D>
+void random_suite(int configurations, int max_sites) {
+  std::mt19937_64 rng(42 + D);
+  const auto domains = test_domains<D>();
+  for (int k = 0; k < configurations; ++k) {
+    const Domain<D>& domain = domains[k % domains.size()];
+    const int n = 1 + int(rng() % max_sites);
+    const double spread = std::array<double, 4>{0.0, 0.3, 3.0, 30.0}[(k / domains.size()) % 4];
+    const double outside = k % 7 == 0 ? 0.2 : 0.0;
+    const Config<D> c = random_config<D>(rng, n, domain.bounding_box(), spread, outside);
+    compare_with_oracle<D>(c, domain,
+                           "config " + std::to_string(k) + " n=" + std::to_string(n) +
+                               " spread=" + std::to_string(spread));
+  }
+}
+
+template <int D>
+Config<D> lattice(int per_axis, double spacing, const Vec<D>& origin) {
+  int n = 1;
+  for (int a = 0; a < D; ++a) n *= per_axis;
+  Config<D> c{Points<D>(D, n), Eigen::VectorXd::Zero(n)};
+  for (int i = 0; i < n; ++i) {
+    int r = i;
+    for (int a = 0; a < D; ++a) {
+      c.sites(a, i) = origin[a] + spacing * (r % per_axis);
+      r /= per_axis;
+    }
+  }
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("2D cells match the brute-force oracle on random configurations") { random_suite<2>(240, 60); }
+TEST_CASE("3D cells match the brute-force oracle on random configurations") { random_suite<3>(160, 40); }
+
+// compute() clips each cell first by its neighbours in the diagram's previous
+// cells. Those may belong to nearby sites (an optimizer's step), to unrelated
+// ones, or to more sites than there are now: the cells must not depend on it.
+template <int D>
+void reused_suite(const Domain<D>& domain, int rounds) {
+  std::mt19937_64 rng(7 + D);
+  std::normal_distribution<double> jitter(0, 1);
+  PowerDiagram<D> diagram;
+  for (int round = 0; round < rounds; ++round) {
+    CAPTURE(round);
+    const int n = 10 + int(rng() % 60);
+    const double spread = std::array<double, 3>{0.0, 0.5, 3.0}[round % 3];
+    Config<D> c = random_config<D>(rng, n, domain.bounding_box(), spread, 0.05);
+    compare_with_oracle<D>(c, domain, "unrelated hints", &diagram);
+    compare_with_oracle<D>(c, domain, "the same sites again", &diagram);
+    const double h = std::pow(domain.measure() / n, 1.0 / D);
+    for (int i = 0; i < n; ++i) {
+      for (int a = 0; a < D; ++a) c.sites(a, i) += 0.2 * h * jitter(rng);
+      c.weights[i] += 0.1 * spread * h * h * jitter(rng);
+    }
+    compare_with_oracle<D>(c, domain, "sites moved a little", &diagram);
+  }
+}
+
+TEST_CASE("a reused diagram (cells started from the previous neighbours) matches the oracle") {
+  for (const Domain2& domain : test_domains<2>()) reused_suite<2>(domain, 12);
+  for (const Domain3& domain : test_domains<3>()) reused_suite<3>(domain, 6);
+  reused_suite<2>(polygon_file_domain(std::string(OPD_TEST_DATA) + "/l_shape.polygon"), 8);
+}
+
+TEST_CASE("regular lattices (co-circular / co-spherical sites) match the oracle") {
+  compare_with_oracle<2>(lattice<2>(8, 0.125, Vec2(0.0625, 0.0625)), Domain2::box(Vec2(0, 0), Vec2(1, 1)),
+                         "square lattice");
+  compare_with_oracle<2>(lattice<2>(7, 0.15, Vec2(0.05, 0.05)), Domain2::box(Vec2(0, 0), Vec2(1, 1)),
+                         "lattice on a shifted box");
+  compare_with_oracle<3>(lattice<3>(5, 0.2, Vec3(0.1, 0.1, 0.1)), Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)),
+                         "cubic lattice");
+  // Hexagonal lattice: every Voronoi vertex is shared by three cells, and the box cuts through rows.
+  Config<2> hex{Points<2>(2, 64), Eigen::VectorXd::Zero(64)};
+  for (int i = 0; i < 64; ++i)
+    hex.sites.col(i) = Vec2(0.1 + 0.12 * (i % 8) + 0.06 * ((i / 8) % 2), 0.05 + 0.12 * std::sqrt(0.75) * (i / 8));
+  compare_with_oracle<2>(hex, Domain2::box(Vec2(0, 0), Vec2(1, 1)), "hexagonal lattice");
+}
+
+TEST_CASE("duplicate sites: the heavier, then the lower index, keeps the cell") {
+  std::mt19937_64 rng(7);
+  for (int k = 0; k < 20; ++k) {
+    Config<2> c2 = random_config<2>(rng, 30, Box<2>{Vec2(0, 0), Vec2(1, 1)}, k % 2 ? 0.5 : 0.0);
+    Config<3> c3 = random_config<3>(rng, 30, Box<3>{Vec3(0, 0, 0), Vec3(1, 1, 1)}, k % 2 ? 0.5 : 0.0);
+    for (int d = 0; d < 8; ++d) {
+      c2.sites.col(29 - d) = c2.sites.col(d);
+      c3.sites.col(29 - d) = c3.sites.col(d);
+      if (d % 2) c2.weights[29 - d] = c2.weights[d], c3.weights[29 - d] = c3.weights[d];
+    }
+    compare_with_oracle<2>(c2, Domain2::box(Vec2(0, 0), Vec2(1, 1)), "2D duplicates");
+    compare_with_oracle<3>(c3, Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)), "3D duplicates");
+  }
+  Config<2> pair{Points<2>(2, 2), Eigen::VectorXd::Zero(2)};
+  pair.sites << 0.3, 0.3, 0.4, 0.4;
+  PowerDiagram2 d;
+  d.compute(pair.sites, pair.weights, Domain2::box(Vec2(0, 0), Vec2(1, 1)));
+  CHECK(!d.cell(0).empty);
+  CHECK(d.cell(1).empty);
+  CHECK(d.cell(0).measure == doctest::Approx(1.0));
+}
+
+TEST_CASE("strongly spread weights empty cells, and the result still partitions the domain") {
+  std::mt19937_64 rng(11);
+  for (int k = 0; k < 10; ++k) {
+    Config<2> c2 = random_config<2>(rng, 200, Box<2>{Vec2(0, 0), Vec2(1, 1)}, 100.0);
+    Config<3> c3 = random_config<3>(rng, 120, Box<3>{Vec3(0, 0, 0), Vec3(1, 1, 1)}, 100.0);
+    PowerDiagram2 d2;
+    d2.compute(c2.sites, c2.weights, Domain2::box(Vec2(0, 0), Vec2(1, 1)));
+    PowerDiagram3 d3;
+    d3.compute(c3.sites, c3.weights, Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)));
+    CHECK(d2.empty_count() > 0);
+    CHECK(d3.empty_count() > 0);
+    compare_with_oracle<2>(c2, Domain2::box(Vec2(0, 0), Vec2(1, 1)), "2D spread weights");
+    compare_with_oracle<3>(c3, Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)), "3D spread weights");
+  }
+}
+
+template <int D>
+void check_conservation_and_symmetry(const Points<D>& sites, const Eigen::VectorXd& weights,
+                                     const Domain<D>& domain, double expected_measure) {
+  PowerDiagram<D> d;
+  d.compute(sites, weights, domain);
+  CHECK(std::abs(d.total_measure() - expected_measure) <= 1e-12 * expected_measure);
+  const double typical_facet = std::pow(expected_measure / sites.cols(), (D - 1.0) / D);
+  for (int i = 0; i < d.size(); ++i) {
+    const auto fi = facets_of<D>(d.cell(i));
+    for (const auto& [j, m] : fi) {
+      if (j == kDomainBoundary) continue;
+      const auto fj = facets_of<D>(d.cell(j));
+      const double back = fj.count(i) ? fj.at(i) : 0.0;
+      CHECK(std::abs(back - m) <= 1e-9 * typical_facet);
+    }
+  }
+}
+
+TEST_CASE("measures sum to the domain's closed-form measure, shared facets are symmetric") {
+  std::mt19937_64 rng(5);
+  const double pi = std::acos(-1.0);
+  for (int n : {1, 2, 17, 500, 3000}) {
+    const Config<2> c = random_config<2>(rng, n, Box<2>{Vec2(-1, -1), Vec2(1, 1)}, 0.2);
+    check_conservation_and_symmetry<2>(c.sites, c.weights, Domain2::box(Vec2(-1, -1), Vec2(1, 1)), 4.0);
+    const int segments = 40;
+    check_conservation_and_symmetry<2>(c.sites, c.weights, disk_domain(Vec2(0, 0), 1.0, segments),
+                                       0.5 * segments * std::sin(2 * pi / segments));
+    // A triangle given by its vertices, clockwise.
+    check_conservation_and_symmetry<2>(c.sites, c.weights,
+                                       convex_polygon_domain({Vec2(-1, -1), Vec2(0, 1), Vec2(1, -1)}), 2.0);
+    const Config<3> c3 = random_config<3>(rng, n, Box<3>{Vec3(-1, -1, -1), Vec3(1, 1, 1)}, 0.2);
+    check_conservation_and_symmetry<3>(c3.sites, c3.weights,
+                                       Domain3::box(Vec3(-1, -1, -1), Vec3(1, 1, 1)), 8.0);
+    // Icosahedron of circumradius 1: edge a = 4 / sqrt(10 + 2 sqrt 5), volume 5/12 (3 + sqrt 5) a^3.
+    const double a = 4 / std::sqrt(10 + 2 * std::sqrt(5.0));
+    check_conservation_and_symmetry<3>(c3.sites, c3.weights, ball_domain(Vec3(0, 0, 0), 1.0, 0),
+                                       5.0 / 12.0 * (3 + std::sqrt(5.0)) * a * a * a);
+    // Tetrahedron x, y, z >= 0, x + y + z <= 1 (volume 1/6), as half-spaces.
+    check_conservation_and_symmetry<3>(
+        c3.sites, c3.weights,
+        Domain3::convex({{Vec3(-1, 0, 0), 0}, {Vec3(0, -1, 0), 0}, {Vec3(0, 0, -1), 0}, {Vec3(1, 1, 1), 1}}),
+        1.0 / 6.0);
+  }
+}
+
+TEST_CASE("3D facet loops are outward oriented and close the cell") {
+  std::mt19937_64 rng(3);
+  const Config<3> c = random_config<3>(rng, 300, Box<3>{Vec3(0, 0, 0), Vec3(1, 1, 1)}, 0.3);
+  PowerDiagram3 d;
+  d.compute(c.sites, c.weights, Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)));
+  for (int i = 0; i < d.size(); ++i) {
+    const CellView<3> cell = d.cell(i);
+    if (cell.empty) continue;
+    Vec3 closure = Vec3::Zero();
+    for (int f = 0; f < cell.facet_count; ++f) {
+      const Facet& facet = cell.facet[f];
+      Vec3 area_vector = Vec3::Zero();
+      for (int k = 0; k < facet.size; ++k)
+        area_vector += cell.vertex[cell.loop[facet.first + k]].cross(
+            cell.vertex[cell.loop[facet.first + (k + 1) % facet.size]]);
+      area_vector *= 0.5;
+      closure += area_vector;
+      CHECK(area_vector.norm() == doctest::Approx(facet.measure).epsilon(1e-9));
+      // Outward: the facet's centre minus the cell centroid points along its normal.
+      Vec3 centre = Vec3::Zero();
+      for (int k = 0; k < facet.size; ++k) centre += cell.vertex[cell.loop[facet.first + k]];
+      centre /= facet.size;
+      if (facet.measure > 1e-12) CHECK(area_vector.dot(centre - cell.centroid) > 0);
+    }
+    CHECK(closure.norm() <= 1e-12);  // a closed surface has zero total area vector
+    // Vertex 0, the quadrature's apex, lies on the facets holding the most
+    // triangles: they need no tetrahedra.
+    std::vector<int> triangles(cell.vertex_count, 0);
+    for (int f = 0; f < cell.facet_count; ++f)
+      for (int k = 0; k < cell.facet[f].size; ++k) triangles[cell.loop[cell.facet[f].first + k]] += cell.facet[f].size - 2;
+    CHECK(triangles[0] == *std::max_element(triangles.begin(), triangles.end()));
+  }
+}
+
+template <int D>
+void check_threads_identical(int n) {
+  std::mt19937_64 rng(9);
+  Box<D> box{Vec<D>::Zero(), Vec<D>::Ones()};
+  const Config<D> c = random_config<D>(rng, n, box, 0.3);
+  PowerDiagram<D> one, two;
+  one.compute(c.sites, c.weights, Domain<D>::box(box.lo, box.hi), DiagramOptions{1, 2.0});
+  two.compute(c.sites, c.weights, Domain<D>::box(box.lo, box.hi), DiagramOptions{2, 2.0});
+  for (int i = 0; i < n; ++i) {
+    const CellView<D> a = one.cell(i), b = two.cell(i);
+    REQUIRE(a.vertex_count == b.vertex_count);
+    REQUIRE(a.facet_count == b.facet_count);
+    CHECK(a.measure == b.measure);  // bit for bit
+    for (int v = 0; v < a.vertex_count; ++v) CHECK((a.vertex[v] - b.vertex[v]).cwiseAbs().maxCoeff() == 0);
+    for (int f = 0; f < a.facet_count; ++f) {
+      CHECK(a.facet[f].neighbor == b.facet[f].neighbor);
+      CHECK(a.facet[f].measure == b.facet[f].measure);
+    }
+  }
+  CHECK(one.total_measure() == two.total_measure());
+}
+
+TEST_CASE("1 and 2 threads give identical diagrams") {
+  check_threads_identical<2>(20000);
+  check_threads_identical<3>(5000);
+}
+
+TEST_CASE("bad input is rejected with a message naming the problem") {
+  const Domain2 box = Domain2::box(Vec2(0, 0), Vec2(1, 1));
+  PowerDiagram2 d;
+  Points<2> sites(2, 3);
+  sites << 0.1, 0.5, 0.9, 0.2, 0.5, 0.8;
+  auto message = [](auto&& f) {
+    try {
+      f();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no exception");
+  };
+  CHECK(message([&] { d.compute(Points<2>(2, 0), Eigen::VectorXd(), box); }).find("no sites") != std::string::npos);
+  CHECK(message([&] { d.compute(sites, Eigen::VectorXd::Zero(2), box); }).find("2 weights for 3 sites") != std::string::npos);
+  Points<2> nan_sites = sites;
+  nan_sites(1, 2) = std::nan("");
+  CHECK(message([&] { d.compute(nan_sites, Eigen::VectorXd(), box); }).find("site 2") != std::string::npos);
+  Eigen::VectorXd inf_w = Eigen::VectorXd::Zero(3);
+  inf_w[1] = INFINITY;
+  CHECK(message([&] { d.compute(sites, inf_w, box); }).find("site 1 has a non-finite weight") != std::string::npos);
+  CHECK(message([&] { Domain2::box(Vec2(0, 0), Vec2(0, 1)); }).find("axis 0") != std::string::npos);
+  CHECK(message([&] { Domain3::box(Vec3(0, 0, 1), Vec3(1, 1, 0)); }).find("axis 2") != std::string::npos);
+  CHECK(message([&] { convex_polygon_domain({Vec2(0, 0), Vec2(1, 0), Vec2(0.2, 0.2), Vec2(0, 1)}); })
+            .find("not convex") != std::string::npos);
+  CHECK(message([&] {
+          convex_polygon_domain({Vec2(1, 0), Vec2(-0.81, 0.59), Vec2(0.31, -0.95), Vec2(0.31, 0.95), Vec2(-0.81, -0.59)});
+        }).find("not convex") != std::string::npos);  // a pentagram winds twice
+  CHECK(message([&] { convex_polygon_domain({Vec2(0, 0), Vec2(1, 1), Vec2(2, 2)}); }).find("zero area") != std::string::npos);
+  CHECK(message([&] { disk_domain(Vec2(0, 0), 0.0); }).find("radius") != std::string::npos);
+  CHECK(message([&] { ball_domain(Vec3(0, 0, 0), -1.0); }).find("radius") != std::string::npos);
+  CHECK(message([&] { Domain2::convex({{Vec2(1, 0), 1}, {Vec2(-1, 0), 0}, {Vec2(0, 1), 1}}); })
+            .find("do not bound") != std::string::npos);
+  CHECK(message([&] { DiagramOptions{-1, 2.0}.check(); }).find("threads") != std::string::npos);
+}
+
+TEST_CASE("domain specs parse strictly") {
+  CHECK(domain_spec_dimension("box:0,1,0,1") == 2);
+  CHECK(domain_spec_dimension("box:0,1,0,1,0,1") == 3);
+  CHECK(domain_spec_dimension("ball:0,0,0,1") == 3);
+  CHECK(parse_domain2("box:-1,1,-1,1").measure() == doctest::Approx(4.0));
+  CHECK(parse_domain3("box:0,1,0,2,0,3").measure() == doctest::Approx(6.0));
+  const double pi = std::acos(-1.0);
+  CHECK(parse_domain2("disk:0,0,2,100").measure() == doctest::Approx(0.5 * 100 * 4 * std::sin(2 * pi / 100)));
+  CHECK_THROWS_AS(parse_domain2("sphere:0,0,1"), std::invalid_argument);
+  CHECK_THROWS_AS(parse_domain2("box:0,1,a,1"), std::invalid_argument);
+  CHECK_THROWS_AS(parse_domain2("box:0,1,0"), std::invalid_argument);
+  CHECK_THROWS_AS(parse_domain2("box:0,1,0,1,"), std::invalid_argument);
+  CHECK_THROWS_AS(parse_domain2("disk:0,0,1,2.5"), std::invalid_argument);
+  CHECK_THROWS_AS(parse_domain2("box0,1,0,1"), std::invalid_argument);
+  CHECK_THROWS_AS(parse_domain3("ball:0,0,0,1,9"), std::invalid_argument);
+  CHECK_THROWS_AS(parse_domain3("disk:0,0,1"), std::invalid_argument);
+  CHECK_THROWS_AS(parse_domain2("box:0,1,nan,1"), std::invalid_argument);
+  try {
+    parse_domain2("box:0,1,x,1");
+  } catch (const std::invalid_argument& e) {
+    CHECK(std::string(e.what()).find("\"x\" is not a finite number") != std::string::npos);
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Non-convex domains: restricted cells.
+
+namespace {
+
+using opd::test::data;
+
+// Sum over all cells of the facets on the domain boundary (each counted once).
+template <int D>
+double boundary_measure(const PowerDiagram<D>& diagram) {
+  double total = 0;
+  for (int i = 0; i < diagram.size(); ++i) {
+    const CellView<D> c = diagram.cell(i);
+    for (int f = 0; f < c.facet_count; ++f)
+      if (c.facet[f].neighbor == kDomainBoundary) total += c.facet[f].measure;
+  }
+  return total;
+}
+
+}  // namespace
+
+TEST_CASE("restricted cells on an L-shape and a square with two holes match the brute-force oracle") {
+  const Domain2 l_shape = polygon_file_domain(data("l_shape.polygon"));
+  const Domain2 holes = polygon_file_domain(data("square_two_holes.polygon"));
+  CHECK(l_shape.pieces().size() >= 2);
+  CHECK(std::abs(l_shape.measure() - 3) < 1e-14);
+  CHECK(std::abs(holes.measure() - 0.92) < 1e-14);
+  std::mt19937_64 rng(42);
+  for (int round = 0; round < 6; ++round) {
+    CAPTURE(round);
+    const bool weighted = round % 2 == 1;
+    const int n = 20 + 30 * (round / 2);
+    const Config<2> a = random_config<2>(rng, n, l_shape.bounding_box(), weighted ? 0.8 : 0.0, 0.05);
+    compare_with_oracle<2>(a, l_shape, "L-shape");
+    const Config<2> b = random_config<2>(rng, n, holes.bounding_box(), weighted ? 0.8 : 0.0, 0.05);
+    compare_with_oracle<2>(b, holes, "square with two holes");
+    PowerDiagram2 diagram;
+    diagram.compute(a.sites, a.weights, l_shape);
+    CHECK(std::abs(boundary_measure<2>(diagram) - 8) < 1e-12);
+    diagram.compute(b.sites, b.weights, holes);
+    const double perimeter = 4 + (0.2 + 2 * std::sqrt(0.1 * 0.1 + 0.2 * 0.2)) + 2 * (0.3 + 0.2);
+    CHECK(std::abs(boundary_measure<2>(diagram) - perimeter) < 1e-12);
+  }
+}
+
+TEST_CASE("restricted cells on lattices whose bisectors run along the pieces' interfaces") {
+  // Sites on a regular lattice: bisectors pass through the reflex corner and
+  // along the interfaces of the pieces (degenerate on purpose).
+  const Domain2 l_shape = polygon_file_domain(data("l_shape.polygon"));
+  Config<2> a{Points<2>(2, 64), Eigen::VectorXd::Zero(64)};
+  for (int i = 0; i < 64; ++i) a.sites.col(i) = Vec2(-0.875 + 0.25 * (i % 8), -0.875 + 0.25 * (i / 8));
+  compare_with_oracle<2>(a, l_shape, "lattice on the L-shape");
+  Config<2> b{Points<2>(2, 25), Eigen::VectorXd::Zero(25)};
+  for (int i = 0; i < 25; ++i) b.sites.col(i) = Vec2(-1 + 0.5 * (i % 5), -1 + 0.5 * (i / 5));  // on the corner
+  compare_with_oracle<2>(b, l_shape, "lattice through the reflex corner");
+  const Domain3 block = mesh_file_domain3(data("lblock.msh"));
+  Config<3> c{Points<3>(3, 32), Eigen::VectorXd::Zero(32)};
+  for (int i = 0; i < 32; ++i) c.sites.col(i) = Vec3(0.25 + 0.5 * (i % 4), 0.25 + 0.5 * ((i / 4) % 4), 0.25 + 0.5 * (i / 16));
+  compare_with_oracle<3>(c, block, "lattice in the tetrahedral L-block");
+}
+
+TEST_CASE("restricted cells on triangle and non-convex tetrahedral meshes match the brute-force oracle") {
+  std::mt19937_64 rng(7);
+  const Domain2 triangles = mesh_file_domain2(data("square_two_holes.msh"));
+  CHECK(triangles.pieces().size() > 50);
+  for (int round = 0; round < 2; ++round) {
+    const Config<2> c = random_config<2>(rng, 40, triangles.bounding_box(), round ? 0.8 : 0.0);
+    compare_with_oracle<2>(c, triangles, "triangle mesh");
+  }
+  const Domain3 block = mesh_file_domain3(data("lblock.msh"));
+  CHECK(std::abs(block.measure() - 3) < 1e-12);  // [0,2]x[0,1]x[0,1] and [1,2]x[1,2]x[0,1]
+  for (int round = 0; round < 2; ++round) {
+    const Config<3> c = random_config<3>(rng, 30, block.bounding_box(), round ? 0.8 : 0.0);
+    compare_with_oracle<3>(c, block, "tetrahedral L-block");
+  }
+  // Cells wholly inside the domain keep one part; straddling ones may have more.
+  const Config<3> c = random_config<3>(rng, 200, block.bounding_box(), 0.0);
+  PowerDiagram3 diagram;
+  diagram.compute(c.sites, c.weights, block);
+  int multi = 0;
+  for (int i = 0; i < diagram.size(); ++i) multi += diagram.cell(i).part_count > 1;
+  CHECK(multi > 0);
+  CHECK(std::abs(diagram.total_measure() - 3) < 1e-12 * 3);
+}
+
+TEST_CASE("a convex region as many pieces gives the cells of the single piece") {
+  // The unit square as 2 triangles and as 8: the same measures and neighbours.
+  const Domain2 square = Domain2::box(Vec2(0, 0), Vec2(1, 1));
+  const std::vector<Vec2> p = {Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1), Vec2(0.5, 0.5)};
+  const Domain2 two = convex_polygons_domain(p, {{0, 1, 2}, {0, 2, 3}}, "two triangles");
+  const Domain2 four = convex_polygons_domain(p, {{0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}}, "four triangles");
+  std::mt19937_64 rng(3);
+  const Config<2> c = random_config<2>(rng, 50, square.pieces()[0].box, 0.5);
+  PowerDiagram2 a, b, d;
+  a.compute(c.sites, c.weights, square);
+  b.compute(c.sites, c.weights, two);
+  d.compute(c.sites, c.weights, four);
+  for (int i = 0; i < 50; ++i) {
+    CHECK(std::abs(a.cell(i).measure - b.cell(i).measure) < 1e-14);
+    CHECK(std::abs(a.cell(i).measure - d.cell(i).measure) < 1e-14);
+    auto fa = facets_of<2>(a.cell(i)), fd = facets_of<2>(d.cell(i));
+    fa.erase(kDomainBoundary);
+    fd.erase(kDomainBoundary);
+    fd.erase(kInteriorFace);
+    CHECK(fa.size() == fd.size());
+  }
+  CHECK(std::abs(boundary_measure<2>(d) - 4) < 1e-13);
+  // Interfaces between pieces are never boundary nor neighbours.
+  for (int i = 0; i < 50; ++i) {
+    const CellView<2> cell = d.cell(i);
+    double parts = 0;
+    for (int k = 0; k < cell.part_count; ++k) parts += cell.part(k).measure;
+    CHECK(std::abs(parts - cell.measure) < 1e-15);
+  }
+}
+
+TEST_CASE("1 and 2 threads give identical restricted diagrams") {
+  const Domain3 block = mesh_file_domain3(data("lblock.msh"));
+  std::mt19937_64 rng(9);
+  const Config<3> c = random_config<3>(rng, 300, block.bounding_box(), 0.5);
+  PowerDiagram3 one, two;
+  one.compute(c.sites, c.weights, block, DiagramOptions{1, 2.0});
+  two.compute(c.sites, c.weights, block, DiagramOptions{2, 2.0});
+  for (int i = 0; i < 300; ++i) {
+    const CellView<3> a = one.cell(i), b = two.cell(i);
+    REQUIRE(a.facet_count == b.facet_count);
+    CHECK(a.measure == b.measure);
+    CHECK(a.part_count == b.part_count);
+    for (int f = 0; f < a.facet_count; ++f) CHECK(a.facet[f].neighbor == b.facet[f].neighbor);
+  }
+}
+
+TEST_CASE("tetrahedra merged into convex pieces: the same domain and the same cells") {
+  for (const std::string& file : {data("lblock.msh"), data("../../data/bracket.msh")}) {
+    CAPTURE(file);
+    const SimplexMesh mesh = read_mesh_file(file);
+    std::vector<Vec3> points = mesh.points;
+    const Domain3 tets = tetrahedra_domain(points, mesh.cells, "tetrahedra", TetrahedraMerge::none);
+    const Domain3 merged = tetrahedra_domain(points, mesh.cells, "merged");
+    CHECK(tets.pieces().size() == mesh.cells.size());
+    MESSAGE(tets.pieces().size() << " tetrahedra, " << merged.pieces().size() << " convex pieces");
+    CHECK(merged.pieces().size() < tets.pieces().size());
+    CHECK(merged.measure() == doctest::Approx(tets.measure()).epsilon(1e-12));
+    // Each piece's planes cut out exactly its tetrahedra: a non-convex union
+    // would be cut out larger than their summed volume.
+    PowerDiagram3 one;
+    for (const ConvexPiece<3>& piece : merged.pieces()) {
+      const Domain3 alone = Domain3::from_pieces({piece}, {}, "piece");
+      one.compute(Points<3>(0.5 * (piece.box.lo + piece.box.hi)), Eigen::VectorXd(), alone);
+      CHECK(one.cell(0).measure == doctest::Approx(piece.measure).epsilon(1e-10));
+    }
+    std::mt19937_64 rng(5);
+    const Box<3>& box = tets.bounding_box();
+    std::uniform_real_distribution<double> u(0, 1);
+    for (int k = 0; k < 3000; ++k) {
+      const Vec3 x(box.lo[0] + u(rng) * (box.hi[0] - box.lo[0]), box.lo[1] + u(rng) * (box.hi[1] - box.lo[1]),
+                   box.lo[2] + u(rng) * (box.hi[2] - box.lo[2]));
+      CHECK(merged.contains(x) == tets.contains(x));
+    }
+    // Same cells: measures, centroids, neighbours, and the boundary facets
+    // (tags) adding up to the mesh's surface area.
+    const Config<3> c = random_config<3>(rng, 200, box, 0.5);
+    PowerDiagram3 a, b;
+    a.compute(c.sites, c.weights, tets);
+    b.compute(c.sites, c.weights, merged);
+    for (int i = 0; i < 200; ++i) {
+      CHECK(a.cell(i).measure == doctest::Approx(b.cell(i).measure).epsilon(1e-10));
+      if (!a.cell(i).empty) CHECK((a.cell(i).centroid - b.cell(i).centroid).norm() < 1e-10 * box.hi.maxCoeff());
+      auto fa = facets_of<3>(a.cell(i)), fb = facets_of<3>(b.cell(i));
+      fa.erase(kInteriorFace);
+      fb.erase(kInteriorFace);
+      REQUIRE(fa.size() == fb.size());
+      for (const auto& [id, measure] : fa) CHECK(fb[id] == doctest::Approx(measure).epsilon(1e-9));
+    }
+    double surface = 0;
+    for (const BoundaryFace<3>& f : tets.boundary_faces())
+      surface += 0.5 * (f.vertex[1] - f.vertex[0]).cross(f.vertex[2] - f.vertex[0]).norm();
+    CHECK(boundary_measure<3>(b) == doctest::Approx(surface).epsilon(1e-10));
+  }
+}

@@ -1,0 +1,361 @@
+// Quadrature rules against closed-form integrals.
+//
+// Exactness: every monomial a^i b^j (c^k) of total degree <= rule.degree must
+// match i! j! / (i+j+2)! on the reference triangle (i! j! k! / (i+j+k+3)! on
+// the reference tetrahedron, 1 / (k+1) on [0, 1]) to 1e-13 relative.
+//
+// Maximality (the declared degree is the true one), two witnesses:
+// - some monomial of degree rule.degree + 1 is off by more than 1e-10
+//   relative, used wherever that error is large enough to see in double
+//   precision (all tabled rules; Gauss rules with few points);
+// - for product rules, whose error at degree + 1 shrinks like 4^-degree and
+//   soon drops below rounding: if the points take only K distinct values of
+//   the coordinate a, then p(a) = prod_i (a - a_i)^2 has degree 2K, is >= 0
+//   and not identically 0, so its integral is > 0, yet the rule gives exactly
+//   0. With 2K = degree + 1 the rule is not exact at degree + 1.
+#include "opd/quadrature.h"
+#include "opd/quadrature_families.h"
+
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+#include <vector>
+
+namespace {
+
+using opd::SegmentRule;
+using opd::SimplexRule;
+
+// Highest degrees served by the tables (documented in quadrature.cpp); above
+// them the rules are conical products.
+constexpr int kLastTabledTriangleDegree = 20;
+constexpr int kLastTabledTetrahedronDegree = 10;
+
+// Binomial coefficient, exact in double for the sizes used here (< 2^53).
+double binomial(int n, int k) {
+  double c = 1;
+  for (int i = 1; i <= k; ++i) c = c * (n - k + i) / i;
+  return c;
+}
+
+// i! j! / (i+j+2)! = 1 / (C(n, i) (n+1) (n+2)), n = i + j.
+double triangle_monomial_integral(int i, int j) {
+  const int n = i + j;
+  return 1.0 / (binomial(n, i) * (n + 1) * (n + 2));
+}
+
+// i! j! k! / (i+j+k+3)! = 1 / (C(n, i) C(n-i, j) (n+1) (n+2) (n+3)).
+double tetrahedron_monomial_integral(int i, int j, int k) {
+  const int n = i + j + k;
+  return 1.0 / (binomial(n, i) * binomial(n - i, j) * (n + 1) * (n + 2) * (n + 3));
+}
+
+// Largest relative error over all monomials of total degree exactly `degree`.
+double triangle_error(const SimplexRule& rule, int degree) {
+  std::vector<double> sums(degree + 1, 0.0), pa(degree + 1), pb(degree + 1);
+  for (int q = 0; q < rule.size(); ++q) {
+    pa[0] = pb[0] = 1;
+    for (int e = 1; e <= degree; ++e) {
+      pa[e] = pa[e - 1] * rule.a[q];
+      pb[e] = pb[e - 1] * rule.b[q];
+    }
+    for (int i = 0; i <= degree; ++i) sums[i] += rule.weight[q] * pa[i] * pb[degree - i];
+  }
+  double worst = 0;
+  for (int i = 0; i <= degree; ++i) {
+    const double exact = triangle_monomial_integral(i, degree - i);
+    worst = std::max(worst, std::abs(0.5 * sums[i] - exact) / exact);
+  }
+  return worst;
+}
+
+double tetrahedron_error(const SimplexRule& rule, int degree) {
+  const int d = degree;
+  std::vector<double> sums((d + 1) * (d + 1), 0.0), pa(d + 1), pb(d + 1), pc(d + 1);
+  for (int q = 0; q < rule.size(); ++q) {
+    pa[0] = pb[0] = pc[0] = 1;
+    for (int e = 1; e <= d; ++e) {
+      pa[e] = pa[e - 1] * rule.a[q];
+      pb[e] = pb[e - 1] * rule.b[q];
+      pc[e] = pc[e - 1] * rule.c[q];
+    }
+    for (int i = 0; i <= d; ++i)
+      for (int j = 0; i + j <= d; ++j) sums[i * (d + 1) + j] += rule.weight[q] * pa[i] * pb[j] * pc[d - i - j];
+  }
+  double worst = 0;
+  for (int i = 0; i <= d; ++i)
+    for (int j = 0; i + j <= d; ++j) {
+      const double exact = tetrahedron_monomial_integral(i, j, d - i - j);
+      worst = std::max(worst, std::abs(sums[i * (d + 1) + j] / 6.0 - exact) / exact);
+    }
+  return worst;
+}
+
+// Relative error on t^k of a rule for the density (alpha+1)(1-t)^alpha:
+// the exact moment is (alpha+1) alpha! k! / (alpha+k+1)! = 1 / C(alpha+k+1, k).
+double segment_error(const SegmentRule& rule, int alpha, int k) {
+  double sum = 0;
+  for (int q = 0; q < rule.size(); ++q) sum += rule.weight[q] * std::pow(rule.t[q], k);
+  const double exact = 1.0 / binomial(alpha + k + 1, k);
+  return std::abs(sum - exact) / exact;
+}
+
+int distinct_count(const std::vector<double>& values) {
+  return int(std::set<double>(values.begin(), values.end()).size());
+}
+
+double weight_sum(const std::vector<double>& weight) {
+  double sum = 0;
+  for (double w : weight) sum += w;
+  return sum;
+}
+
+// Positive weights, and points strictly inside the simplex (every
+// barycentric coordinate > 0).
+void check_positive_interior(const SimplexRule& rule, bool tetrahedron) {
+  double smallest = 1;
+  for (int q = 0; q < rule.size(); ++q) {
+    CHECK(rule.weight[q] > 0);
+    const double c = tetrahedron ? rule.c[q] : 0.0;
+    smallest = std::min({smallest, rule.a[q], rule.b[q], 1 - rule.a[q] - rule.b[q] - c});
+    if (tetrahedron) smallest = std::min(smallest, c);
+  }
+  CHECK(smallest > 0);
+}
+
+// The tabled rules are fully symmetric: mapping the vertices by any
+// permutation maps the rule onto itself. Generated by swapping two vertices
+// and cycling all of them, checked through barycentric coordinates.
+void check_symmetric(const SimplexRule& rule, bool tetrahedron) {
+  const int n = tetrahedron ? 4 : 3;
+  auto bary = [&](int q) {
+    std::vector<double> l = {0, rule.a[q], rule.b[q], tetrahedron ? rule.c[q] : 0.0};
+    l[0] = 1 - l[1] - l[2] - l[3];
+    l.resize(n);
+    return l;
+  };
+  std::vector<std::vector<int>> permutations = {{1, 0, 2, 3}, {1, 2, 3, 0}};
+  if (!tetrahedron) permutations = {{1, 0, 2}, {1, 2, 0}};
+  for (const auto& perm : permutations)
+    for (int q = 0; q < rule.size(); ++q) {
+      const std::vector<double> l = bary(q);
+      std::vector<double> image(n);
+      for (int v = 0; v < n; ++v) image[perm[v]] = l[v];
+      bool found = false;
+      for (int r = 0; r < rule.size() && !found; ++r) {
+        const std::vector<double> m = bary(r);
+        bool same = std::abs(rule.weight[r] - rule.weight[q]) <= 1e-15;
+        for (int v = 0; v < n && same; ++v) same = std::abs(m[v] - image[v]) <= 1e-14;
+        found = same;
+      }
+      CHECK(found);
+    }
+}
+
+// Everything but maximality, for a simplex rule of either kind.
+void check_exact_positive_interior(const SimplexRule& rule, bool tetrahedron) {
+  INFO("rule of degree " << rule.degree << " with " << rule.size() << " points");
+  REQUIRE(rule.a.size() == rule.weight.size());
+  REQUIRE(rule.b.size() == rule.weight.size());
+  REQUIRE(rule.c.size() == (tetrahedron ? rule.weight.size() : 0u));
+  CHECK(std::abs(weight_sum(rule.weight) - 1) <= 1e-14);
+  check_positive_interior(rule, tetrahedron);
+  for (int d = 0; d <= rule.degree; ++d) {
+    INFO("monomials of degree " << d);
+    CHECK((tetrahedron ? tetrahedron_error(rule, d) : triangle_error(rule, d)) <= 1e-13);
+  }
+}
+
+// Maximality through the product-rule witness (see the top of the file).
+void check_product_witness(const SimplexRule& rule) {
+  INFO("rule of degree " << rule.degree << " with " << rule.size() << " points");
+  CHECK(2 * distinct_count(rule.a) == rule.degree + 1);
+}
+
+template <class RuleOf>
+std::vector<const SimplexRule*> distinct_rules(int max_degree, RuleOf rule_of) {
+  std::vector<const SimplexRule*> rules;
+  for (int d = 0; d <= max_degree; ++d)
+    if (rules.empty() || rules.back() != &rule_of(d)) rules.push_back(&rule_of(d));
+  return rules;
+}
+
+}  // namespace
+
+TEST_CASE("triangle_rule: exact to its degree, positive, interior, and the degree is maximal") {
+  for (const SimplexRule* rule : distinct_rules(opd::max_triangle_degree(), opd::triangle_rule)) {
+    check_exact_positive_interior(*rule, false);
+    INFO("rule of degree " << rule->degree << " with " << rule->size() << " points");
+    if (rule->degree <= kLastTabledTriangleDegree) {
+      CHECK(triangle_error(*rule, rule->degree + 1) > 1e-10);
+      check_symmetric(*rule, false);
+    } else {
+      check_product_witness(*rule);
+    }
+  }
+}
+
+TEST_CASE("tetrahedron_rule: exact to its degree, positive, interior, and the degree is maximal") {
+  for (const SimplexRule* rule : distinct_rules(opd::max_tetrahedron_degree(), opd::tetrahedron_rule)) {
+    check_exact_positive_interior(*rule, true);
+    INFO("rule of degree " << rule->degree << " with " << rule->size() << " points");
+    if (rule->degree <= kLastTabledTetrahedronDegree) {
+      CHECK(tetrahedron_error(*rule, rule->degree + 1) > 1e-10);
+      check_symmetric(*rule, true);
+    } else {
+      check_product_witness(*rule);
+    }
+  }
+}
+
+TEST_CASE("simplex rules: the cheapest rule of at least the requested degree") {
+  // Point counts promised by the table at the top of quadrature.cpp.
+  const int triangle_points[] = {1, 1, 3, 6, 6, 7, 12, 15, 16, 19, 25, 28, 33, 37, 42, 49, 60, 60, 67, 73, 79};
+  const int tetrahedron_points[] = {1, 1, 4, 8, 14, 14, 24, 35, 46, 81, 81};
+  for (int d = 0; d <= opd::max_triangle_degree(); ++d) {
+    INFO("triangle degree " << d);
+    const SimplexRule& rule = opd::triangle_rule(d);
+    CHECK(rule.degree >= d);
+    const int m = d / 2 + 1;  // conical product: m points per direction, degree 2m - 1
+    CHECK(rule.size() == (d <= kLastTabledTriangleDegree ? triangle_points[d] : m * m));
+    if (d > 0) CHECK(rule.size() >= opd::triangle_rule(d - 1).size());
+    CHECK(&opd::triangle_rule(d) == &rule);  // built once
+  }
+  for (int d = 0; d <= opd::max_tetrahedron_degree(); ++d) {
+    INFO("tetrahedron degree " << d);
+    const SimplexRule& rule = opd::tetrahedron_rule(d);
+    CHECK(rule.degree >= d);
+    const int m = d / 2 + 1;
+    CHECK(rule.size() == (d <= kLastTabledTetrahedronDegree ? tetrahedron_points[d] : m * m * m));
+    if (d > 0) CHECK(rule.size() >= opd::tetrahedron_rule(d - 1).size());
+  }
+  CHECK(opd::max_triangle_degree() >= 20);
+  CHECK(opd::max_tetrahedron_degree() >= 15);
+  CHECK(opd::max_gauss_legendre_points() >= 32);
+}
+
+TEST_CASE("conical product rules at every size, including those the tables shadow") {
+  for (int m = 1; m <= 16; ++m) {
+    const SimplexRule triangle = opd::conical_triangle_rule(m);
+    CHECK(triangle.size() == m * m);
+    CHECK(triangle.degree == 2 * m - 1);
+    check_exact_positive_interior(triangle, false);
+    check_product_witness(triangle);
+    if (m <= 7) CHECK(triangle_error(triangle, 2 * m) > 1e-10);
+  }
+  for (int m = 1; m <= 12; ++m) {
+    const SimplexRule tetrahedron = opd::conical_tetrahedron_rule(m);
+    CHECK(tetrahedron.size() == m * m * m);
+    CHECK(tetrahedron.degree == 2 * m - 1);
+    check_exact_positive_interior(tetrahedron, true);
+    check_product_witness(tetrahedron);
+    if (m <= 7) CHECK(tetrahedron_error(tetrahedron, 2 * m) > 1e-10);
+  }
+}
+
+TEST_CASE("gauss_legendre: exact on t^k for k <= 2n-1, not on t^(2n)") {
+  for (int n = 1; n <= opd::max_gauss_legendre_points(); ++n) {
+    INFO(n << " points");
+    const SegmentRule& rule = opd::gauss_legendre(n);
+    CHECK(&opd::gauss_legendre(n) == &rule);
+    REQUIRE(rule.size() == n);
+    CHECK(rule.degree == 2 * n - 1);
+    CHECK(std::abs(weight_sum(rule.weight) - 1) <= 1e-14);
+    for (int q = 0; q < n; ++q) {
+      CHECK(rule.weight[q] > 0);
+      CHECK(rule.t[q] > 0);
+      CHECK(rule.t[q] < 1);
+      if (q > 0) CHECK(rule.t[q] > rule.t[q - 1]);
+    }
+    double worst = 0;
+    for (int k = 0; k <= 2 * n - 1; ++k) worst = std::max(worst, segment_error(rule, 0, k));
+    CHECK(worst <= 1e-13);
+    // The error on t^(2n) is 1 / C(2n, n)^2 relative: above 1e-10 up to n = 9.
+    if (n <= 9) CHECK(segment_error(rule, 0, 2 * n) > 1e-10);
+    CHECK(2 * distinct_count(rule.t) == rule.degree + 1);
+  }
+}
+
+TEST_CASE("gauss_legendre: closed-form nodes and weights") {
+  const SegmentRule& one = opd::gauss_legendre(1);
+  CHECK(one.t[0] == doctest::Approx(0.5).epsilon(1e-15));
+  CHECK(one.weight[0] == doctest::Approx(1.0).epsilon(1e-15));
+  const SegmentRule& two = opd::gauss_legendre(2);
+  CHECK(std::abs(two.t[0] - (0.5 - 0.5 / std::sqrt(3.0))) <= 1e-16);
+  CHECK(std::abs(two.t[1] - (0.5 + 0.5 / std::sqrt(3.0))) <= 1e-16);
+  CHECK(std::abs(two.weight[0] - 0.5) <= 1e-16);
+  CHECK(std::abs(two.weight[1] - 0.5) <= 1e-16);
+  const SegmentRule& three = opd::gauss_legendre(3);
+  const double r = 0.5 * std::sqrt(0.6);
+  CHECK(std::abs(three.t[0] - (0.5 - r)) <= 1e-16);
+  CHECK(std::abs(three.t[1] - 0.5) <= 1e-16);
+  CHECK(std::abs(three.t[2] - (0.5 + r)) <= 1e-16);
+  CHECK(std::abs(three.weight[0] - 5.0 / 18) <= 1e-16);
+  CHECK(std::abs(three.weight[1] - 8.0 / 18) <= 1e-16);
+  CHECK(std::abs(three.weight[2] - 5.0 / 18) <= 1e-16);
+  // Symmetry about 1/2, to rounding, for every size.
+  for (int n = 1; n <= opd::max_gauss_legendre_points(); ++n) {
+    INFO(n << " points");
+    const SegmentRule& rule = opd::gauss_legendre(n);
+    for (int q = 0; q < n; ++q) {
+      CHECK(std::abs(rule.t[q] + rule.t[n - 1 - q] - 1) <= 4e-16);
+      CHECK(std::abs(rule.weight[q] - rule.weight[n - 1 - q]) <= 1e-15 * rule.weight[q]);
+    }
+  }
+}
+
+TEST_CASE("gauss_jacobi: exact against (alpha+1)(1-t)^alpha to degree 2n-1") {
+  for (int alpha = 0; alpha <= 2; ++alpha)
+    for (int n = 1; n <= opd::max_gauss_legendre_points(); ++n) {
+      INFO("alpha " << alpha << ", " << n << " points");
+      const SegmentRule rule = opd::gauss_jacobi(n, alpha);
+      REQUIRE(rule.size() == n);
+      CHECK(rule.degree == 2 * n - 1);
+      CHECK(std::abs(weight_sum(rule.weight) - 1) <= 1e-14);
+      double worst = 0;
+      for (int k = 0; k <= 2 * n - 1; ++k) worst = std::max(worst, segment_error(rule, alpha, k));
+      CHECK(worst <= 1e-13);
+      if (n <= 8) CHECK(segment_error(rule, alpha, 2 * n) > 1e-10);
+      CHECK(2 * distinct_count(rule.t) == rule.degree + 1);
+      for (int q = 0; q < n; ++q) {
+        CHECK(rule.weight[q] > 0);
+        CHECK(rule.t[q] > 0);
+        CHECK(rule.t[q] < 1);
+      }
+    }
+}
+
+TEST_CASE("quadrature: unsupported degrees and point counts throw std::invalid_argument naming them") {
+  CHECK_THROWS_AS(opd::triangle_rule(-1), std::invalid_argument);
+  CHECK_THROWS_AS(opd::tetrahedron_rule(-1), std::invalid_argument);
+  CHECK_THROWS_AS(opd::gauss_legendre(0), std::invalid_argument);
+  CHECK_THROWS_AS(opd::gauss_legendre(-3), std::invalid_argument);
+  const std::string triangle_range = "0.." + std::to_string(opd::max_triangle_degree());
+  const std::string tetrahedron_range = "0.." + std::to_string(opd::max_tetrahedron_degree());
+  const std::string segment_range = "1.." + std::to_string(opd::max_gauss_legendre_points());
+  const int too_high_triangle = opd::max_triangle_degree() + 1;
+  const int too_high_tetrahedron = opd::max_tetrahedron_degree() + 1;
+  const int too_many_points = opd::max_gauss_legendre_points() + 1;
+  CHECK_THROWS_WITH_AS(opd::triangle_rule(too_high_triangle),
+                       doctest::Contains(std::to_string(too_high_triangle).c_str()), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(opd::triangle_rule(too_high_triangle), doctest::Contains(triangle_range.c_str()),
+                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(opd::triangle_rule(-1), doctest::Contains("-1"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(opd::tetrahedron_rule(too_high_tetrahedron),
+                       doctest::Contains(std::to_string(too_high_tetrahedron).c_str()), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(opd::tetrahedron_rule(too_high_tetrahedron), doctest::Contains(tetrahedron_range.c_str()),
+                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(opd::gauss_legendre(too_many_points),
+                       doctest::Contains(std::to_string(too_many_points).c_str()), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(opd::gauss_legendre(too_many_points), doctest::Contains(segment_range.c_str()),
+                       std::invalid_argument);
+  CHECK_THROWS_AS(opd::gauss_jacobi(4, 3), std::invalid_argument);
+  CHECK_THROWS_AS(opd::conical_triangle_rule(0), std::invalid_argument);
+  CHECK_THROWS_AS(opd::conical_tetrahedron_rule(0), std::invalid_argument);
+  // Degree 0 is valid and served by the degree-1 rule.
+  CHECK(&opd::triangle_rule(0) == &opd::triangle_rule(1));
+  CHECK(&opd::tetrahedron_rule(0) == &opd::tetrahedron_rule(1));
+}
