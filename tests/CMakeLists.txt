@@ -57,3 +57,9 @@ endif()
 
 # The libraries include one another in one direction only (docs/architecture.md).
 add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering/test_check_layering.sh ${PROJECT_SOURCE_DIR})
+
+# The readers under a comma-decimal locale (a separate program: it sets the
+# process's locale).
+add_executable(opd_locale_numbers locale/locale_numbers.cpp)
+target_link_libraries(opd_locale_numbers PRIVATE opd::kernel opd_warnings)
+add_test(NAME locale_numbers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/locale/run.sh $<TARGET_FILE:opd_locale_numbers>)
