@@ -61,7 +61,7 @@ void run_cells(const CellsOptions& o, const SitesFile& sites, const Domain<D>& d
     file.commit();
   }
   std::cerr.precision(15);
-  std::cerr << "cells: " << diagram.size() << ", empty: " << diagram.empty_count()
+  std::cerr << "cells: " << diagram.size() << ", empty: " << diagram.n_empty()
             << ", total measure: " << diagram.total_measure() << " (domain " << domain.measure()
             << "), seconds: " << seconds << '\n';
 }

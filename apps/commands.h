@@ -29,9 +29,9 @@ Action add_presets_command(CLI::App& app);
 template <class Run>
 void with_domain(const std::string& spec, Run&& run) {
   if (domain_spec_dimension(spec) == 2)
-    run(parse_domain2(spec));
+    run(parse_domain<2>(spec));
   else
-    run(parse_domain3(spec));
+    run(parse_domain<3>(spec));
 }
 
 // Throws if the sites file and the domain spec disagree on the dimension.

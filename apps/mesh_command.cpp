@@ -100,12 +100,12 @@ void run_baseline(const MeshCommandOptions& o, const Domain<D>& domain, const Sc
   lloyd.iterations = o.mesher.lloyd_iterations;
   lloyd.threads = o.threads;
   const int iterations = ovt_lloyd<D>(x, domain, g, lloyd);
-  ovt_power_diagram<D>(x, g, r.sites, r.weights);
+  ovt_power_diagram<D>(x, g, r.sites.positions, r.sites.weights);
   PowerDiagram<D> diagram;
-  diagram.compute(r.sites, r.weights, domain);
+  diagram.compute(r.sites.positions, r.sites.weights, domain);
   report["ovt_energy"] = ovt_energy<D>(diagram, x, g);
   report["lloyd_iterations"] = iterations;
-  fit_power_diagram_in_box<D>(r.sites, r.weights, domain.bounding_box());
+  fit_power_diagram_in_box<D>(r.sites.positions, r.sites.weights, domain.bounding_box());
   r.stages.push_back(MeshStage{"lloyd", seconds, 0, 0, 0});
 }
 
@@ -115,7 +115,7 @@ SitesFile start_sites(const MeshCommandOptions& o, const Domain<D>& domain) {
   SitesFile start = read_sites_csv(o.sites);
   require_same_dimension(start, o.domain);
   try {
-    check_start<D>(domain, Points<D>(start.positions), start.weights);
+    check_start<D>(domain, WeightedSites<D>(Points<D>(start.positions), start.weights));
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(o.sites + ": " + e.what());
   }
@@ -135,7 +135,7 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   m.init = parse_init(o.init);
   m.split_axis = o.split == "short" ? SplitAxis::short_axis : o.split == "long" ? SplitAxis::long_axis : SplitAxis::metric_axis;
   m.local.solver = o.solver == "lbfgsb" ? Solver::lbfgsb : o.solver == "projected" ? Solver::projected : Solver::automatic;
-  m.local.energy.threads = o.threads;
+  m.threads = o.threads;
   m.local.energy.quadrature_degree = o.quadrature;
   m = m.resolved(D);  // the caps, for the progress estimate
   m.check();
@@ -145,22 +145,24 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
 
   InterruptGuard interrupts;
   ProgressDisplay progress(ProgressDisplay::choose(o.quiet), m);
-  m.progress = [&progress](const MeshProgress& p) { return progress.update(p); };
+  const MeshProgressCallback report_progress = [&progress](const MeshProgress& p) { return progress.update(p); };
 
   nlohmann::ordered_json report;
   MeshResult<D> r;
   if (o.method == "opd") {
-    r = o.sites.empty() ? optimal_power_diagram<D>(domain, *f, rho.get(), m)
-                        : optimal_power_diagram<D>(domain, *f, rho.get(), m, Points<D>(given.positions), given.weights);
+    r = o.sites.empty()
+            ? optimal_power_diagram<D>(domain, *f, rho.get(), m, report_progress)
+            : optimal_power_diagram<D>(domain, *f, rho.get(), m,
+                                       WeightedSites<D>(Points<D>(given.positions), given.weights), report_progress);
     progress.finish();
   } else {
     run_baseline<D>(o, domain, *f, r, report, seconds());
   }
   // Everything reported is a fresh evaluation of the written sites.
-  const MeshAnalysis<D> mesh = analyze_mesh<D>(r.sites, r.weights, domain, *f, rho.get(), o.quadrature, o.threads);
+  const MeshAnalysis<D> mesh = analyze_mesh<D>(r.sites.positions, r.sites.weights, domain, *f, rho.get(), o.quadrature, o.threads);
   if (!r.stages.empty() && o.method != "opd") r.stages.back().energy = mesh.objective_energy;
 
-  write_sites<D>(o.output + "/sites.csv", r.sites, r.weights);
+  write_sites<D>(o.output + "/sites.csv", r.sites.positions, r.sites.weights);
   std::ostringstream caption;
   caption.precision(4);
   caption << (o.preset.empty() ? "" : o.preset + ": ") << "f = " << readable(o.f)
@@ -168,12 +170,12 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
           << ", " << o.n << " sites, " << o.method << ", E = " << mesh.energy.energy;
   std::vector<std::string> files = {"sites.csv"};
   for (const std::string& name :
-       write_mesh_files<D>(o.output, mesh, r.sites, domain, MeshFilesOptions{caption.str(), o.svg_sites}))
+       write_mesh_files<D>(o.output, mesh, r.sites.positions, domain, MeshFilesOptions{caption.str(), o.svg_sites}))
     files.push_back(name);
   files.push_back("report.json");
 
   report["dim"] = D;
-  report["n_sites"] = int(r.sites.cols());  // fewer than n if cancelled early
+  report["n_sites"] = r.sites.size();  // fewer than n if cancelled early
   report["n_empty"] = mesh.energy.n_empty;
   report["energy"] = mesh.energy.energy;  // reference rule; stages: the working rule's
   report["energy_quadrature_error"] = mesh.energy_error;
@@ -252,16 +254,16 @@ Action add_mesh_command(CLI::App& app) {
       ->check(CLI::IsMember({"metric", "long", "short"}))->capture_default_str();
   cmd->add_option("--lambda", o->mesher.lambda, "Local perturbation factor")->check(at_least(0))->capture_default_str();
   cmd->add_option("--beta", o->mesher.beta, "Weight perturbation factor")->check(at_least(0))->capture_default_str();
-  cmd->add_option("--position-iterations", o->mesher.position_iterations, "MCM cap, positions (default: 10 in 2D, 0 in 3D)")->check(at_least(0));
-  cmd->add_option("--weight-iterations", o->mesher.weight_iterations, "MCM cap, positions+weights (default: 10 in 2D, the paper's 5 in 3D)")->check(at_least(0));
-  cmd->add_option("--mcm-trials", o->mesher.mcm_trials, "Perturbations each MCM iteration searches side by side (1: the paper's chain)")
+  cmd->add_option("--position-iterations", o->mesher.mcm.position_iterations, "MCM cap, positions (default: 10 in 2D, 0 in 3D)")->check(at_least(0));
+  cmd->add_option("--weight-iterations", o->mesher.mcm.weight_iterations, "MCM cap, positions+weights (default: 10 in 2D, the paper's 5 in 3D)")->check(at_least(0));
+  cmd->add_option("--mcm-trials", o->mesher.mcm.trials, "Perturbations each MCM iteration searches side by side (1: the paper's chain)")
       ->check(at_least(1))->capture_default_str();
-  cmd->add_flag("--cut-losers,!--no-cut-losers", o->mesher.mcm_cut_losers,
+  cmd->add_flag("--cut-losers,!--no-cut-losers", o->mesher.mcm.cut_losers,
                 "Stop an MCM trial at another's end if it is higher there (default)");
-  cmd->add_option("--mcm-rejection-shrink", o->mesher.mcm_rejection_shrink,
+  cmd->add_option("--mcm-rejection-shrink", o->mesher.mcm.rejection_shrink,
                   "After a rejected MCM iteration the next perturbation is this much smaller (1: the paper's)")
       ->check(positive_fraction())->capture_default_str();
-  cmd->add_option("--max-rejections", o->mesher.max_rejections, "MCM stops after this many rejected perturbations in a row")->check(at_least(1))->capture_default_str();
+  cmd->add_option("--max-rejections", o->mesher.mcm.max_rejections, "MCM stops after this many rejected perturbations in a row")->check(at_least(1))->capture_default_str();
   cmd->add_option("--lbfgs-iterations", o->mesher.local.max_iterations, "L-BFGS iterations per local search")->check(at_least(1))->capture_default_str();
   cmd->add_option("--solver", o->solver, "Local search: projected (L-BFGS projected onto the box) | lbfgsb (LBFGSpp's L-BFGS-B) | auto (projected in 2D, lbfgsb in 3D)")
       ->check(CLI::IsMember({"auto", "projected", "lbfgsb"}))->capture_default_str();
@@ -271,16 +273,16 @@ Action add_mesh_command(CLI::App& app) {
   cmd->add_option("--lbfgs-history", o->mesher.local.history, "L-BFGS memory (correction pairs)")->check(at_least(1))->capture_default_str();
   cmd->add_option("--batch-lbfgs-iterations", o->mesher.batch_lbfgs_iterations,
                   "L-BFGS iterations after intermediate batches (0: as --lbfgs-iterations)")->check(at_least(0))->capture_default_str();
-  cmd->add_option("--mcm-relative-decrease", o->mesher.mcm_relative_decrease,
+  cmd->add_option("--mcm-relative-decrease", o->mesher.mcm.relative_decrease,
                   "MCM trials stop when E fell by less than this fraction over the last --mcm-decrease-window L-BFGS iterations (0: converge)")
       ->check(at_least(0))->capture_default_str();
-  cmd->add_option("--mcm-remaining-decrease", o->mesher.mcm_remaining_fraction,
+  cmd->add_option("--mcm-remaining-decrease", o->mesher.mcm.remaining_fraction,
                   "MCM trials also stop when the decrease still to come, extrapolated from the last two windows, is below this fraction of E (0: off; default: 3e-4 in 2D, 1e-3 in 3D)")
       ->check(at_least(0));
-  cmd->add_option("--mcm-decrease-window", o->mesher.mcm_decrease_window, "L-BFGS iterations the MCM trials' decrease is measured over")
+  cmd->add_option("--mcm-decrease-window", o->mesher.mcm.decrease_window, "L-BFGS iterations the MCM trials' decrease is measured over")
       ->check(at_least(1))->capture_default_str();
   cmd->add_flag("--polish,!--no-polish", o->mesher.polish, "Converge the result after the MCM stages (default)");
-  cmd->add_option("--mcm-lbfgs-iterations", o->mesher.mcm_lbfgs_iterations,
+  cmd->add_option("--mcm-lbfgs-iterations", o->mesher.mcm.lbfgs_iterations,
                   "L-BFGS iterations after MCM perturbations (0: as --lbfgs-iterations)")->check(at_least(0))->capture_default_str();
   cmd->add_flag("--frame,!--no-frame", o->mesher.metric_frame,
                 "Optimize in the mean metric frame of f (default) or in the domain's coordinates");

@@ -31,7 +31,7 @@ ProgressDisplay::ProgressDisplay(Mode mode, const MesherOptions& plan) : mode_(m
 double ProgressDisplay::estimate_left(const MeshProgress& p) const {
   const double m = plan_.batches;
   const double init_units = from_start_ ? 0 : plan_.init == Init::paper ? (m + 1) / 2 : 1;
-  const double total = init_units + plan_.position_iterations + plan_.weight_iterations;
+  const double total = init_units + *plan_.mcm.position_iterations + *plan_.mcm.weight_iterations;
   double done = 0;
   if (p.stage == "init") {
     const double rounds = p.iteration + 1;
@@ -39,7 +39,7 @@ double ProgressDisplay::estimate_left(const MeshProgress& p) const {
   } else if (p.stage == "positions") {
     done = init_units + p.iteration;
   } else if (p.stage == "positions+weights") {
-    done = init_units + plan_.position_iterations + p.iteration;
+    done = init_units + *plan_.mcm.position_iterations + p.iteration;
   } else {
     return -1;
   }

@@ -35,7 +35,7 @@ std::vector<double> measure_opd(long n, bool weighted, int threads, int runs) {
     diagram.compute(sites, s.weights, domain, DiagramOptions{threads, 2.0});
     rates.push_back(n / seconds_since(start));
   }
-  return {median(rates), diagram.total_measure(), double(diagram.empty_count())};
+  return {median(rates), diagram.total_measure(), double(diagram.n_empty())};
 }
 
 bool have_voro() { return std::system("command -v voro++ > /dev/null 2>&1") == 0; }

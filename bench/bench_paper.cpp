@@ -88,9 +88,9 @@ const std::vector<Case> kCases = {
 template <int D>
 Domain<D> domain_of(const std::string& spec);
 template <>
-Domain2 domain_of<2>(const std::string& spec) { return parse_domain2(spec); }
+Domain2 domain_of<2>(const std::string& spec) { return parse_domain<2>(spec); }
 template <>
-Domain3 domain_of<3>(const std::string& spec) { return parse_domain3(spec); }
+Domain3 domain_of<3>(const std::string& spec) { return parse_domain<3>(spec); }
 
 // How a row is meshed: the default pipeline, or the paper's own (section 5
 // as written: domain coordinates, short-axis insertion, every batch converged).
@@ -108,17 +108,17 @@ MeshResult<D> mesh(const Case& c, Init init, bool quick, bool frame, bool paper_
   if (paper_pipeline) {
     o.split_axis = SplitAxis::short_axis;
     o.batch_lbfgs_iterations = 0;
-    o.mcm_lbfgs_iterations = 0;
-    o.mcm_trials = 1;
-    o.mcm_relative_decrease = 0;
-    o.mcm_remaining_fraction = 0;
-    o.mcm_rejection_shrink = 1;
+    o.mcm.lbfgs_iterations = 0;
+    o.mcm.trials = 1;
+    o.mcm.relative_decrease = 0;
+    o.mcm.remaining_fraction = 0;
+    o.mcm.rejection_shrink = 1;
     o.local.solver = Solver::lbfgsb;
     o.polish = false;
-    o.position_iterations = 20;
-    o.weight_iterations = 5;
+    o.mcm.position_iterations = 20;
+    o.mcm.weight_iterations = 5;
   }
-  if (quick) o.position_iterations = std::min(3, o.resolved(D).position_iterations), o.weight_iterations = 1;
+  if (quick) o.mcm.position_iterations = std::min(3, *o.resolved(D).mcm.position_iterations), o.mcm.weight_iterations = 1;
   return optimal_power_diagram<D>(domain, *f, rho.get(), o);
 }
 
@@ -150,7 +150,7 @@ void run(const Case& c, Init init, bool quick, bool frame, unsigned long long se
   if (const std::size_t at = shown.find(OPD_DATA_DIR); at != std::string::npos)
     shown.replace(at, std::strlen(OPD_DATA_DIR), "data");
   std::printf("| %s | %s%s%s | %s | %d | %s", c.figure, builtin_formula(c.f).c_str(), *c.rho ? ", rho " : "",
-              *c.rho ? c.rho : "", shown.c_str(), int(r.sites.cols()), init_name(r.init_used));
+              *c.rho ? c.rho : "", shown.c_str(), r.sites.size(), init_name(r.init_used));
   if (r.frame_stretch > 1) std::printf(", frame %.2g:1", r.frame_stretch);
   for (const char* name : {"init", "positions", "positions+weights", "polish"}) {
     const auto s = std::find_if(r.stages.begin(), r.stages.end(), [&](const MeshStage& x) { return x.name == name; });
@@ -185,11 +185,11 @@ void compare_with_ovt(const Case& c, bool quick, unsigned long long seed) {
   MesherOptions o;
   o.n_sites = n;
   o.seed = seed;
-  if (quick) o.position_iterations = std::min(3, o.resolved(D).position_iterations), o.weight_iterations = 1;
+  if (quick) o.mcm.position_iterations = std::min(3, *o.resolved(D).mcm.position_iterations), o.mcm.weight_iterations = 1;
   const MeshResult<D> r = optimal_power_diagram<D>(domain, *f, nullptr, o);
   PowerDiagram<D> d;
-  d.compute(r.sites, r.weights, domain);
-  const EnergyResult<D> e = reference_energy<D>(d, r.sites, *f, nullptr, 0).cells;
+  d.compute(r.sites.positions, r.sites.weights, domain);
+  const EnergyResult<D> e = reference_energy<D>(d, r.sites.positions, *f, nullptr, 0).cells;
   quality_row<D>("OPD", c.figure, n, e.energy, opd_errors<D>(d, e.fit, *f, nullptr, kReferenceQuadratureDegree),
                  cell_metrics<D>(d, *f, nullptr));
 

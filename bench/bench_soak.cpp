@@ -171,22 +171,22 @@ std::string check_run(const Domain<D>& domain, const ScalarField& f, const Scala
                       const MesherOptions& options) {
   const MeshResult<D> result = optimal_power_diagram<D>(domain, f, rho, options);
   if (!std::isfinite(result.energy)) return "energy not finite: " + number(result.energy);
-  if (result.sites.cols() != options.n_sites)
-    return std::to_string(result.sites.cols()) + " sites returned for " + std::to_string(options.n_sites);
+  if (result.sites.size() != options.n_sites)
+    return std::to_string(result.sites.size()) + " sites returned for " + std::to_string(options.n_sites);
   PowerDiagram<D> diagram;
-  diagram.compute(result.sites, result.weights, domain, DiagramOptions{options.local.energy.threads, 2.0});
+  diagram.compute(result.sites.positions, result.sites.weights, domain, DiagramOptions{options.threads, 2.0});
   EnergyEvaluator<D> evaluator;
   EnergyResult<D> fresh;
   EnergyOptions e = options.local.energy;
   e.gradient = false;
-  evaluator.evaluate(diagram, result.sites, f, rho, e, fresh);
+  evaluator.evaluate(diagram, result.sites.positions, f, rho, e, fresh);
   std::string problems;
   if (!(std::abs(fresh.energy - result.energy) <= 1e-12 * std::abs(fresh.energy)))
     problems += "energy " + number(result.energy) + " but a fresh evaluation gives " + number(fresh.energy) + "; ";
-  if (diagram.empty_count() != 0 || result.n_empty != 0)
-    problems += std::to_string(diagram.empty_count()) + " empty cells (result says " +
+  if (diagram.n_empty() != 0 || result.n_empty != 0)
+    problems += std::to_string(diagram.n_empty()) + " empty cells (result says " +
                 std::to_string(result.n_empty) + "); ";
-  if (diagram.degenerate_count() != 0) problems += std::to_string(diagram.degenerate_count()) + " degenerate cells; ";
+  if (diagram.n_degenerate() != 0) problems += std::to_string(diagram.n_degenerate()) + " degenerate cells; ";
   if (!(std::abs(diagram.total_measure() - domain.measure()) <= 1e-9 * domain.measure()))
     problems += "measures sum to " + number(diagram.total_measure()) + ", domain " + number(domain.measure()) + "; ";
   return problems;
@@ -209,11 +209,11 @@ std::string run_one(unsigned long long seed, bool full_schedule, const std::stri
                                    " weight_iterations=" + std::to_string(weight_iterations);
   if (!full_schedule) {
     options.batches = batches;
-    options.position_iterations = position_iterations;
-    options.weight_iterations = weight_iterations;
-    options.max_rejections = 1;
+    options.mcm.position_iterations = position_iterations;
+    options.mcm.weight_iterations = weight_iterations;
+    options.mcm.max_rejections = 1;
     options.local.max_iterations = 12;
-    options.mcm_lbfgs_iterations = 6;
+    options.mcm.lbfgs_iterations = 6;
     options.lloyd_iterations = 5;
   }
   const int init = integer(rng, 0, 2);

@@ -10,6 +10,7 @@
 
 #include "opd/domain.h"
 #include "opd/site_operations.h"
+#include "opd/weighted_sites.h"
 
 #if defined(__SANITIZE_ADDRESS__)
 #define OPD_TEST_SANITIZED 1
@@ -41,12 +42,6 @@ inline std::string write_temp(const std::string& name, const std::string& text) 
   return path;
 }
 
-template <int D>
-struct WeightedSites {
-  Points<D> sites;
-  Eigen::VectorXd weights;
-};
-
 // Jittered lattice in [lo, hi]^D with small random weights: generic positions,
 // no near-degenerate cells, so finite differences see a smooth energy.
 template <int D>
@@ -60,7 +55,7 @@ WeightedSites<D> jittered(int per_axis, double lo, double hi, unsigned seed, dou
   for (int i = 0; i < n; ++i) {
     int r = i;
     for (int a = 0; a < D; ++a) {
-      c.sites(a, i) = lo + h * (r % per_axis + 0.5 + 0.3 * u(rng));
+      c.positions(a, i) = lo + h * (r % per_axis + 0.5 + 0.3 * u(rng));
       r /= per_axis;
     }
     c.weights[i] = weight_scale * h * h * u(rng);

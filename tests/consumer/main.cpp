@@ -1,4 +1,4 @@
-// Uses both libraries through their public headers only; checks answers known
+// Uses the libraries through their installed contract headers only; checks answers known
 // in closed form. Exit 0 when they agree.
 #include <cmath>
 #include <cstdio>
@@ -16,25 +16,25 @@ int main() {
   Eigen::VectorXd weights(2);
   weights << 0.05, -0.05;
   opd::PowerDiagram2 diagram;
-  diagram.compute(sites, weights, square);
+  diagram.compute(opd::WeightedSites<2>(sites, weights), square);
   const bool cells_ok = std::abs(diagram.cell(0).measure - 0.6) < 1e-12;
 
   // One cell, f = x^2 + y^2: E = 2/180 (the best fit of x^2 on [0, 1] leaves 1/180).
   const auto f = opd::make_builtin_field("x2y2");
   opd::Points<2> one(2, 1);
   one << 0.3, 0.6;
-  const double energy = opd::opd_energy<2>(one, Eigen::VectorXd(), square, *f, nullptr).energy;
+  const double energy = opd::opd_energy<2>(opd::WeightedSites<2>(one), square, *f, nullptr).energy;
   const bool energy_ok = std::abs(energy - 2.0 / 180) < 1e-15;
 
   // The optimizer links and runs: a few sites, a short schedule, a finite energy.
   opd::MesherOptions options;
   options.n_sites = 8;
   options.batches = 2;
-  options.position_iterations = 1;
-  options.weight_iterations = 0;
-  options.local.energy.threads = 1;
+  options.mcm.position_iterations = 1;
+  options.mcm.weight_iterations = 0;
+  options.threads = 1;
   const auto mesh = opd::optimal_power_diagram<2>(square, *f, nullptr, options);
-  const bool mesher_ok = mesh.sites.cols() == 8 && std::isfinite(mesh.energy) && mesh.energy > 0;
+  const bool mesher_ok = mesh.sites.size() == 8 && std::isfinite(mesh.energy) && mesh.energy > 0;
 
   std::printf("cells %s, energy %s (%.17g), mesher %s (E = %g)\n", cells_ok ? "ok" : "WRONG",
               energy_ok ? "ok" : "WRONG", energy, mesher_ok ? "ok" : "WRONG", mesh.energy);

@@ -24,6 +24,16 @@ fi
 
 echo "== find_package(opd) after cmake --install"
 cmake --install "$build_dir" --prefix "$work/prefix" > "$work/log" 2>&1 || { cat "$work/log"; exit 1; }
+# Only the contract headers (each library's include/opd) are installed, no internal one.
+installed=$(cd "$work/prefix/include/opd" && ls | sort)
+contracts=$(cd "$source_dir" && ls kernel/*/include/opd optimizer/include/opd mesh/include/opd 2>/dev/null | grep '\.h$' | sort)
+if [ "$installed" != "$contracts" ]; then
+  echo "FAIL: installed headers differ from the contract headers:"; diff <(echo "$contracts") <(echo "$installed"); exit 1
+fi
+for h in grid.h box_index.h simd.h thread_count.h power_cell_2d.h power_cell_3d.h cell_quadrature.h; do
+  [ ! -e "$work/prefix/include/opd/$h" ] || { echo "FAIL: internal header $h installed"; exit 1; }
+done
+echo "installed: $(echo "$installed" | wc -l) contract headers"
 cmake -S "$here" -B "$work/installed" -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/log" 2>&1 \
   || { cat "$work/log"; exit 1; }
 grep -q "opd_DIR:PATH=$work/prefix" "$work/installed/CMakeCache.txt" || { echo "FAIL: found another opd"; exit 1; }

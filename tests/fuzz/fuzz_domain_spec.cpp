@@ -66,12 +66,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const std::invalid_argument&) {
     // The parsers must reject it too.
     try {
-      (void)opd::parse_domain2(spec);
+      (void)opd::parse_domain<2>(spec);
       fail("parse_domain2 accepts a spec domain_spec_dimension rejects", spec);
     } catch (const std::invalid_argument&) {
     }
     try {
-      (void)opd::parse_domain3(spec);
+      (void)opd::parse_domain<3>(spec);
       fail("parse_domain3 accepts a spec domain_spec_dimension rejects", spec);
     } catch (const std::invalid_argument&) {
     }
@@ -81,9 +81,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (expensive(spec)) return 0;
   try {
     if (dimension == 2) {
-      check_domain<2>(opd::parse_domain2(spec), spec);
+      check_domain<2>(opd::parse_domain<2>(spec), spec);
     } else {
-      check_domain<3>(opd::parse_domain3(spec), spec);
+      check_domain<3>(opd::parse_domain<3>(spec), spec);
     }
   } catch (const std::invalid_argument&) {
     // Consistent dimension but bad values (inverted box, zero radius...): fine.
@@ -91,9 +91,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // The other dimension's parser must reject it.
   try {
     if (dimension == 2) {
-      (void)opd::parse_domain3(spec);
+      (void)opd::parse_domain<3>(spec);
     } else {
-      (void)opd::parse_domain2(spec);
+      (void)opd::parse_domain<2>(spec);
     }
     fail("a spec parses in both dimensions", spec);
   } catch (const std::invalid_argument&) {

@@ -73,9 +73,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   try {
     if (opd::mesh_file_dimension(path) == 2) {
-      check_domain<2>(opd::mesh_file_domain2(path));
+      check_domain<2>(opd::mesh_file_domain<2>(path));
     } else {
-      check_domain<3>(opd::mesh_file_domain3(path));
+      check_domain<3>(opd::mesh_file_domain<3>(path));
     }
   } catch (const std::invalid_argument& e) {
     if (!opd_fuzz::starts_with_untraced(e.what(), mesh_prefix)) fail("message without the file name");

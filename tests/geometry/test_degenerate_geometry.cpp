@@ -185,7 +185,7 @@ void check_against_oracle(const Sites<D>& s, const Domain<D>& domain, const std:
     CAPTURE(i);
     compare_cell<D>(got[i], want[i], mean_measure, loose);
   }
-  CHECK(diagram.degenerate_count() == 0);
+  CHECK(diagram.n_degenerate() == 0);
   CHECK(std::abs(diagram.total_measure() - domain.measure()) <= 1e-12 * domain.measure());
 }
 
@@ -364,7 +364,7 @@ TEST_CASE("degenerate: clusters of near-duplicate sites 1e-12 apart") {
     for (const Domain3& domain : domains3()) {
       PowerDiagram3 d;
       d.compute(p3, Eigen::VectorXd(), domain);
-      CHECK(d.degenerate_count() == 0);
+      CHECK(d.n_degenerate() == 0);
       CHECK(std::abs(d.total_measure() - domain.measure()) <= 1e-12 * domain.measure());
     }
   }
@@ -557,8 +557,8 @@ void check_slab(int n, const Box<D>& slab, int spots, unsigned seed) {
   const Domain<D> domain = Domain<D>::box(slab.lo, slab.hi);
   PowerDiagram<D> diagram;
   diagram.compute(sites, Eigen::VectorXd(), domain);
-  CHECK(diagram.empty_count() == 0);
-  CHECK(diagram.degenerate_count() == 0);
+  CHECK(diagram.n_empty() == 0);
+  CHECK(diagram.n_degenerate() == 0);
   CHECK(std::abs(diagram.total_measure() - domain.measure()) <= 1e-10 * domain.measure());
   const double mean_measure = domain.measure() / n;
   const double h = std::pow(mean_measure, 1.0 / D);

@@ -51,7 +51,7 @@ double cells_total(const Domain<D>& d) {
     for (int a = 0; a < D; ++a) sites(a, k) = b.lo[a] + (b.hi[a] - b.lo[a]) * (0.4 + 0.05 * ((k + a) % 5));
   PowerDiagram<D> diagram;
   diagram.compute(sites, Eigen::VectorXd(), d);
-  CHECK(diagram.degenerate_count() == 0);
+  CHECK(diagram.n_degenerate() == 0);
   return diagram.total_measure();
 }
 

@@ -22,10 +22,7 @@ using namespace opd;
 namespace {
 
 template <int D>
-struct Config {
-  Points<D> sites;
-  Eigen::VectorXd weights;
-};
+using Config = WeightedSites<D>;
 
 // Facets smaller than this fraction of a typical facet are rounding artefacts of
 // degenerate (co-circular / co-spherical) configurations: they may or may not
@@ -35,12 +32,12 @@ constexpr double kTinyFacet = 1e-9;
 template <int D>
 std::vector<oracle::OracleCell> run_oracle(const Config<D>& c, const Domain<D>& domain) {
   const ConvexPiece<D>& piece = domain.pieces().front();
-  std::vector<double> w(c.sites.cols(), 0.0);
+  std::vector<double> w(c.positions.cols(), 0.0);
   for (int i = 0; i < int(w.size()); ++i) w[i] = c.weights.size() ? c.weights[i] : 0.0;
   if (domain.pieces().size() > 1) {  // restricted: every site in every piece, no index
     if constexpr (D == 2) {
       std::vector<Eigen::Vector2d> s;
-      for (int i = 0; i < c.sites.cols(); ++i) s.push_back(c.sites.col(i));
+      for (int i = 0; i < c.positions.cols(); ++i) s.push_back(c.positions.col(i));
       std::vector<oracle::OraclePiece2> pieces;
       for (const ConvexPiece<2>& p : domain.pieces()) {
         oracle::OraclePiece2 o{oracle::box_halfplanes_2d(p.box.lo, p.box.hi), p.box.lo, p.box.hi};
@@ -50,7 +47,7 @@ std::vector<oracle::OracleCell> run_oracle(const Config<D>& c, const Domain<D>& 
       return oracle::brute_force_restricted_cells_2d(s, w, pieces);
     } else {
       std::vector<Eigen::Vector3d> s;
-      for (int i = 0; i < c.sites.cols(); ++i) s.push_back(c.sites.col(i));
+      for (int i = 0; i < c.positions.cols(); ++i) s.push_back(c.positions.col(i));
       std::vector<oracle::OraclePiece3> pieces;
       for (const ConvexPiece<3>& p : domain.pieces()) {
         oracle::OraclePiece3 o{oracle::box_halfspaces_3d(p.box.lo, p.box.hi), p.box.lo, p.box.hi};
@@ -62,13 +59,13 @@ std::vector<oracle::OracleCell> run_oracle(const Config<D>& c, const Domain<D>& 
   }
   if constexpr (D == 2) {
     std::vector<Eigen::Vector2d> s;
-    for (int i = 0; i < c.sites.cols(); ++i) s.push_back(c.sites.col(i));
+    for (int i = 0; i < c.positions.cols(); ++i) s.push_back(c.positions.col(i));
     auto hp = oracle::box_halfplanes_2d(piece.box.lo, piece.box.hi);
     for (const auto& h : piece.halfspaces) hp.emplace_back(h.normal.x(), h.normal.y(), h.offset);
     return oracle::brute_force_cells_2d(s, w, hp, piece.box.lo, piece.box.hi);
   } else {
     std::vector<Eigen::Vector3d> s;
-    for (int i = 0; i < c.sites.cols(); ++i) s.push_back(c.sites.col(i));
+    for (int i = 0; i < c.positions.cols(); ++i) s.push_back(c.positions.col(i));
     auto hs = oracle::box_halfspaces_3d(piece.box.lo, piece.box.hi);
     for (const auto& h : piece.halfspaces)
       hs.emplace_back(h.normal.x(), h.normal.y(), h.normal.z(), h.offset);
@@ -92,9 +89,9 @@ void compare_with_oracle(const Config<D>& c, const Domain<D>& domain, const std:
   CAPTURE(what);
   PowerDiagram<D> fresh;
   PowerDiagram<D>& diagram = reused ? *reused : fresh;
-  diagram.compute(c.sites, c.weights, domain);
+  diagram.compute(c.positions, c.weights, domain);
   const auto expected = run_oracle<D>(c, domain);
-  const int n = int(c.sites.cols());
+  const int n = int(c.positions.cols());
   const double mean_measure = domain.measure() / n;
   const double typical_facet = std::pow(mean_measure, (D - 1.0) / D);
   double total = 0;
@@ -143,7 +140,7 @@ Config<D> random_config(std::mt19937_64& rng, int n, const Box<D>& box, double w
   const double h = std::pow(box.measure() / n, 1.0 / D);
   for (int i = 0; i < n; ++i) {
     for (int a = 0; a < D; ++a)
-      c.sites(a, i) = box.lo[a] + extent[a] * ((1 + 2 * outside) * u(rng) - outside);
+      c.positions(a, i) = box.lo[a] + extent[a] * ((1 + 2 * outside) * u(rng) - outside);
     c.weights[i] = weight_spread * h * h * u(rng);
   }
   return c;
@@ -189,7 +186,7 @@ Config<D> lattice(int per_axis, double spacing, const Vec<D>& origin) {
   for (int i = 0; i < n; ++i) {
     int r = i;
     for (int a = 0; a < D; ++a) {
-      c.sites(a, i) = origin[a] + spacing * (r % per_axis);
+      c.positions(a, i) = origin[a] + spacing * (r % per_axis);
       r /= per_axis;
     }
   }
@@ -218,7 +215,7 @@ void reused_suite(const Domain<D>& domain, int rounds) {
     compare_with_oracle<D>(c, domain, "the same sites again", &diagram);
     const double h = std::pow(domain.measure() / n, 1.0 / D);
     for (int i = 0; i < n; ++i) {
-      for (int a = 0; a < D; ++a) c.sites(a, i) += 0.2 * h * jitter(rng);
+      for (int a = 0; a < D; ++a) c.positions(a, i) += 0.2 * h * jitter(rng);
       c.weights[i] += 0.1 * spread * h * h * jitter(rng);
     }
     compare_with_oracle<D>(c, domain, "sites moved a little", &diagram);
@@ -241,7 +238,7 @@ TEST_CASE("regular lattices (co-circular / co-spherical sites) match the oracle"
   // Hexagonal lattice: every Voronoi vertex is shared by three cells, and the box cuts through rows.
   Config<2> hex{Points<2>(2, 64), Eigen::VectorXd::Zero(64)};
   for (int i = 0; i < 64; ++i)
-    hex.sites.col(i) = Vec2(0.1 + 0.12 * (i % 8) + 0.06 * ((i / 8) % 2), 0.05 + 0.12 * std::sqrt(0.75) * (i / 8));
+    hex.positions.col(i) = Vec2(0.1 + 0.12 * (i % 8) + 0.06 * ((i / 8) % 2), 0.05 + 0.12 * std::sqrt(0.75) * (i / 8));
   compare_with_oracle<2>(hex, Domain2::box(Vec2(0, 0), Vec2(1, 1)), "hexagonal lattice");
 }
 
@@ -251,17 +248,17 @@ TEST_CASE("duplicate sites: the heavier, then the lower index, keeps the cell") 
     Config<2> c2 = random_config<2>(rng, 30, Box<2>{Vec2(0, 0), Vec2(1, 1)}, k % 2 ? 0.5 : 0.0);
     Config<3> c3 = random_config<3>(rng, 30, Box<3>{Vec3(0, 0, 0), Vec3(1, 1, 1)}, k % 2 ? 0.5 : 0.0);
     for (int d = 0; d < 8; ++d) {
-      c2.sites.col(29 - d) = c2.sites.col(d);
-      c3.sites.col(29 - d) = c3.sites.col(d);
+      c2.positions.col(29 - d) = c2.positions.col(d);
+      c3.positions.col(29 - d) = c3.positions.col(d);
       if (d % 2) c2.weights[29 - d] = c2.weights[d], c3.weights[29 - d] = c3.weights[d];
     }
     compare_with_oracle<2>(c2, Domain2::box(Vec2(0, 0), Vec2(1, 1)), "2D duplicates");
     compare_with_oracle<3>(c3, Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)), "3D duplicates");
   }
   Config<2> pair{Points<2>(2, 2), Eigen::VectorXd::Zero(2)};
-  pair.sites << 0.3, 0.3, 0.4, 0.4;
+  pair.positions << 0.3, 0.3, 0.4, 0.4;
   PowerDiagram2 d;
-  d.compute(pair.sites, pair.weights, Domain2::box(Vec2(0, 0), Vec2(1, 1)));
+  d.compute(pair.positions, pair.weights, Domain2::box(Vec2(0, 0), Vec2(1, 1)));
   CHECK(!d.cell(0).empty);
   CHECK(d.cell(1).empty);
   CHECK(d.cell(0).measure == doctest::Approx(1.0));
@@ -273,11 +270,11 @@ TEST_CASE("strongly spread weights empty cells, and the result still partitions 
     Config<2> c2 = random_config<2>(rng, 200, Box<2>{Vec2(0, 0), Vec2(1, 1)}, 100.0);
     Config<3> c3 = random_config<3>(rng, 120, Box<3>{Vec3(0, 0, 0), Vec3(1, 1, 1)}, 100.0);
     PowerDiagram2 d2;
-    d2.compute(c2.sites, c2.weights, Domain2::box(Vec2(0, 0), Vec2(1, 1)));
+    d2.compute(c2.positions, c2.weights, Domain2::box(Vec2(0, 0), Vec2(1, 1)));
     PowerDiagram3 d3;
-    d3.compute(c3.sites, c3.weights, Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)));
-    CHECK(d2.empty_count() > 0);
-    CHECK(d3.empty_count() > 0);
+    d3.compute(c3.positions, c3.weights, Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)));
+    CHECK(d2.n_empty() > 0);
+    CHECK(d3.n_empty() > 0);
     compare_with_oracle<2>(c2, Domain2::box(Vec2(0, 0), Vec2(1, 1)), "2D spread weights");
     compare_with_oracle<3>(c3, Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)), "3D spread weights");
   }
@@ -306,23 +303,23 @@ TEST_CASE("measures sum to the domain's closed-form measure, shared facets are s
   const double pi = std::acos(-1.0);
   for (int n : {1, 2, 17, 500, 3000}) {
     const Config<2> c = random_config<2>(rng, n, Box<2>{Vec2(-1, -1), Vec2(1, 1)}, 0.2);
-    check_conservation_and_symmetry<2>(c.sites, c.weights, Domain2::box(Vec2(-1, -1), Vec2(1, 1)), 4.0);
+    check_conservation_and_symmetry<2>(c.positions, c.weights, Domain2::box(Vec2(-1, -1), Vec2(1, 1)), 4.0);
     const int segments = 40;
-    check_conservation_and_symmetry<2>(c.sites, c.weights, disk_domain(Vec2(0, 0), 1.0, segments),
+    check_conservation_and_symmetry<2>(c.positions, c.weights, disk_domain(Vec2(0, 0), 1.0, segments),
                                        0.5 * segments * std::sin(2 * pi / segments));
     // A triangle given by its vertices, clockwise.
-    check_conservation_and_symmetry<2>(c.sites, c.weights,
+    check_conservation_and_symmetry<2>(c.positions, c.weights,
                                        convex_polygon_domain({Vec2(-1, -1), Vec2(0, 1), Vec2(1, -1)}), 2.0);
     const Config<3> c3 = random_config<3>(rng, n, Box<3>{Vec3(-1, -1, -1), Vec3(1, 1, 1)}, 0.2);
-    check_conservation_and_symmetry<3>(c3.sites, c3.weights,
+    check_conservation_and_symmetry<3>(c3.positions, c3.weights,
                                        Domain3::box(Vec3(-1, -1, -1), Vec3(1, 1, 1)), 8.0);
     // Icosahedron of circumradius 1: edge a = 4 / sqrt(10 + 2 sqrt 5), volume 5/12 (3 + sqrt 5) a^3.
     const double a = 4 / std::sqrt(10 + 2 * std::sqrt(5.0));
-    check_conservation_and_symmetry<3>(c3.sites, c3.weights, ball_domain(Vec3(0, 0, 0), 1.0, 0),
+    check_conservation_and_symmetry<3>(c3.positions, c3.weights, ball_domain(Vec3(0, 0, 0), 1.0, 0),
                                        5.0 / 12.0 * (3 + std::sqrt(5.0)) * a * a * a);
     // Tetrahedron x, y, z >= 0, x + y + z <= 1 (volume 1/6), as half-spaces.
     check_conservation_and_symmetry<3>(
-        c3.sites, c3.weights,
+        c3.positions, c3.weights,
         Domain3::convex({{Vec3(-1, 0, 0), 0}, {Vec3(0, -1, 0), 0}, {Vec3(0, 0, -1), 0}, {Vec3(1, 1, 1), 1}}),
         1.0 / 6.0);
   }
@@ -332,7 +329,7 @@ TEST_CASE("3D facet loops are outward oriented and close the cell") {
   std::mt19937_64 rng(3);
   const Config<3> c = random_config<3>(rng, 300, Box<3>{Vec3(0, 0, 0), Vec3(1, 1, 1)}, 0.3);
   PowerDiagram3 d;
-  d.compute(c.sites, c.weights, Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)));
+  d.compute(c.positions, c.weights, Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)));
   for (int i = 0; i < d.size(); ++i) {
     const CellView<3> cell = d.cell(i);
     if (cell.empty) continue;
@@ -368,8 +365,8 @@ void check_threads_identical(int n) {
   Box<D> box{Vec<D>::Zero(), Vec<D>::Ones()};
   const Config<D> c = random_config<D>(rng, n, box, 0.3);
   PowerDiagram<D> one, two;
-  one.compute(c.sites, c.weights, Domain<D>::box(box.lo, box.hi), DiagramOptions{1, 2.0});
-  two.compute(c.sites, c.weights, Domain<D>::box(box.lo, box.hi), DiagramOptions{2, 2.0});
+  one.compute(c.positions, c.weights, Domain<D>::box(box.lo, box.hi), DiagramOptions{1, 2.0});
+  two.compute(c.positions, c.weights, Domain<D>::box(box.lo, box.hi), DiagramOptions{2, 2.0});
   for (int i = 0; i < n; ++i) {
     const CellView<D> a = one.cell(i), b = two.cell(i);
     REQUIRE(a.vertex_count == b.vertex_count);
@@ -429,21 +426,21 @@ TEST_CASE("domain specs parse strictly") {
   CHECK(domain_spec_dimension("box:0,1,0,1") == 2);
   CHECK(domain_spec_dimension("box:0,1,0,1,0,1") == 3);
   CHECK(domain_spec_dimension("ball:0,0,0,1") == 3);
-  CHECK(parse_domain2("box:-1,1,-1,1").measure() == doctest::Approx(4.0));
-  CHECK(parse_domain3("box:0,1,0,2,0,3").measure() == doctest::Approx(6.0));
+  CHECK(parse_domain<2>("box:-1,1,-1,1").measure() == doctest::Approx(4.0));
+  CHECK(parse_domain<3>("box:0,1,0,2,0,3").measure() == doctest::Approx(6.0));
   const double pi = std::acos(-1.0);
-  CHECK(parse_domain2("disk:0,0,2,100").measure() == doctest::Approx(0.5 * 100 * 4 * std::sin(2 * pi / 100)));
-  CHECK_THROWS_AS(parse_domain2("sphere:0,0,1"), std::invalid_argument);
-  CHECK_THROWS_AS(parse_domain2("box:0,1,a,1"), std::invalid_argument);
-  CHECK_THROWS_AS(parse_domain2("box:0,1,0"), std::invalid_argument);
-  CHECK_THROWS_AS(parse_domain2("box:0,1,0,1,"), std::invalid_argument);
-  CHECK_THROWS_AS(parse_domain2("disk:0,0,1,2.5"), std::invalid_argument);
-  CHECK_THROWS_AS(parse_domain2("box0,1,0,1"), std::invalid_argument);
-  CHECK_THROWS_AS(parse_domain3("ball:0,0,0,1,9"), std::invalid_argument);
-  CHECK_THROWS_AS(parse_domain3("disk:0,0,1"), std::invalid_argument);
-  CHECK_THROWS_AS(parse_domain2("box:0,1,nan,1"), std::invalid_argument);
+  CHECK(parse_domain<2>("disk:0,0,2,100").measure() == doctest::Approx(0.5 * 100 * 4 * std::sin(2 * pi / 100)));
+  CHECK_THROWS_AS(parse_domain<2>("sphere:0,0,1"), std::invalid_argument);
+  CHECK_THROWS_AS(parse_domain<2>("box:0,1,a,1"), std::invalid_argument);
+  CHECK_THROWS_AS(parse_domain<2>("box:0,1,0"), std::invalid_argument);
+  CHECK_THROWS_AS(parse_domain<2>("box:0,1,0,1,"), std::invalid_argument);
+  CHECK_THROWS_AS(parse_domain<2>("disk:0,0,1,2.5"), std::invalid_argument);
+  CHECK_THROWS_AS(parse_domain<2>("box0,1,0,1"), std::invalid_argument);
+  CHECK_THROWS_AS(parse_domain<3>("ball:0,0,0,1,9"), std::invalid_argument);
+  CHECK_THROWS_AS(parse_domain<3>("disk:0,0,1"), std::invalid_argument);
+  CHECK_THROWS_AS(parse_domain<2>("box:0,1,nan,1"), std::invalid_argument);
   try {
-    parse_domain2("box:0,1,x,1");
+    parse_domain<2>("box:0,1,x,1");
   } catch (const std::invalid_argument& e) {
     CHECK(std::string(e.what()).find("\"x\" is not a finite number") != std::string::npos);
   }
@@ -486,9 +483,9 @@ TEST_CASE("restricted cells on an L-shape and a square with two holes match the 
     const Config<2> b = random_config<2>(rng, n, holes.bounding_box(), weighted ? 0.8 : 0.0, 0.05);
     compare_with_oracle<2>(b, holes, "square with two holes");
     PowerDiagram2 diagram;
-    diagram.compute(a.sites, a.weights, l_shape);
+    diagram.compute(a.positions, a.weights, l_shape);
     CHECK(std::abs(boundary_measure<2>(diagram) - 8) < 1e-12);
-    diagram.compute(b.sites, b.weights, holes);
+    diagram.compute(b.positions, b.weights, holes);
     const double perimeter = 4 + (0.2 + 2 * std::sqrt(0.1 * 0.1 + 0.2 * 0.2)) + 2 * (0.3 + 0.2);
     CHECK(std::abs(boundary_measure<2>(diagram) - perimeter) < 1e-12);
   }
@@ -499,26 +496,26 @@ TEST_CASE("restricted cells on lattices whose bisectors run along the pieces' in
   // along the interfaces of the pieces (degenerate on purpose).
   const Domain2 l_shape = polygon_file_domain(data("l_shape.polygon"));
   Config<2> a{Points<2>(2, 64), Eigen::VectorXd::Zero(64)};
-  for (int i = 0; i < 64; ++i) a.sites.col(i) = Vec2(-0.875 + 0.25 * (i % 8), -0.875 + 0.25 * (i / 8));
+  for (int i = 0; i < 64; ++i) a.positions.col(i) = Vec2(-0.875 + 0.25 * (i % 8), -0.875 + 0.25 * (i / 8));
   compare_with_oracle<2>(a, l_shape, "lattice on the L-shape");
   Config<2> b{Points<2>(2, 25), Eigen::VectorXd::Zero(25)};
-  for (int i = 0; i < 25; ++i) b.sites.col(i) = Vec2(-1 + 0.5 * (i % 5), -1 + 0.5 * (i / 5));  // on the corner
+  for (int i = 0; i < 25; ++i) b.positions.col(i) = Vec2(-1 + 0.5 * (i % 5), -1 + 0.5 * (i / 5));  // on the corner
   compare_with_oracle<2>(b, l_shape, "lattice through the reflex corner");
-  const Domain3 block = mesh_file_domain3(data("lblock.msh"));
+  const Domain3 block = mesh_file_domain<3>(data("lblock.msh"));
   Config<3> c{Points<3>(3, 32), Eigen::VectorXd::Zero(32)};
-  for (int i = 0; i < 32; ++i) c.sites.col(i) = Vec3(0.25 + 0.5 * (i % 4), 0.25 + 0.5 * ((i / 4) % 4), 0.25 + 0.5 * (i / 16));
+  for (int i = 0; i < 32; ++i) c.positions.col(i) = Vec3(0.25 + 0.5 * (i % 4), 0.25 + 0.5 * ((i / 4) % 4), 0.25 + 0.5 * (i / 16));
   compare_with_oracle<3>(c, block, "lattice in the tetrahedral L-block");
 }
 
 TEST_CASE("restricted cells on triangle and non-convex tetrahedral meshes match the brute-force oracle") {
   std::mt19937_64 rng(7);
-  const Domain2 triangles = mesh_file_domain2(data("square_two_holes.msh"));
+  const Domain2 triangles = mesh_file_domain<2>(data("square_two_holes.msh"));
   CHECK(triangles.pieces().size() > 50);
   for (int round = 0; round < 2; ++round) {
     const Config<2> c = random_config<2>(rng, 40, triangles.bounding_box(), round ? 0.8 : 0.0);
     compare_with_oracle<2>(c, triangles, "triangle mesh");
   }
-  const Domain3 block = mesh_file_domain3(data("lblock.msh"));
+  const Domain3 block = mesh_file_domain<3>(data("lblock.msh"));
   CHECK(std::abs(block.measure() - 3) < 1e-12);  // [0,2]x[0,1]x[0,1] and [1,2]x[1,2]x[0,1]
   for (int round = 0; round < 2; ++round) {
     const Config<3> c = random_config<3>(rng, 30, block.bounding_box(), round ? 0.8 : 0.0);
@@ -527,7 +524,7 @@ TEST_CASE("restricted cells on triangle and non-convex tetrahedral meshes match 
   // Cells wholly inside the domain keep one part; straddling ones may have more.
   const Config<3> c = random_config<3>(rng, 200, block.bounding_box(), 0.0);
   PowerDiagram3 diagram;
-  diagram.compute(c.sites, c.weights, block);
+  diagram.compute(c.positions, c.weights, block);
   int multi = 0;
   for (int i = 0; i < diagram.size(); ++i) multi += diagram.cell(i).part_count > 1;
   CHECK(multi > 0);
@@ -543,9 +540,9 @@ TEST_CASE("a convex region as many pieces gives the cells of the single piece") 
   std::mt19937_64 rng(3);
   const Config<2> c = random_config<2>(rng, 50, square.pieces()[0].box, 0.5);
   PowerDiagram2 a, b, d;
-  a.compute(c.sites, c.weights, square);
-  b.compute(c.sites, c.weights, two);
-  d.compute(c.sites, c.weights, four);
+  a.compute(c.positions, c.weights, square);
+  b.compute(c.positions, c.weights, two);
+  d.compute(c.positions, c.weights, four);
   for (int i = 0; i < 50; ++i) {
     CHECK(std::abs(a.cell(i).measure - b.cell(i).measure) < 1e-14);
     CHECK(std::abs(a.cell(i).measure - d.cell(i).measure) < 1e-14);
@@ -566,12 +563,12 @@ TEST_CASE("a convex region as many pieces gives the cells of the single piece") 
 }
 
 TEST_CASE("1 and 2 threads give identical restricted diagrams") {
-  const Domain3 block = mesh_file_domain3(data("lblock.msh"));
+  const Domain3 block = mesh_file_domain<3>(data("lblock.msh"));
   std::mt19937_64 rng(9);
   const Config<3> c = random_config<3>(rng, 300, block.bounding_box(), 0.5);
   PowerDiagram3 one, two;
-  one.compute(c.sites, c.weights, block, DiagramOptions{1, 2.0});
-  two.compute(c.sites, c.weights, block, DiagramOptions{2, 2.0});
+  one.compute(c.positions, c.weights, block, DiagramOptions{1, 2.0});
+  two.compute(c.positions, c.weights, block, DiagramOptions{2, 2.0});
   for (int i = 0; i < 300; ++i) {
     const CellView<3> a = one.cell(i), b = two.cell(i);
     REQUIRE(a.facet_count == b.facet_count);
@@ -612,8 +609,8 @@ TEST_CASE("tetrahedra merged into convex pieces: the same domain and the same ce
     // (tags) adding up to the mesh's surface area.
     const Config<3> c = random_config<3>(rng, 200, box, 0.5);
     PowerDiagram3 a, b;
-    a.compute(c.sites, c.weights, tets);
-    b.compute(c.sites, c.weights, merged);
+    a.compute(c.positions, c.weights, tets);
+    b.compute(c.positions, c.weights, merged);
     for (int i = 0; i < 200; ++i) {
       CHECK(a.cell(i).measure == doctest::Approx(b.cell(i).measure).epsilon(1e-10));
       if (!a.cell(i).empty) CHECK((a.cell(i).centroid - b.cell(i).centroid).norm() < 1e-10 * box.hi.maxCoeff());

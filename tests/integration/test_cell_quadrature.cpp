@@ -49,7 +49,7 @@ TEST_CASE("cell quadrature: 2D cells' points integrate the L-shape's moments to 
   const Domain2 l_shape = polygon_file_domain(test::data("l_shape.polygon"));
   const auto sites = test::jittered<2>(7, -1, 1, 3);
   PowerDiagram<2> diagram;
-  diagram.compute(sites.sites, sites.weights, l_shape);
+  diagram.compute(sites, l_shape);
   int parts = 0;
   for (int i = 0; i < diagram.size(); ++i) parts = std::max(parts, diagram.cell(i).part_count);
   CHECK(parts >= 2);  // the notch splits some cell
@@ -82,6 +82,6 @@ TEST_CASE("cell quadrature: 2D cells' points integrate the L-shape's moments to 
 TEST_CASE("cell quadrature: 3D cells' points integrate the cube's moments to degree 4") {
   const auto sites = test::jittered<3>(4, -1, 1, 5);
   PowerDiagram<3> diagram;
-  diagram.compute(sites.sites, sites.weights, Domain3::box(Vec3::Constant(-1), Vec3::Constant(1)));
+  diagram.compute(sites, Domain3::box(Vec3::Constant(-1), Vec3::Constant(1)));
   check_moments<3>(diagram, 4, [](const int* p) { return box_moment(p, 3, -1, 1); });
 }

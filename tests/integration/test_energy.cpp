@@ -20,7 +20,6 @@
 
 using namespace opd;
 using opd::test::jittered;
-using opd::test::WeightedSites;
 
 namespace {
 
@@ -124,7 +123,7 @@ EnergyResult<D> energy_of(const WeightedSites<D>& c, const Domain<D>& domain, co
   EnergyOptions o;
   o.quadrature_degree = degree;
   o.threads = threads;
-  return opd_energy<D>(c.sites, c.weights, domain, f, rho, o);
+  return opd_energy<D>(WeightedSites<D>(c.positions, c.weights), domain, f, rho, o);
 }
 
 }  // namespace
@@ -165,9 +164,9 @@ TEST_CASE("closed forms on a single unit square / cube cell") {
   const auto xy = field([](double x, double y, double) { return x * y; });
   const auto x2y2 = field([](double x, double y, double) { return x * x * y * y; });
   WeightedSites<2> one2{Points<2>(2, 1), Eigen::VectorXd::Zero(1)};
-  one2.sites << 0.3, 0.6;
+  one2.positions << 0.3, 0.6;
   WeightedSites<3> one3{Points<3>(3, 1), Eigen::VectorXd::Zero(1)};
-  one3.sites << 0.3, 0.6, 0.2;
+  one3.positions << 0.3, 0.6, 0.2;
   CHECK(energy_of<2>(one2, cube<2>(0, 1), x2, nullptr, 4).energy == doctest::Approx(e_x2).epsilon(1e-13));
   CHECK(energy_of<2>(one2, cube<2>(0, 1), xy, nullptr, 4).energy == doctest::Approx(e_xy).epsilon(1e-13));
   CHECK(energy_of<2>(one2, cube<2>(0, 1), x2y2, nullptr, 8).energy == doctest::Approx(e_x2y2).epsilon(1e-13));
@@ -186,7 +185,7 @@ TEST_CASE("agrees with an independent refined quadrature for non-polynomial f") 
   const auto radial = field([](double x, double y, double z) { return std::sqrt(x * x + y * y + z * z); });
   const WeightedSites<2> c2 = jittered<2>(6, -1, 1, 3);
   PowerDiagram2 d2;
-  d2.compute(c2.sites, c2.weights, cube<2>(-1, 1));
+  d2.compute(c2.positions, c2.weights, cube<2>(-1, 1));
   const double ref2 = reference_energy<2>(d2, [&](double x, double y, double z) { return sincos.value(x, y, z); }, 24);
   CHECK(energy_of<2>(c2, cube<2>(-1, 1), sincos, nullptr, 20).energy == doctest::Approx(ref2).epsilon(1e-9));
   // The default degree is only approximate here, so the comparison can fail.
@@ -195,7 +194,7 @@ TEST_CASE("agrees with an independent refined quadrature for non-polynomial f") 
   // sqrt(x^2+y^2+z^2) on [0.2, 1.2]^3 (smooth there), and sin*cos in 3D.
   const WeightedSites<3> c3 = jittered<3>(3, 0.2, 1.2, 4);
   PowerDiagram3 d3;
-  d3.compute(c3.sites, c3.weights, cube<3>(0.2, 1.2));
+  d3.compute(c3.positions, c3.weights, cube<3>(0.2, 1.2));
   const double ref3 = reference_energy<3>(d3, [&](double x, double y, double z) { return radial.value(x, y, z); }, 14);
   CHECK(energy_of<3>(c3, cube<3>(0.2, 1.2), radial, nullptr, 14).energy == doctest::Approx(ref3).epsilon(1e-9));
   const double ref3s = reference_energy<3>(d3, [&](double x, double y, double z) { return sincos.value(x, y, z); }, 14);
@@ -208,12 +207,12 @@ namespace {
 template <int D>
 void check_gradient(WeightedSites<D> c, const Domain<D>& domain, const ScalarField& f, const ScalarField* rho, int degree) {
   const EnergyResult<D> exact = energy_of<D>(c, domain, f, rho, degree);
-  const int n = int(c.sites.cols());
+  const int n = int(c.positions.cols());
   Eigen::VectorXd analytic(n * (D + 1)), numeric(n * (D + 1));
   const double h = 1e-6;
   for (int i = 0; i < n; ++i)
     for (int a = 0; a <= D; ++a) {
-      double& v = a < D ? c.sites(a, i) : c.weights[i];
+      double& v = a < D ? c.positions(a, i) : c.weights[i];
       const double scale = a < D ? 1.0 : 0.1;
       const double saved = v;
       v = saved + h * scale;
@@ -272,9 +271,9 @@ TEST_CASE("gradient matches central finite differences on non-convex domains") {
   const Domain2 holes = polygon_file_domain(data + "/square_two_holes.polygon");
   check_gradient<2>(jittered<2>(5, 0, 1, 22), holes, *sincos, nullptr, 10);
   // The tetrahedral L-block [0,2]x[0,1]x[0,1] + [1,2]x[1,2]x[0,1].
-  const Domain3 block = mesh_file_domain3(data + "/lblock.msh");
+  const Domain3 block = mesh_file_domain<3>(data + "/lblock.msh");
   WeightedSites<3> c = jittered<3>(3, 0, 2, 23);
-  for (int i = 0; i < c.sites.cols(); ++i) c.sites(2, i) *= 0.5;
+  for (int i = 0; i < c.positions.cols(); ++i) c.positions(2, i) *= 0.5;
   check_gradient<3>(c, block, *fig15, nullptr, 4);
 }
 
@@ -309,7 +308,7 @@ TEST_CASE("a sliver cell gets the best fit in its own dimension") {
   const double eps = 1e-9;
   const Domain2 strip = Domain2::box(Vec2(0, 0), Vec2(1, eps));
   WeightedSites<2> one{Points<2>(2, 1), Eigen::VectorXd::Zero(1)};
-  one.sites << 0.4, 0.5 * eps;
+  one.positions << 0.4, 0.5 * eps;
   const auto x2 = field([](double x, double, double) { return x * x; });
   const auto r = energy_of<2>(one, strip, x2, nullptr, 4);
   CHECK(std::isfinite(r.energy));
@@ -354,12 +353,12 @@ void check_reuse(WeightedSites<D> c, const Domain<D>& domain, const ScalarField&
   EnergyOptions options;
   for (int step = 0; step < 20; ++step) {
     CAPTURE(step);
-    for (int i = 0; i < c.sites.cols(); ++i)
+    for (int i = 0; i < c.positions.cols(); ++i)
       for (int a = 0; a < D; ++a)
-        c.sites(a, i) = std::clamp(c.sites(a, i) + step_size * jitter(rng), box.lo[a], box.hi[a]);
-    reused.compute(c.sites, c.weights, domain);
-    evaluator.evaluate(reused, c.sites, f, nullptr, options, result);
-    const EnergyResult<D> fresh = opd_energy<D>(c.sites, c.weights, domain, f, nullptr, options);
+        c.positions(a, i) = std::clamp(c.positions(a, i) + step_size * jitter(rng), box.lo[a], box.hi[a]);
+    reused.compute(c.positions, c.weights, domain);
+    evaluator.evaluate(reused, c.positions, f, nullptr, options, result);
+    const EnergyResult<D> fresh = opd_energy<D>(WeightedSites<D>(c.positions, c.weights), domain, f, nullptr, options);
     CHECK(std::abs(result.energy - fresh.energy) <= 1e-12 * fresh.energy);
     CHECK((result.position_gradient - fresh.position_gradient).cwiseAbs().maxCoeff() <=
           1e-9 * fresh.position_gradient.cwiseAbs().maxCoeff());
@@ -373,8 +372,8 @@ TEST_CASE("the energy of given sites does not depend on what the diagram held be
   check_reuse<3>(jittered<3>(4, -1, 1, 32, 0.3), cube<3>(-1, 1), wavy, 0.05);
   check_reuse<3>(jittered<3>(4, -1, 1, 33, 0.3), ball_domain(Vec3(0, 0, 0), 1, 1), wavy, 0.05);
   WeightedSites<3> c = jittered<3>(4, 0, 2, 34, 0.3);
-  for (int i = 0; i < c.sites.cols(); ++i) c.sites(2, i) *= 0.5;
-  check_reuse<3>(c, mesh_file_domain3(std::string(OPD_TEST_DATA) + "/lblock.msh"), wavy, 0.03);
+  for (int i = 0; i < c.positions.cols(); ++i) c.positions(2, i) *= 0.5;
+  check_reuse<3>(c, mesh_file_domain<3>(std::string(OPD_TEST_DATA) + "/lblock.msh"), wavy, 0.03);
 }
 
 TEST_CASE("bad fields and options give clear errors") {
@@ -468,7 +467,7 @@ void check_mapped(const WeightedSites<D>& c, const Domain<D>& domain, const Scal
   const double scale = std::max(a.position_gradient.cwiseAbs().maxCoeff(), a.weight_gradient.cwiseAbs().maxCoeff());
   CHECK((b.position_gradient - a.position_gradient).cwiseAbs().maxCoeff() <= 1e-10 * scale);
   CHECK((b.weight_gradient - a.weight_gradient).cwiseAbs().maxCoeff() <= 1e-10 * scale);
-  for (int i = 0; i < int(c.sites.cols()); ++i) {
+  for (int i = 0; i < int(c.positions.cols()); ++i) {
     CHECK(b.cell_energy[i] == doctest::Approx(a.cell_energy[i]).epsilon(1e-10).scale(1e-12 * a.energy));
     // The same affine function of y: compare at the cell's centre and one step along each axis.
     const LinearFit<D>& p = a.fit[i];
@@ -495,7 +494,7 @@ TEST_CASE("a field declared as g(B y) integrates as g at mapped points: the ener
                   *sincos, &smooth_rho);
   check_mapped<3>(jittered<3>(4, -1, 1, 53), cube<3>(-1, 1), *fig15, nullptr);
   check_mapped<3>(jittered<3>(4, -1, 1, 54), cube<3>(-1, 1), *cubic3, &smooth_rho);
-  check_mapped<3>(jittered<3>(3, 0, 1, 55), mesh_file_domain3(std::string(OPD_TEST_DATA) + "/lblock.msh"), *fig15,
+  check_mapped<3>(jittered<3>(3, 0, 1, 55), mesh_file_domain<3>(std::string(OPD_TEST_DATA) + "/lblock.msh"), *fig15,
                   nullptr);
   // A density that is not declared (or of another map) takes the pointwise path for both.
   const Preimage rho_pointwise(smooth_rho, frame_map(3), false);

@@ -14,7 +14,7 @@ using namespace opd;
 
 TEST_CASE("reference energy: x^4 on one square cell is the closed form, the working rule is not exact") {
   // Best linear fit of x^4 on [0,1]: -1/5 + 4x/5; E = 1/9 - 7/75 = 4/225.
-  const Domain2 square = parse_domain2("box:0,1,0,1");
+  const Domain2 square = parse_domain<2>("box:0,1,0,1");
   Points<2> site(2, 1);
   site << 0.5, 0.5;
   PowerDiagram2 diagram;
@@ -40,9 +40,9 @@ void check_against_finer_rule(const char* domain_spec, const char* f_spec, const
     for (int a = 0; a < D; ++a) sites(a, i) = u(rng);
   Domain<D> domain;
   if constexpr (D == 2)
-    domain = parse_domain2(domain_spec);
+    domain = parse_domain<2>(domain_spec);
   else
-    domain = parse_domain3(domain_spec);
+    domain = parse_domain<3>(domain_spec);
   PowerDiagram<D> diagram;
   diagram.compute(sites, Eigen::VectorXd::Zero(n), domain);
   const auto f = make_field(f_spec);

@@ -26,8 +26,8 @@ void check_error(const std::string& name, const std::string& text, int line, con
   std::string message;
   try {
     const SimplexMesh m = read_mesh_file(path);
-    if (m.dimension == 3) mesh_domain3(m, path);
-    else mesh_domain2(m, path);
+    if (m.dimension == 3) mesh_domain<3>(m, path);
+    else mesh_domain<2>(m, path);
   } catch (const std::invalid_argument& e) {
     message = e.what();
   }
@@ -67,9 +67,9 @@ double signed_volume(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d)
 }  // namespace
 
 TEST_CASE("the shipped meshes read in every format, with the same volume") {
-  const Domain3 msh = mesh_file_domain3(data("lblock.msh"));
-  const Domain3 medit = mesh_file_domain3(data("lblock.mesh"));
-  const Domain3 tetgen = mesh_file_domain3(data("lblock_tetgen.ele"));
+  const Domain3 msh = mesh_file_domain<3>(data("lblock.msh"));
+  const Domain3 medit = mesh_file_domain<3>(data("lblock.mesh"));
+  const Domain3 tetgen = mesh_file_domain<3>(data("lblock_tetgen.ele"));
   CHECK(std::abs(msh.measure() - 3) < 1e-12);
   CHECK(std::abs(medit.measure() - 3) < 1e-12);
   CHECK(std::abs(tetgen.measure() - 3) < 1e-12);
@@ -77,16 +77,16 @@ TEST_CASE("the shipped meshes read in every format, with the same volume") {
   CHECK(mesh_file_dimension(data("lblock_tetgen.node")) == 3);
   CHECK(domain_spec_dimension("mesh:" + data("lblock.mesh")) == 3);
   CHECK(domain_spec_dimension("mesh:" + data("square_two_holes.msh")) == 2);
-  const Domain2 holes = parse_domain2("mesh:" + data("square_two_holes.msh"));
+  const Domain2 holes = parse_domain<2>("mesh:" + data("square_two_holes.msh"));
   CHECK(holes.measure() < 1);
   CHECK(holes.measure() > 0.85);
   CHECK(!holes.contains(Vec2(0.3, 0.3)));  // the disk hole
   CHECK(holes.contains(Vec2(0.1, 0.9)));
-  CHECK(parse_domain3("mesh:" + data("lblock.msh")).contains(Vec3(0.5, 0.5, 0.5)));
+  CHECK(parse_domain<3>("mesh:" + data("lblock.msh")).contains(Vec3(0.5, 0.5, 0.5)));
   CHECK(!msh.contains(Vec3(0.5, 1.5, 0.5)));  // the missing quarter
   CHECK(msh.contains(Vec3(1.5, 1.5, 0.5)));
-  CHECK_THROWS_WITH_AS(parse_domain2("mesh:" + data("lblock.msh")), doctest::Contains("3D"), std::invalid_argument);
-  CHECK_THROWS_WITH_AS(parse_domain3("mesh:" + data("square_two_holes.msh")), doctest::Contains("2D"),
+  CHECK_THROWS_WITH_AS(parse_domain<2>("mesh:" + data("lblock.msh")), doctest::Contains("3D"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(parse_domain<3>("mesh:" + data("square_two_holes.msh")), doctest::Contains("2D"),
                        std::invalid_argument);
 }
 
@@ -94,7 +94,7 @@ TEST_CASE("a Gmsh cube: orientation is the mesh's, a negatively oriented mesh is
   const std::string path = write_temp("cube.msh", gmsh_cube());
   const SimplexMesh m = read_mesh_file(path);
   REQUIRE(m.cells.size() == 5);
-  const Domain3 d = mesh_domain3(m, path);
+  const Domain3 d = mesh_domain<3>(m, path);
   CHECK(std::abs(d.measure() - 1) < 1e-14);
   // All five inverted: accepted, flipped.
   std::string all = gmsh_cube();
@@ -102,7 +102,7 @@ TEST_CASE("a Gmsh cube: orientation is the mesh's, a negatively oriented mesh is
   for (auto& c : flipped.cells) std::swap(c[0], c[1]);
   CHECK(signed_volume(flipped.points[flipped.cells[0][0]], flipped.points[flipped.cells[0][1]],
                       flipped.points[flipped.cells[0][2]], flipped.points[flipped.cells[0][3]]) < 0);
-  CHECK(std::abs(mesh_domain3(flipped, path).measure() - 1) < 1e-14);
+  CHECK(std::abs(mesh_domain<3>(flipped, path).measure() - 1) < 1e-14);
   std::remove(path.c_str());
 }
 
@@ -238,8 +238,8 @@ Written write_mesh(const std::string& name, const TestMesh& m, Format format) {
 std::string read_domain(const std::string& path, double& measure) {
   measure = 0;
   try {
-    if (mesh_file_dimension(path) == 2) measure = mesh_file_domain2(path).measure();
-    else measure = mesh_file_domain3(path).measure();
+    if (mesh_file_dimension(path) == 2) measure = mesh_file_domain<2>(path).measure();
+    else measure = mesh_file_domain<3>(path).measure();
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
@@ -365,13 +365,13 @@ TEST_CASE("mesh readers: the shipped meshes pass the overlap checks") {
   // The L bracket (data/bracket.geo): two boxes, 1.2 + 1.2 - 0.3 = 2.1 in volume, less two
   // bolt holes of radius 0.3 and depth 0.5; the mesh's holes are polygons inside
   // the circles, so its volume lies between 2.1 - 0.09 pi and 2.1 - 0.9 * 0.09 pi.
-  const Domain3 bracket = mesh_file_domain3(std::string(OPD_TEST_DATA) + "/../../data/bracket.msh");
+  const Domain3 bracket = mesh_file_domain<3>(std::string(OPD_TEST_DATA) + "/../../data/bracket.msh");
   const double pi = std::acos(-1.0);
   CHECK(bracket.measure() > 2.1 - 0.09 * pi);
   CHECK(bracket.measure() < 2.1 - 0.9 * 0.09 * pi);
   // The L block (3 unit cubes) in all three formats, and the square with two holes.
   for (const char* name : {"lblock.msh", "lblock.mesh", "lblock_tetgen.node"})
-    CHECK(mesh_file_domain3(data(name)).measure() == doctest::Approx(3).epsilon(1e-12));
-  const Domain2 holes = mesh_file_domain2(data("square_two_holes.msh"));
+    CHECK(mesh_file_domain<3>(data(name)).measure() == doctest::Approx(3).epsilon(1e-12));
+  const Domain2 holes = mesh_file_domain<2>(data("square_two_holes.msh"));
   CHECK(holes.measure() > 0.85);
 }

@@ -21,9 +21,9 @@ namespace {
 double seconds_to_parse(const std::string& spec) {
   const auto start = std::chrono::steady_clock::now();
   if (domain_spec_dimension(spec) == 2)
-    (void)parse_domain2(spec);
+    (void)parse_domain<2>(spec);
   else
-    (void)parse_domain3(spec);
+    (void)parse_domain<3>(spec);
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
@@ -47,7 +47,7 @@ TEST_CASE("fuzz_domain_spec: fine disks and balls are refused instead of hanging
   // The finest allowed ones stay quick (generous bounds: sanitizer builds run this too).
   CHECK(seconds_to_parse("disk:0,0,1,1024") < 5.0);
   CHECK(seconds_to_parse("ball:0,0,0,1,3") < 5.0);
-  CHECK(parse_domain3("ball:0,0,0,1,3").measure() == doctest::Approx(4.1527408170930551).epsilon(1e-12));
+  CHECK(parse_domain<3>("ball:0,0,0,1,3").measure() == doctest::Approx(4.1527408170930551).epsilon(1e-12));
 }
 
 TEST_CASE("fuzz_domain_spec: domains whose measure or precision is lost are refused") {
@@ -57,21 +57,21 @@ TEST_CASE("fuzz_domain_spec: domains whose measure or precision is lost are refu
   CHECK(message_of("box:0,1e200,0,1e200,0,1e200").find("not a positive finite number") != std::string::npos);
   // A box of measure 1 but extents 1e-300 and 1e300.
   CHECK(message_of("box:0,1e-300,00,1e300").find("too flat") != std::string::npos);
-  CHECK(parse_domain2("box:0,1e-6,0,1e5").measure() == doctest::Approx(0.1));
+  CHECK(parse_domain<2>("box:0,1e-6,0,1e5").measure() == doctest::Approx(0.1));
   // A ball of radius 1 centred at 1e11: its cells summed to the domain's measure only
   // within 4e-6. Now refused with the remedy; 1e6 away still works to ~1e-11.
   CHECK(message_of("ball:099999999999,101,1,01,0").find("too small for its distance from the origin") !=
         std::string::npos);
   CHECK(message_of("disk:1e8,0,1").find("too small for its distance from the origin") != std::string::npos);
-  CHECK_THROWS_AS(parse_domain2("disk:1e11,0,1"), std::invalid_argument);
+  CHECK_THROWS_AS(parse_domain<2>("disk:1e11,0,1"), std::invalid_argument);
   // 1e8 away at level 1: refused before any clipping (the clipper's assertion
   // "dual triangulation is not closed" fired on the way to the check above).
   CHECK(message_of("ball:99100000,9999101,1,01,1").find("too small for its distance from the origin") !=
         std::string::npos);
-  CHECK(parse_domain3("ball:1e6,0,0,1,0").measure() > 2.5);
-  CHECK(parse_domain2("disk:1e6,0,1").measure() > 3.1);
+  CHECK(parse_domain<3>("ball:1e6,0,0,1,0").measure() > 2.5);
+  CHECK(parse_domain<2>("disk:1e6,0,1").measure() > 3.1);
   // Boxes keep full precision anywhere (no absolute half-spaces).
-  CHECK(parse_domain2("box:1e15,1000000000000001,0,1").measure() == 1.0);
+  CHECK(parse_domain<2>("box:1e15,1000000000000001,0,1").measure() == 1.0);
 }
 
 TEST_CASE("fuzz_mesh_reader: a huge announced node count fails on the missing nodes, allocating nothing") {

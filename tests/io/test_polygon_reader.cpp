@@ -52,7 +52,7 @@ TEST_CASE("polygon files: loops, keywords, comments, closed loops, a convex loop
   CHECK(!d.contains(Vec2(5, 1)));
   const std::string convex = write_temp("convex.polygon", "0 0\n1 0\n1 1\n0 1\n");
   CHECK(polygon_file_domain(convex).is_convex());
-  CHECK(parse_domain2("polygon:" + convex).is_convex());
+  CHECK(parse_domain<2>("polygon:" + convex).is_convex());
   CHECK(domain_spec_dimension("polygon:" + path) == 2);
   std::remove(path.c_str());
   std::remove(convex.c_str());
@@ -81,7 +81,7 @@ TEST_CASE("malformed polygons: a clear error naming the file and the line") {
   check_error("# nothing\n", 1, "no vertex");
   CHECK_THROWS_WITH_AS(read_polygon_file("/nonexistent/x.polygon"), doctest::Contains("cannot open"),
                        std::invalid_argument);
-  CHECK_THROWS_WITH_AS(parse_domain2("polygon:"), doctest::Contains("no file name"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(parse_domain<2>("polygon:"), doctest::Contains("no file name"), std::invalid_argument);
 }
 
 TEST_CASE("an edge of slope 1e-9 is not an axis-aligned face (fuzz_polygon_reader)") {

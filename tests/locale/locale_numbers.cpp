@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   check(std::strtod("0.5", nullptr) == 0.0 && std::strtod("0,5", nullptr) == 0.5,
         "strtod follows the comma-decimal locale (the hazard is real)");
   try {
-    const opd::Domain2 box = opd::parse_domain2("box:-0.5,0.5,-1.25,1.25");
+    const opd::Domain2 box = opd::parse_domain<2>("box:-0.5,0.5,-1.25,1.25");
     check(box.measure() == 2.5, "domain spec box:-0.5,0.5,-1.25,1.25 has measure 2.5");
   } catch (const std::exception& e) {
     check(false, std::string("domain spec: ") + e.what());
@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
     const std::string path = dir + "/square.mesh";
     std::ofstream(path) << "MeshVersionFormatted 1\nDimension 3\nVertices\n4\n0 0 0 0\n0.5 0 0 0\n0.5 0.5 0 0\n0 0.5 0 0\n"
                            "Triangles\n2\n1 2 3 0\n1 3 4 0\nEnd\n";
-    const opd::Domain2 d = opd::mesh_file_domain2(path);
+    const opd::Domain2 d = opd::mesh_file_domain<2>(path);
     check(std::abs(d.measure() - 0.25) < 1e-15, "Medit mesh with decimals has area 0.25");
   } catch (const std::exception& e) {
     check(false, std::string("mesh file: ") + e.what());

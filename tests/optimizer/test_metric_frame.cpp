@@ -159,8 +159,8 @@ void check_same_diagram(const Domain<D>& domain, const MetricFrame<D>& frame, co
   const FieldInFrame<D> g(*f, frame);
   EnergyOptions exact;
   exact.quadrature_degree = 6;
-  const EnergyResult<D> ex = opd_energy<D>(p, wx, domain, *f, nullptr, exact);
-  const EnergyResult<D> ey = opd_energy<D>(q, w, framed, g, nullptr, exact);
+  const EnergyResult<D> ex = opd_energy<D>(WeightedSites<D>(p, wx), domain, *f, nullptr, exact);
+  const EnergyResult<D> ey = opd_energy<D>(WeightedSites<D>(q, w), framed, g, nullptr, exact);
   CHECK(ex.energy == doctest::Approx(ey.energy).epsilon(1e-9));
 }
 
@@ -173,7 +173,7 @@ TEST_CASE("a diagram in a frame is the same diagram: convex and non-convex domai
   check_same_diagram<2>(polygon_file_domain(std::string(OPD_TEST_DATA) + "/l_shape.polygon"), frame2, "cubic2", 300);
   check_same_diagram<2>(polygon_file_domain(std::string(OPD_TEST_DATA) + "/square_two_holes.polygon"), frame2,
                         "cubic2", 300);
-  check_same_diagram<2>(mesh_file_domain2(std::string(OPD_TEST_DATA) + "/square_two_holes.msh"), frame2, "cubic2",
+  check_same_diagram<2>(mesh_file_domain<2>(std::string(OPD_TEST_DATA) + "/square_two_holes.msh"), frame2, "cubic2",
                         200);
   // A diagonal frame keeps axis-aligned faces axis-aligned: they must stay
   // box faces with their tags (interior faces between pieces of the L).
@@ -184,7 +184,7 @@ TEST_CASE("a diagram in a frame is the same diagram: convex and non-convex domai
   const MetricFrame<3> frame3 = skew_frame<3>();
   CHECK(frame3.B.determinant() == doctest::Approx(1).epsilon(1e-14));
   check_same_diagram<3>(Domain3::box(Vec3(-1, -2, 0), Vec3(3, 1, 1)), frame3, "cubic3", 150);
-  check_same_diagram<3>(mesh_file_domain3(std::string(OPD_TEST_DATA) + "/lblock.msh"), frame3, "cubic3", 150);
+  check_same_diagram<3>(mesh_file_domain<3>(std::string(OPD_TEST_DATA) + "/lblock.msh"), frame3, "cubic3", 150);
 }
 
 TEST_CASE("a bad value of f met in the frame is reported where it is in the user's coordinates") {

@@ -97,8 +97,8 @@ TEST_CASE("the metric start of a non-convex f follows |H|: no empty cell, below 
   const auto f = make_field("x^3+y^3");  // |H| = diag(6|x|, 6|y|): flat along the axes
   MesherOptions o;
   o.n_sites = 150;
-  o.position_iterations = 0;
-  o.weight_iterations = 0;
+  o.mcm.position_iterations = 0;
+  o.mcm.weight_iterations = 0;
   o.polish = false;
   o.init = Init::metric;
   const MeshResult<2> metric = optimal_power_diagram<2>(square, *f, nullptr, o);

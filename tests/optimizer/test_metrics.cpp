@@ -51,7 +51,7 @@ TEST_CASE("approximation errors: OPD best fit and OVT tangent planes on one cell
   PowerDiagram2 d;
   d.compute(one, Eigen::VectorXd(), square);
   const FormulaField x2("x^2");
-  const auto r = opd_energy<2>(one, Eigen::VectorXd(), square, x2, nullptr);
+  const auto r = opd_energy<2>(WeightedSites<2>(one, Eigen::VectorXd()), square, x2, nullptr);
   const ApproximationErrors e = opd_errors<2>(d, r.fit, x2, nullptr);
   // L2^2 is the OPD energy 1/180. L1 = integral |x^2 - x + 1/6|: with u = x - 1/2
   // and s^2 = 1/12 the residual is u^2 - s^2, so L1 = 2 * (4/3) s^3 = 1/(9 sqrt 3);

@@ -32,7 +32,7 @@ double hexagonal_reference(int n, const ScalarField& f) {
       p.emplace_back(-1 + (col + 0.25 + 0.5 * (row % 2)) * a, -1 + (row + 0.5) * a * std::sqrt(0.75));
   Points<2> x(2, p.size());
   for (std::size_t i = 0; i < p.size(); ++i) x.col(i) = p[i];
-  return opd_energy<2>(x, Eigen::VectorXd(), Domain2::box(Vec2(-1, -1), Vec2(1, 1)), f, nullptr).energy *
+  return opd_energy<2>(WeightedSites<2>(x, Eigen::VectorXd()), Domain2::box(Vec2(-1, -1), Vec2(1, 1)), f, nullptr).energy *
          (double(p.size()) / n) * (double(p.size()) / n);  // E ~ n^-2 for this f: rescale to n sites
 }
 
@@ -66,11 +66,11 @@ TEST_CASE("local search lowers the energy from a random start, and never raises 
   const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
   Points<2> x = random_sites<2>(square, 150, 1);
   Eigen::VectorXd w = Eigen::VectorXd::Zero(150);
-  const double start = opd_energy<2>(x, w, square, *f, nullptr).energy;
+  const double start = opd_energy<2>(WeightedSites<2>(x, w), square, *f, nullptr).energy;
   LocalSearchOptions o;
   const LocalSearchResult r = local_search<2>(x, w, square, *f, nullptr, o);
   CHECK(r.energy < 0.5 * start);
-  CHECK(opd_energy<2>(x, w, square, *f, nullptr).energy == doctest::Approx(r.energy).epsilon(1e-12));
+  CHECK(opd_energy<2>(WeightedSites<2>(x, w), square, *f, nullptr).energy == doctest::Approx(r.energy).epsilon(1e-12));
   CHECK(((x.array() >= -1) && (x.array() <= 1)).all());  // kept in the box
   // With weights, from there: lower again (or equal), never higher.
   o.optimize_weights = true;
@@ -80,7 +80,7 @@ TEST_CASE("local search lowers the energy from a random start, and never raises 
   const auto g = make_builtin_field("fig15");
   Points<3> x3 = random_sites<3>(cube, 60, 2);
   Eigen::VectorXd w3 = Eigen::VectorXd::Zero(60);
-  const double start3 = opd_energy<3>(x3, w3, cube, *g, nullptr).energy;
+  const double start3 = opd_energy<3>(WeightedSites<3>(x3, w3), cube, *g, nullptr).energy;
   CHECK(local_search<3>(x3, w3, cube, *g, nullptr, LocalSearchOptions{}).energy < 0.8 * start3);
 }
 
@@ -343,8 +343,8 @@ namespace {
 MesherOptions short_schedule(int n_sites, int position_iterations) {
   MesherOptions o;
   o.n_sites = n_sites;
-  o.position_iterations = position_iterations;
-  o.weight_iterations = 2;
+  o.mcm.position_iterations = position_iterations;
+  o.mcm.weight_iterations = 2;
   o.local.max_iterations = 60;
   return o;
 }
@@ -367,12 +367,12 @@ TEST_CASE("the driver: stage energies never rise, deterministic across thread co
     o.init = v.init;
     o.split_axis = v.split;
     std::vector<MeshProgress> trace;
-    o.progress = [&](const MeshProgress& p) {
+    const MeshProgressCallback progress = [&](const MeshProgress& p) {
       trace.push_back(p);
       return true;
     };
-    o.local.energy.threads = 1;
-    const MeshResult<2> one = optimal_power_diagram<2>(square, *f, nullptr, o);
+    o.threads = 1;
+    const MeshResult<2> one = optimal_power_diagram<2>(square, *f, nullptr, o, progress);
     // Accepted MCM steps only: within the MCM stages the current energy never rises.
     for (std::size_t k = 1; k < trace.size(); ++k)
       if (trace[k].stage != "init" && trace[k].stage == trace[k - 1].stage)
@@ -381,23 +381,23 @@ TEST_CASE("the driver: stage energies never rise, deterministic across thread co
     CHECK(one.stages[3].name == "polish");
     for (int k = 1; k < 4; ++k) CHECK(one.stages[k].energy <= one.stages[k - 1].energy);
     // The returned numbers describe the returned sites (a fresh evaluation).
-    const EnergyResult<2> fresh = opd_energy<2>(one.sites, one.weights, square, *f, nullptr);
+    const EnergyResult<2> fresh = opd_energy<2>(one.sites, square, *f, nullptr);
     CHECK(one.n_empty == fresh.n_empty);
     CHECK(fresh.n_empty == 0);
-    CHECK(one.sites.cols() == 80);
+    CHECK(one.sites.size() == 80);
     CHECK(one.energy == doctest::Approx(fresh.energy).epsilon(1e-12));
-    o.local.energy.threads = 2;
+    o.threads = 2;
     const MeshResult<2> two = optimal_power_diagram<2>(square, *f, nullptr, o);
-    CHECK((one.sites - two.sites).cwiseAbs().maxCoeff() == 0);
-    CHECK((one.weights - two.weights).cwiseAbs().maxCoeff() == 0);
+    CHECK((one.sites.positions - two.sites.positions).cwiseAbs().maxCoeff() == 0);
+    CHECK((one.sites.weights - two.sites.weights).cwiseAbs().maxCoeff() == 0);
     CHECK(one.energy == two.energy);
   }
   MesherOptions o;
   o.n_sites = 100;
   o.init = Init::paper;
   int calls = 0;
-  o.progress = [&](const MeshProgress&) { return ++calls < 3; };
-  const MeshResult<2> stopped = optimal_power_diagram<2>(square, *aniso, nullptr, o);
+  const MeshProgressCallback stop_at_third = [&](const MeshProgress&) { return ++calls < 3; };
+  const MeshResult<2> stopped = optimal_power_diagram<2>(square, *aniso, nullptr, o, stop_at_third);
   CHECK(stopped.cancelled);
   CHECK(calls == 3);
   CHECK(std::isfinite(stopped.energy));
@@ -435,10 +435,10 @@ TEST_CASE("losing MCM trials are cut the same way in lockstep and afterwards, wh
   for (const int trials : {2, 3}) {
     if (kSanitized && trials == 3) break;
     MesherOptions o = short_schedule(120, 4);
-    o.mcm_trials = trials;
+    o.mcm.trials = trials;
     std::vector<MeshResult<2>> runs;
     for (const int threads : {1, 2, 3}) {
-      o.local.energy.threads = threads;
+      o.threads = threads;
       runs.push_back(optimal_power_diagram<2>(square, *f, nullptr, o));
     }
     int cuts = 0;
@@ -447,8 +447,8 @@ TEST_CASE("losing MCM trials are cut the same way in lockstep and afterwards, wh
     CHECK(cuts > 0);  // else this test exercises nothing
     for (std::size_t r = 1; r < runs.size(); ++r) {
       CAPTURE(r);
-      CHECK((runs[0].sites - runs[r].sites).cwiseAbs().maxCoeff() == 0);
-      CHECK((runs[0].weights - runs[r].weights).cwiseAbs().maxCoeff() == 0);
+      CHECK((runs[0].sites.positions - runs[r].sites.positions).cwiseAbs().maxCoeff() == 0);
+      CHECK((runs[0].sites.weights - runs[r].sites.weights).cwiseAbs().maxCoeff() == 0);
       REQUIRE(runs[0].stages.size() == runs[r].stages.size());
       for (std::size_t k = 0; k < runs[0].stages.size(); ++k) {
         CHECK(runs[0].stages[k].cut == runs[r].stages[k].cut);
@@ -457,8 +457,8 @@ TEST_CASE("losing MCM trials are cut the same way in lockstep and afterwards, wh
       }
     }
     // Off, nothing is cut.
-    o.local.energy.threads = 2;
-    o.mcm_cut_losers = false;
+    o.threads = 2;
+    o.mcm.cut_losers = false;
     const MeshResult<2> uncut = optimal_power_diagram<2>(square, *f, nullptr, o);
     int uncut_cuts = 0;
     for (const MeshStage& stage : uncut.stages) uncut_cuts += stage.cut;
@@ -470,26 +470,25 @@ TEST_CASE("a NaN of f inside concurrent MCM trials is reported as the field's er
   const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
   MesherOptions o;
   o.n_sites = 60;
-  o.position_iterations = 4;
-  o.weight_iterations = 0;
+  o.mcm.position_iterations = 4;
+  o.mcm.weight_iterations = 0;
   o.metric_frame = false;
   o.local.max_iterations = 40;
-  REQUIRE(o.mcm_trials == 2);
+  REQUIRE(o.mcm.trials == 2);
   // Where the first MCM round ends, counted on a field that never fails.
   FailingField counting(std::numeric_limits<long>::max());
   long round_end = -1;
-  o.progress = [&](const MeshProgress& p) {
+  const MeshProgressCallback find_round_end = [&](const MeshProgress& p) {
     if (p.stage == "positions" && round_end < 0) round_end = counting.calls();
     return true;
   };
-  optimal_power_diagram<2>(square, counting, nullptr, o);
+  optimal_power_diagram<2>(square, counting, nullptr, o, find_round_end);
   REQUIRE(round_end > 4000);
-  o.progress = nullptr;
   for (const int threads : {1, 2}) {
     // Fails well inside the first round's trials (each evaluation calls f
     // twice per cell, 120 times for 60 sites).
     FailingField failing(round_end - 2000);
-    o.local.energy.threads = threads;
+    o.threads = threads;
     CHECK_THROWS_AS(optimal_power_diagram<2>(square, failing, nullptr, o), FieldError);
   }
 }
@@ -501,8 +500,8 @@ TEST_CASE("end to end: x^2 + y^2 reaches the hexagonal lattice's energy, aniso10
   const auto paraboloid = make_builtin_field("x2y2");
   MesherOptions o;
   o.n_sites = 200;
-  o.position_iterations = 5;
-  o.weight_iterations = 2;
+  o.mcm.position_iterations = 5;
+  o.mcm.weight_iterations = 2;
   const MeshResult<2> r = optimal_power_diagram<2>(square, *paraboloid, nullptr, o);
   const double hex = hexagonal_reference(200, *paraboloid);
   MESSAGE("x^2+y^2, n=200: E = " << r.energy << ", hexagonal lattice " << hex);
@@ -539,23 +538,23 @@ TEST_CASE("end to end: x^2 + y^2 reaches the hexagonal lattice's energy, aniso10
 
 TEST_CASE("automatic options: 2D's caps and trial stops, 3D's, and explicit values win") {
   MesherOptions o;
-  CHECK(o.position_iterations == MesherOptions::kAutomatic);
+  CHECK_FALSE(o.mcm.position_iterations.has_value());
   const MesherOptions plane = o.resolved(2), space = o.resolved(3);
-  CHECK(plane.position_iterations == 10);
-  CHECK(plane.weight_iterations == 10);
-  CHECK(plane.mcm_remaining_fraction == 3e-4);
-  CHECK(space.position_iterations == 0);
-  CHECK(space.weight_iterations == 5);
-  CHECK(space.mcm_remaining_fraction == 1e-3);
-  CHECK(plane.resolved(3).weight_iterations == 10);  // resolved once, for good
-  o.position_iterations = 4;
-  o.weight_iterations = 0;
-  o.mcm_remaining_fraction = 0.5;
+  CHECK(plane.mcm.position_iterations == 10);
+  CHECK(plane.mcm.weight_iterations == 10);
+  CHECK(plane.mcm.remaining_fraction == 3e-4);
+  CHECK(space.mcm.position_iterations == 0);
+  CHECK(space.mcm.weight_iterations == 5);
+  CHECK(space.mcm.remaining_fraction == 1e-3);
+  CHECK(plane.resolved(3).mcm.weight_iterations == 10);  // resolved once, for good
+  o.mcm.position_iterations = 4;
+  o.mcm.weight_iterations = 0;
+  o.mcm.remaining_fraction = 0.5;
   for (int dimension : {2, 3}) {
     const MesherOptions r = o.resolved(dimension);
-    CHECK(r.position_iterations == 4);
-    CHECK(r.weight_iterations == 0);
-    CHECK(r.mcm_remaining_fraction == 0.5);
+    CHECK(r.mcm.position_iterations == 4);
+    CHECK(r.mcm.weight_iterations == 0);
+    CHECK(r.mcm.remaining_fraction == 0.5);
   }
   // A 3D run by default: the position stage is there (stage names are a
   // contract of report.json) but does no work.
@@ -564,7 +563,7 @@ TEST_CASE("automatic options: 2D's caps and trial stops, 3D's, and explicit valu
   MesherOptions d;
   d.n_sites = 40;
   d.batches = 4;
-  d.weight_iterations = 1;
+  d.mcm.weight_iterations = 1;
   d.local.max_iterations = 30;
   const MeshResult<3> r = optimal_power_diagram<3>(cube, *f, nullptr, d);
   REQUIRE(r.stages.size() == 4);
@@ -573,7 +572,7 @@ TEST_CASE("automatic options: 2D's caps and trial stops, 3D's, and explicit valu
   CHECK(r.stages[1].accepted + r.stages[1].rejected == 0);
   CHECK(r.stages[1].energy == r.stages[0].energy);
   CHECK(r.stages[2].accepted + r.stages[2].rejected == 1);
-  d.position_iterations = 1;
+  d.mcm.position_iterations = 1;
   const MeshResult<3> with = optimal_power_diagram<3>(cube, *f, nullptr, d);
   CHECK(with.stages[1].accepted + with.stages[1].rejected == 1);
   CHECK(with.stages[1].evaluations > 0);
@@ -590,9 +589,9 @@ TEST_CASE("the result's reference energy is a fresh degree-20 evaluation of its 
     const MeshResult<2> r = optimal_power_diagram<2>(square, *quartic, nullptr, o);
     EnergyOptions e;
     e.gradient = false;
-    const double working = opd_energy<2>(r.sites, r.weights, square, *quartic, nullptr, e).energy;
+    const double working = opd_energy<2>(r.sites, square, *quartic, nullptr, e).energy;
     e.quadrature_degree = 20;
-    const double truth = opd_energy<2>(r.sites, r.weights, square, *quartic, nullptr, e).energy;
+    const double truth = opd_energy<2>(r.sites, square, *quartic, nullptr, e).energy;
     MESSAGE("16x^4+y^4, n=60, frame " << r.frame_stretch << ": working rule " << r.energy << ", reference "
                                         << r.reference_energy);
     CHECK((r.frame_stretch > 1) == frame);
@@ -608,7 +607,7 @@ TEST_CASE("bad mesher options are rejected") {
   o.n_sites = 0;
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
   o = MesherOptions{};
-  o.position_iterations = -2;
+  o.mcm.position_iterations = -2;
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
   o = MesherOptions{};
   o.lambda = -1;
@@ -618,24 +617,24 @@ TEST_CASE("bad mesher options are rejected") {
   o.local.max_iterations = 0;
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
   o = MesherOptions{};
-  o.mcm_remaining_fraction = -0.5;
+  o.mcm.remaining_fraction = -0.5;
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
   o = MesherOptions{};
-  o.mcm_relative_decrease = MesherOptions::kAutomatic;  // not automatic: one value for 2D and 3D
+  o.mcm.relative_decrease = -1;
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
   o = MesherOptions{};
-  o.weight_iterations = -2;
+  o.mcm.weight_iterations = -2;
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
   CHECK_NOTHROW(MesherOptions{}.check());  // every automatic value is valid
   o = MesherOptions{};
   o.local.max_move = 0;
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
   o = MesherOptions{};
-  o.mcm_rejection_shrink = 0;
+  o.mcm.rejection_shrink = 0;
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
-  o.mcm_rejection_shrink = 1.5;
+  o.mcm.rejection_shrink = 1.5;
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
-  o.mcm_rejection_shrink = std::nan("");
+  o.mcm.rejection_shrink = std::nan("");
   CHECK_THROWS_AS(o.check(), std::invalid_argument);
   o = MesherOptions{};
   o.local.remaining_fraction = std::nan("");

@@ -20,18 +20,18 @@ MesherOptions soak_options(int seed, int n_sites, int batches, int position_iter
   o.n_sites = n_sites;
   o.init = Init::metric;
   o.batches = batches;
-  o.position_iterations = position_iterations;
-  o.weight_iterations = weight_iterations;
-  o.max_rejections = 1;
+  o.mcm.position_iterations = position_iterations;
+  o.mcm.weight_iterations = weight_iterations;
+  o.mcm.max_rejections = 1;
   o.local.max_iterations = 12;
-  o.mcm_lbfgs_iterations = 6;
+  o.mcm.lbfgs_iterations = 6;
   o.lloyd_iterations = 5;
   // The MCM schedule of the failing runs: one trial at a time, searches to
   // their cap, no polish.
-  o.mcm_trials = 1;
-  o.mcm_relative_decrease = 0;
-  o.mcm_remaining_fraction = 0;
-  o.mcm_rejection_shrink = 1;
+  o.mcm.trials = 1;
+  o.mcm.relative_decrease = 0;
+  o.mcm.remaining_fraction = 0;
+  o.mcm.rejection_shrink = 1;
   o.polish = false;
   return o;
 }
@@ -44,8 +44,8 @@ void check_no_empty_cell(const Domain2& domain, const std::string& f, const std:
   const MeshResult<2> result = optimal_power_diagram<2>(domain, *field, density.get(), o);
   CHECK(result.n_empty == 0);
   PowerDiagram2 diagram;
-  diagram.compute(result.sites, result.weights, domain);
-  CHECK(diagram.empty_count() == 0);
+  diagram.compute(result.sites.positions, result.sites.weights, domain);
+  CHECK(diagram.n_empty() == 0);
   CHECK(diagram.total_measure() == doctest::Approx(domain.measure()).epsilon(1e-9));
 }
 

@@ -19,10 +19,10 @@ namespace {
 MesherOptions short_schedule(int threads) {
   MesherOptions o;
   o.n_sites = 60;
-  o.position_iterations = 2;
-  o.weight_iterations = 2;
+  o.mcm.position_iterations = 2;
+  o.mcm.weight_iterations = 2;
   o.local.max_iterations = 60;
-  o.local.energy.threads = threads;
+  o.threads = threads;
   return o;
 }
 
@@ -36,30 +36,30 @@ TEST_CASE("a start from given sites is that diagram, through the metric frame to
     const auto f = make_builtin_field(name);
     const MeshResult<2> first = optimal_power_diagram<2>(square, *f, nullptr, short_schedule(1));
     CHECK((std::string(name) == "aniso100") == (first.frame_stretch > 1.05));
-    const EnergyResult<2> start = opd_energy<2>(first.sites, first.weights, square, *f, nullptr);
+    const EnergyResult<2> start = opd_energy<2>(first.sites, square, *f, nullptr);
     REQUIRE(start.n_empty == 0);
     // No stage after the start and no polish: the given diagram comes back, as
     // cells of the same measures (whatever gauge the frame gave its sites).
     MesherOptions none = short_schedule(1);
-    none.position_iterations = none.weight_iterations = 0;
+    none.mcm.position_iterations = none.mcm.weight_iterations = 0;
     none.polish = false;
-    const MeshResult<2> same = optimal_power_diagram<2>(square, *f, nullptr, none, first.sites, first.weights);
+    const MeshResult<2> same = optimal_power_diagram<2>(square, *f, nullptr, none, first.sites);
     REQUIRE(same.stages.size() == 3);
     CHECK(same.stages[0].name == "start");
     CHECK(same.from_start);
     // The start's energy, computed in the frame, is the given diagram's.
     CHECK(same.stages[0].energy == doctest::Approx(start.energy).epsilon(1e-9));
     PowerDiagram2 a, b;
-    a.compute(first.sites, first.weights, square);
-    b.compute(same.sites, same.weights, square);
+    a.compute(first.sites.positions, first.sites.weights, square);
+    b.compute(same.sites.positions, same.sites.weights, square);
     for (int i = 0; i < 60; ++i) CHECK(b.cell(i).measure == doctest::Approx(a.cell(i).measure).epsilon(1e-9));
     // The full schedule from there: accepted steps only, then the polish.
-    const MeshResult<2> better = optimal_power_diagram<2>(square, *f, nullptr, short_schedule(1), first.sites, first.weights);
+    const MeshResult<2> better = optimal_power_diagram<2>(square, *f, nullptr, short_schedule(1), first.sites);
     CHECK(better.stages[0].name == "start");
     CHECK(better.energy <= start.energy * (1 + 1e-12));
     CHECK(better.n_empty == 0);
-    const MeshResult<2> two = optimal_power_diagram<2>(square, *f, nullptr, short_schedule(2), first.sites, first.weights);
-    CHECK((better.sites - two.sites).cwiseAbs().maxCoeff() == 0);
+    const MeshResult<2> two = optimal_power_diagram<2>(square, *f, nullptr, short_schedule(2), first.sites);
+    CHECK((better.sites.positions - two.sites.positions).cwiseAbs().maxCoeff() == 0);
     CHECK(better.energy == two.energy);
   }
 }
@@ -73,12 +73,12 @@ TEST_CASE("a start with empty cells gets them revived, and no weights means zero
   Eigen::VectorXd weights = Eigen::VectorXd::Zero(40);
   weights[2] = -10;
   MesherOptions o = short_schedule(1);
-  o.position_iterations = o.weight_iterations = 0;
+  o.mcm.position_iterations = o.mcm.weight_iterations = 0;
   o.polish = false;
-  const MeshResult<2> r = optimal_power_diagram<2>(square, *f, nullptr, o, sites, weights);
+  const MeshResult<2> r = optimal_power_diagram<2>(square, *f, nullptr, o, WeightedSites<2>(sites, weights));
   CHECK(r.n_empty == 0);
-  CHECK(opd_energy<2>(r.sites, r.weights, square, *f, nullptr).n_empty == 0);
-  const MeshResult<2> zero = optimal_power_diagram<2>(square, *f, nullptr, o, sites, Eigen::VectorXd());
+  CHECK(opd_energy<2>(r.sites, square, *f, nullptr).n_empty == 0);
+  const MeshResult<2> zero = optimal_power_diagram<2>(square, *f, nullptr, o, WeightedSites<2>(sites, Eigen::VectorXd()));
   CHECK(zero.n_empty == 0);
 }
 
@@ -89,7 +89,7 @@ TEST_CASE("bad starts are refused, naming the site") {
   Points<2> sites = opd::test::random_sites<2>(square, 10, 3);
   auto message = [&](const Points<2>& s, const Eigen::VectorXd& w) {
     try {
-      optimal_power_diagram<2>(square, *f, nullptr, o, s, w);
+      optimal_power_diagram<2>(square, *f, nullptr, o, WeightedSites<2>(s, w));
     } catch (const std::invalid_argument& e) {
       return std::string(e.what());
     }

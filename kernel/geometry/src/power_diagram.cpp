@@ -601,14 +601,14 @@ void PowerDiagram<D>::take_hints() {
 }
 
 template <int D>
-int PowerDiagram<D>::empty_count() const {
+int PowerDiagram<D>::n_empty() const {
   int count = 0;
   for (const Info& info : info_) count += info.vertex_count == 0;
   return count;
 }
 
 template <int D>
-int PowerDiagram<D>::degenerate_count() const {
+int PowerDiagram<D>::n_degenerate() const {
   int count = 0;
   for (const Info& info : info_) count += info.degenerate;
   return count;

@@ -286,7 +286,7 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
   });
   throw_first_bad("");
   result.n_cells = n;
-  result.n_empty = diagram.empty_count();
+  result.n_empty = diagram.n_empty();
   result.energy = 0;
   for (int i = 0; i < n; ++i) result.energy += result.cell_energy[i];
   if (!options.gradient) return;
@@ -388,14 +388,13 @@ void EnergyEvaluator<D>::throw_first_bad(const char* where) const {
 }
 
 template <int D>
-EnergyResult<D> opd_energy(const Points<D>& sites, const Eigen::VectorXd& weights,
-                           const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
-                           const EnergyOptions& options) {
+EnergyResult<D> opd_energy(const WeightedSites<D>& sites, const Domain<D>& domain, const ScalarField& f,
+                           const ScalarField* rho, const EnergyOptions& options) {
   PowerDiagram<D> diagram;
-  diagram.compute(sites, weights, domain, DiagramOptions{options.threads, 2.0});
+  diagram.compute(sites, domain, DiagramOptions{options.threads, 2.0});
   EnergyEvaluator<D> evaluator;
   EnergyResult<D> result;
-  evaluator.evaluate(diagram, sites, f, rho, options, result);
+  evaluator.evaluate(diagram, sites.positions, f, rho, options, result);
   return result;
 }
 
@@ -403,9 +402,9 @@ template struct EnergyResult<2>;
 template struct EnergyResult<3>;
 template class EnergyEvaluator<2>;
 template class EnergyEvaluator<3>;
-template EnergyResult<2> opd_energy<2>(const Points<2>&, const Eigen::VectorXd&, const Domain<2>&,
-                                       const ScalarField&, const ScalarField*, const EnergyOptions&);
-template EnergyResult<3> opd_energy<3>(const Points<3>&, const Eigen::VectorXd&, const Domain<3>&,
-                                       const ScalarField&, const ScalarField*, const EnergyOptions&);
+template EnergyResult<2> opd_energy<2>(const WeightedSites<2>&, const Domain<2>&, const ScalarField&,
+                                       const ScalarField*, const EnergyOptions&);
+template EnergyResult<3> opd_energy<3>(const WeightedSites<3>&, const Domain<3>&, const ScalarField&,
+                                       const ScalarField*, const EnergyOptions&);
 
 }  // namespace opd

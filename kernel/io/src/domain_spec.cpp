@@ -84,7 +84,8 @@ int domain_spec_dimension(const std::string& spec) {
                               std::to_string(s.numbers.size()));
 }
 
-Domain2 parse_domain2(const std::string& spec) {
+template <>
+Domain2 parse_domain<2>(const std::string& spec) {
   const Spec s = split_spec(spec);
   Domain2 d;
   try {
@@ -98,7 +99,7 @@ Domain2 parse_domain2(const std::string& spec) {
     } else if (s.kind == "polygon") {
       d = polygon_file_domain(s.file);
     } else if (s.kind == "mesh") {
-      d = mesh_file_domain2(s.file);
+      d = mesh_file_domain<2>(s.file);
     } else {
       throw std::invalid_argument("domain \"" + spec + "\": a " + s.kind + " is not a 2D domain");
     }
@@ -110,7 +111,8 @@ Domain2 parse_domain2(const std::string& spec) {
   return d;
 }
 
-Domain3 parse_domain3(const std::string& spec) {
+template <>
+Domain3 parse_domain<3>(const std::string& spec) {
   const Spec s = split_spec(spec);
   Domain3 d;
   try {
@@ -123,7 +125,7 @@ Domain3 parse_domain3(const std::string& spec) {
       const int level = s.numbers.size() > 4 ? integer_parameter(spec, s.numbers[4], "level") : 2;
       d = ball_domain(Vec3(s.numbers[0], s.numbers[1], s.numbers[2]), s.numbers[3], level);
     } else if (s.kind == "mesh") {
-      d = mesh_file_domain3(s.file);
+      d = mesh_file_domain<3>(s.file);
     } else {
       throw std::invalid_argument("domain \"" + spec + "\": a " + s.kind + " is not a 3D domain");
     }

@@ -26,7 +26,8 @@ SimplexMesh read_mesh_file(const std::string& path) {
 }
 
 int mesh_file_dimension(const std::string& path) { return read_mesh_file(path).dimension; }
-Domain2 mesh_domain2(SimplexMesh mesh, const std::string& name) {
+template <>
+Domain2 mesh_domain<2>(SimplexMesh mesh, const std::string& name) {
   if (mesh.dimension != 2)
     throw std::invalid_argument(name + ": a tetrahedral (3D) mesh where a 2D domain is needed");
   double z_lo = INFINITY, z_hi = -INFINITY, scale = 0;
@@ -47,15 +48,18 @@ Domain2 mesh_domain2(SimplexMesh mesh, const std::string& name) {
   return convex_polygons_domain(points, triangles, "mesh " + name);
 }
 
-Domain3 mesh_domain3(SimplexMesh mesh, const std::string& name) {
+template <>
+Domain3 mesh_domain<3>(SimplexMesh mesh, const std::string& name) {
   if (mesh.dimension != 3) throw std::invalid_argument(name + ": a triangle (2D) mesh where a 3D domain is needed");
   orient(mesh, name);
   check_overlaps<3>(mesh);
   return tetrahedra_domain(mesh.points, mesh.cells, "mesh " + name);
 }
 
-Domain2 mesh_file_domain2(const std::string& path) { return mesh_domain2(read_mesh_file(path), path); }
-Domain3 mesh_file_domain3(const std::string& path) { return mesh_domain3(read_mesh_file(path), path); }
+template <>
+Domain2 mesh_file_domain<2>(const std::string& path) { return mesh_domain<2>(read_mesh_file(path), path); }
+template <>
+Domain3 mesh_file_domain<3>(const std::string& path) { return mesh_domain<3>(read_mesh_file(path), path); }
 
 }  // namespace opd
 

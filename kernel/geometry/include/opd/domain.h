@@ -135,13 +135,4 @@ Domain3 tetrahedra_domain(const std::vector<Vec3>& points, const std::vector<std
 template <int D>
 Domain<D> linear_image(const Domain<D>& domain, const Eigen::Matrix<double, D, D>& A);
 
-// Parses a domain spec: 2D `box:x0,x1,y0,y1`, `disk:cx,cy,r[,segments]`,
-// `polygon:FILE` (polygon_reader.h), `mesh:FILE` (triangles, mesh_reader.h);
-// 3D `box:x0,x1,y0,y1,z0,z1`, `ball:cx,cy,cz,r[,level]`, `mesh:FILE`
-// (tetrahedra). domain_spec_dimension reads a mesh file to tell 2D from 3D.
-// Throws std::invalid_argument naming the spec and what is wrong.
-int domain_spec_dimension(const std::string& spec);
-Domain2 parse_domain2(const std::string& spec);
-Domain3 parse_domain3(const std::string& spec);
-
 }  // namespace opd

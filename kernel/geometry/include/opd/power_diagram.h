@@ -15,7 +15,14 @@
 // disconnected. Facets between two parts of one cell are tagged kInteriorFace.
 //
 // Sites with exactly equal positions: the heavier one keeps the cell; at equal
-// weight the lower index does, the others are empty.
+// weight the lower index does, the others are empty. An empty cell (hidden by
+// its neighbours' weights, a duplicate, or a site whose cell misses the
+// domain) is a valid result of measure 0.
+//
+// Units: coordinates as given; weights in length squared. Thread safety: a
+// PowerDiagram is not safe to compute() from two threads at once; const
+// member functions may be called concurrently. Errors: compute() throws
+// std::invalid_argument for bad input and leaves the previous cells intact.
 #pragma once
 
 #include <cstdint>
@@ -25,6 +32,7 @@
 
 #include "opd/domain.h"
 #include "opd/geometry.h"
+#include "opd/weighted_sites.h"
 
 namespace opd {
 
@@ -39,7 +47,11 @@ struct DiagramOptions {
 // pieces of the domain (neighbor == kInteriorFace: not a boundary, no neighbour).
 struct Facet {
   int neighbor;
-  int first;      // 2D: the edge runs from vertex `first` to the next; 3D: its vertices are loop[first .. first+size)
+  // Where the facet's vertices are, relative to its part (CellView::part):
+  // 2D: the edge runs from vertex `first` to vertex first + 1 (mod the part's
+  //     vertex count), so `first` is the edge's own index k;
+  // 3D: its vertices are vertex[loop[first + 0 .. first + size)].
+  int first;
   int size;       // number of vertices (2 in 2D)
   double measure; // length / area
 };
@@ -57,6 +69,8 @@ struct CellPart {
 // other; `measure` and `centroid` are over all parts. Geometry (edge k's end
 // vertex, Facet::first, loop indices) is relative to a part: use part(p) to
 // walk a convex polygon / polyhedron. On a one-part cell part(0) is the cell.
+// Lifetime: a CellView points into its PowerDiagram's storage; it is valid
+// until the next compute() on that diagram or its destruction.
 template <int D>
 struct CellView {
   bool empty;
@@ -103,15 +117,20 @@ class PowerDiagram {
   // a little, the rest of the search needs no sorted ring scans): the cells
   // are the same, their coordinates equal to a fresh diagram's up to
   // rounding (1e-16).
-  void compute(const Points<D>& sites, const Eigen::VectorXd& weights, const Domain<D>& domain,
+  void compute(const WeightedSites<D>& sites, const Domain<D>& domain, const DiagramOptions& options = {}) {
+    compute(sites.positions, sites.weights, domain, options);
+  }
+  // The same with positions and weights apart (what an optimizer that keeps
+  // them in its own arrays calls, without copying them into WeightedSites).
+  void compute(const Points<D>& positions, const Eigen::VectorXd& weights, const Domain<D>& domain,
                const DiagramOptions& options = {});
 
   int size() const { return int(info_.size()); }
   CellView<D> cell(int i) const;
   bool empty(int i) const { return info_[i].vertex_count == 0; }  // cell(i).empty, cheaply
   int facet_count(int i) const { return info_[i].facet_count; }   // cell(i).facet_count
-  int empty_count() const;
-  int degenerate_count() const;  // cells with CellView::degenerate set
+  int n_empty() const;       // cells with CellView::empty set
+  int n_degenerate() const;  // cells with CellView::degenerate set
   // The order in which cells were built (spatially coherent: neighbouring cells
   // are close in it). Iterating cells in this order is cache-friendly.
   const std::vector<int>& build_order() const { return order_; }

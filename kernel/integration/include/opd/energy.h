@@ -98,11 +98,10 @@ class EnergyEvaluator {
   std::vector<LinearFit<D>> mapped_fit_;
 };
 
-// Convenience: the diagram of (sites, weights) in `domain`, then its energy.
+// Convenience: the diagram of `sites` in `domain`, then its energy.
 template <int D>
-EnergyResult<D> opd_energy(const Points<D>& sites, const Eigen::VectorXd& weights,
-                           const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
-                           const EnergyOptions& options = {});
+EnergyResult<D> opd_energy(const WeightedSites<D>& sites, const Domain<D>& domain, const ScalarField& f,
+                           const ScalarField* rho, const EnergyOptions& options = {});
 
 using EnergyEvaluator2 = EnergyEvaluator<2>;
 using EnergyEvaluator3 = EnergyEvaluator<3>;

@@ -18,7 +18,12 @@ namespace opd {
 
 // 2 or 3; reads a mesh file's header to tell 2D from 3D.
 int domain_spec_dimension(const std::string& spec);
-Domain2 parse_domain2(const std::string& spec);
-Domain3 parse_domain3(const std::string& spec);
+// D = 2 or 3.
+template <int D>
+Domain<D> parse_domain(const std::string& spec);
+template <>
+Domain<2> parse_domain<2>(const std::string& spec);
+template <>
+Domain<3> parse_domain<3>(const std::string& spec);
 
 }  // namespace opd

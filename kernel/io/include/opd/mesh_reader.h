@@ -44,9 +44,18 @@ struct SimplexMesh {
 SimplexMesh read_mesh_file(const std::string& path);
 int mesh_file_dimension(const std::string& path);
 // Checks orientation and overlaps (see above) and builds the domain.
-Domain2 mesh_file_domain2(const std::string& path);
-Domain3 mesh_file_domain3(const std::string& path);
-Domain2 mesh_domain2(SimplexMesh mesh, const std::string& name);
-Domain3 mesh_domain3(SimplexMesh mesh, const std::string& name);
+// D = 2 (triangles) or 3 (tetrahedra); a mesh of the other dimension is an error.
+template <int D>
+Domain<D> mesh_file_domain(const std::string& path);
+template <int D>
+Domain<D> mesh_domain(SimplexMesh mesh, const std::string& name);
+template <>
+Domain<2> mesh_file_domain<2>(const std::string& path);
+template <>
+Domain<3> mesh_file_domain<3>(const std::string& path);
+template <>
+Domain<2> mesh_domain<2>(SimplexMesh mesh, const std::string& name);
+template <>
+Domain<3> mesh_domain<3>(SimplexMesh mesh, const std::string& name);
 
 }  // namespace opd
