@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "soak_schedule.h"
 #include "opd/builtin_fields.h"
 #include "opd/energy.h"
 #include "opd/field_factory.h"
@@ -207,15 +208,7 @@ std::string run_one(unsigned long long seed, bool full_schedule, const std::stri
                              : "batches=" + std::to_string(batches) + " position_iterations=" +
                                    std::to_string(position_iterations) +
                                    " weight_iterations=" + std::to_string(weight_iterations);
-  if (!full_schedule) {
-    options.batches = batches;
-    options.mcm.position_iterations = position_iterations;
-    options.mcm.weight_iterations = weight_iterations;
-    options.mcm.max_rejections = 1;
-    options.local.max_iterations = 12;
-    options.mcm.lbfgs_iterations = 6;
-    options.lloyd_iterations = 5;
-  }
+  if (!full_schedule) soak::apply_short_schedule(options, batches, position_iterations, weight_iterations);
   const int init = integer(rng, 0, 2);
   options.init = init == 0 ? Init::paper : init == 1 ? Init::metric : Init::random;
   if (!force_init.empty()) options.init = parse_init(force_init);

@@ -7,7 +7,8 @@ file(GLOB OPD_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/optimizer/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/oracle/*.cpp)
 add_executable(opd_tests main.cpp ${OPD_TEST_SOURCES})
-target_include_directories(opd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# bench/: the soak schedule the soak regressions replay (bench/soak_schedule.h).
+target_include_directories(opd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/bench)
 # Small meshes and polygons for the domain readers and restricted cells.
 target_compile_definitions(opd_tests PRIVATE OPD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(opd_tests PRIVATE opd::kernel opd::optimizer opd_kernel_internal opd_optimizer_internal doctest::doctest opd_warnings)

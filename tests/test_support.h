@@ -32,6 +32,14 @@ constexpr bool kSanitized = false;
 
 inline const double kPi = std::acos(-1.0);
 
+// Tests that compare results across thread counts are skipped without OpenMP
+// (every count would run on one thread, and the comparison could not fail).
+#ifdef _OPENMP
+constexpr bool kOpenMP = true;
+#else
+constexpr bool kOpenMP = false;
+#endif
+
 // The path of a file of tests/data.
 inline std::string data(const std::string& name) { return std::string(OPD_TEST_DATA) + "/" + name; }
 

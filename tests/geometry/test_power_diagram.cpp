@@ -381,7 +381,7 @@ void check_threads_identical(int n) {
   CHECK(one.total_measure() == two.total_measure());
 }
 
-TEST_CASE("1 and 2 threads give identical diagrams") {
+TEST_CASE("1 and 2 threads give identical diagrams" * doctest::skip(!opd::test::kOpenMP)) {
   check_threads_identical<2>(20000);
   check_threads_identical<3>(5000);
 }
@@ -562,7 +562,7 @@ TEST_CASE("a convex region as many pieces gives the cells of the single piece") 
   }
 }
 
-TEST_CASE("1 and 2 threads give identical restricted diagrams") {
+TEST_CASE("1 and 2 threads give identical restricted diagrams" * doctest::skip(!opd::test::kOpenMP)) {
   const Domain3 block = mesh_file_domain<3>(data("lblock.msh"));
   std::mt19937_64 rng(9);
   const Config<3> c = random_config<3>(rng, 300, block.bounding_box(), 0.5);

@@ -321,7 +321,7 @@ TEST_CASE("a sliver cell gets the best fit in its own dimension") {
   CHECK(std::isfinite(z.fit[0].value));
 }
 
-TEST_CASE("energy and gradient are identical for 1 and 2 threads") {
+TEST_CASE("energy and gradient are identical for 1 and 2 threads" * doctest::skip(!opd::test::kOpenMP)) {
   const WeightedSites<2> c2 = jittered<2>(40, -1, 1, 30);
   const auto f = make_builtin_field("sincos");
   const auto a = energy_of<2>(c2, cube<2>(-1, 1), *f, nullptr, 6, 1);

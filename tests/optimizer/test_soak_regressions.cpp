@@ -7,6 +7,7 @@
 #include "opd/field_factory.h"
 #include "opd/mesher.h"
 #include "opd/power_diagram.h"
+#include "soak_schedule.h"
 
 using namespace opd;
 
@@ -19,13 +20,7 @@ MesherOptions soak_options(int seed, int n_sites, int batches, int position_iter
   o.seed = seed;
   o.n_sites = n_sites;
   o.init = Init::metric;
-  o.batches = batches;
-  o.mcm.position_iterations = position_iterations;
-  o.mcm.weight_iterations = weight_iterations;
-  o.mcm.max_rejections = 1;
-  o.local.max_iterations = 12;
-  o.mcm.lbfgs_iterations = 6;
-  o.lloyd_iterations = 5;
+  soak::apply_short_schedule(o, batches, position_iterations, weight_iterations);
   // The MCM schedule of the failing runs: one trial at a time, searches to
   // their cap, no polish.
   o.mcm.trials = 1;

@@ -19,15 +19,10 @@ struct SearchSnapshot {
   Eigen::VectorXd positions, weights;  // positions column-major (D per site)
 };
 
-// projected: L-BFGS with projection onto the box (projected_lbfgs.h);
-// lbfgsb: LBFGSpp's L-BFGS-B; automatic: projected in 2D, lbfgsb in 3D. In 2D
-// the projected search costs less per iteration (LBFGS-B's breakpoint sort,
-// Cauchy point and subspace minimization were ~13% of a Fig. 7 run): against
-// lbfgsb (bench/compare_options.sh, seeds 1-6) 0.65-0.95x the time, mean
-// energies -0.7%..+0.1% on Figs 1b, 1c, 8, 9a, 9b, +0.9% on 14 and +2% on 7
-// (seeds 1-4). In 3D its trials run longer, 1.11-1.25x the evaluations on
-// Figs 10 and 12b (seeds 1-2, energies 0.2-0.7% lower), and the iteration's
-// own cost is negligible next to a 3D diagram.
+// projected: L-BFGS with a projection onto the domain's box (cheaper per
+// iteration than L-BFGS-B); lbfgsb: LBFGSpp's L-BFGS-B; automatic: projected
+// in 2D, lbfgsb in 3D (the measurements behind the choice: docs/optimizer.md,
+// "Local search").
 enum class Solver { automatic, projected, lbfgsb };
 
 struct LocalSearchOptions {
@@ -47,10 +42,8 @@ struct LocalSearchOptions {
   // slowing down, however small each window's decrease.
   double remaining_fraction = 0;
   double epsilon = 1e-7;
-  // Energy evaluations per line search. A Wolfe step is usually found in 1-3;
-  // the searches that fail (kinks where cells change neighbours) fail anyway,
-  // and each costs this many evaluations before the restart: 30 spent a third
-  // of the MCM stages' evaluations on them (bench_paper, Figs 8 and 9a).
+  // Energy evaluations per line search (a Wolfe step is usually found in 1-3;
+  // those that fail, at kinks where cells change neighbours, fail anyway).
   int max_line_search = 8;
   // Solver::projected: no step moves a site (or a weight / h) by more than
   // this many mean site spacings h.
@@ -59,11 +52,11 @@ struct LocalSearchOptions {
   // If set, asked before every evaluation after the first with the
   // evaluations done and the lowest energy seen: false ends the search there
   // (its result is the best point seen). The Monte-Carlo trials use it to
-  // stop a losing trial (mesher.cpp).
+  // stop a losing trial.
   std::function<bool(int evaluations, double best)> proceed;
   // If set, asked before every evaluation for the threads to use in place of
   // energy.threads (results do not depend on it): a Monte-Carlo trial gets
-  // the threads of those that stopped (mesher.cpp).
+  // the threads of those that stopped.
   std::function<int()> thread_budget;
   // If set, gets the best point each time it improves (Monte-Carlo trials on
   // one thread roll a trial back to where the concurrent run stopped it).

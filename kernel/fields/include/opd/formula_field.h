@@ -1,7 +1,6 @@
 // A scalar field given as formula text, evaluated by muparser (as deal.II's
-// FunctionParser does). Available when opd is built with OPD_WITH_MUPARSER; the class is
-// declared unconditionally but only defined in that case (use make_field() from
-// field_factory.h to get a clear error otherwise).
+// FunctionParser does). Available when opd is built with OPD_WITH_MUPARSER (see
+// below); make_field() from field_factory.h gives a clear error otherwise.
 //
 // Syntax (muparser's, with these definitions):
 //   variables   x, y, z (any other name is an error; z is 0 on 2D batches)
@@ -29,6 +28,10 @@
 #include <string>
 
 #include "opd/scalar_field.h"
+
+// Declared only when opd was built with muparser (OPD_WITH_MUPARSER, set on
+// the opd::fields target): without it, naming FormulaField is a compile error.
+#ifdef OPD_WITH_MUPARSER
 
 namespace opd {
 
@@ -73,3 +76,5 @@ class FormulaField final : public ScalarField {
 };
 
 }  // namespace opd
+
+#endif  // OPD_WITH_MUPARSER

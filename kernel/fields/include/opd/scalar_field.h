@@ -71,7 +71,7 @@ class ScalarField {
   // sets `map` to B (in 2D its leading 2 x 2 block; the rest is ignored), else
   // nullptr. The integrator then builds its quadrature points at B y from the
   // mapped vertices of each simplex and evaluates g there, instead of mapping
-  // every point (5% of a Fig. 15 run).
+  // every point.
   virtual const ScalarField* linear_preimage(Eigen::Matrix3d& map) const {
     (void)map;
     return nullptr;

@@ -140,7 +140,7 @@ class PowerDiagram {
   // Cells are built in the grid's bucket order (neighbouring cells read the
   // same memory), in blocks of kBlock consecutive cells of that order; each
   // block has its own storage. Both are fixed by the input, not by threads.
-  // Blocks are also the unit of parallel work: a 3D cell costs ~10x a 2D one,
+  // Blocks are also the unit of parallel work: a 3D cell costs far more than a 2D one,
   // so 3D blocks are smaller, and a few hundred 3D sites still use every core.
   static constexpr int kBlock = D == 2 ? 256 : 32;
   struct Info {

@@ -2,14 +2,10 @@
 // negligible and estimated.
 //
 // The optimizer's rule (EnergyOptions, degree 4) is exact only for a quadratic
-// f under a constant rho, and on optimized sites it reads low (opd mesh, seed
-// 1, against degree 20): 5.5% on Fig. 1b (x^4 + y^4), 6.2% on Fig. 9b and 3.4%
-// on Fig. 12b (cubic f, a density peaked at the origin), 11% on Fig. 8, where
-// random sites under 12b's density are off by 0.2%. Degree 10 was within 1e-5
-// (relative) of degree 20 on 1b, 9b and 12b. The sites are not worse for the
-// low rule: a final polish with degree 10 moved the reference energy by
-// -0.1%..+0.1% (1b, 8), runs with degree 6 ended 0.5-0.6% lower (9b, 8; 3
-// seeds), within the seed-to-seed spread.
+// f under a constant rho; the energy a user is shown is computed again with a
+// rule of degree kReferenceQuadratureDegree (or the working degree if higher),
+// together with an estimate of its own error. Why degree 10, and how low the
+// working rule reads on optimized sites: docs/optimizer.md ("Quadrature").
 #pragma once
 
 #include "opd/energy.h"
