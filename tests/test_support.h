@@ -3,12 +3,17 @@
 #pragma once
 
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
 #include <fstream>
 #include <random>
 #include <string>
 #include <unistd.h>
 
+#include <doctest/doctest.h>
+
 #include "opd/domain.h"
+#include "opd/power_diagram.h"
 #include "opd/site_operations.h"
 #include "opd/weighted_sites.h"
 
@@ -69,6 +74,38 @@ WeightedSites<D> jittered(int per_axis, double lo, double hi, unsigned seed, dou
     c.weights[i] = weight_scale * h * h * u(rng);
   }
   return c;
+}
+
+// Writes `text` to a temporary file `name` (write_temp), runs read(path), and
+// checks that it throws std::invalid_argument whose message starts with
+// "PATH:LINE:" and contains `what`; removes the file.
+template <class Read>
+void check_file_error(const std::string& name, const std::string& text, int line, const std::string& what,
+                      Read&& read) {
+  const std::string path = write_temp(name, text);
+  std::string message = "(no error)";
+  try {
+    read(path);
+  } catch (const std::invalid_argument& e) {
+    message = e.what();
+  }
+  CAPTURE(text);
+  CAPTURE(message);
+  CHECK(message.rfind(path + ":" + std::to_string(line) + ":", 0) == 0);
+  CHECK(message.find(what) != std::string::npos);
+  std::remove(path.c_str());
+}
+
+// Plain Lloyd iterations on Voronoi cells (sites to their cells' centroids),
+// written out independently of the library's Lloyd loops.
+template <int D>
+Points<D> plain_lloyd(Points<D> x, const Domain<D>& domain, int iterations) {
+  PowerDiagram<D> d;
+  for (int it = 0; it < iterations; ++it) {
+    d.compute(x, Eigen::VectorXd(), domain);
+    for (int i = 0; i < x.cols(); ++i) x.col(i) = d.cell(i).centroid;
+  }
+  return x;
 }
 
 // n sites drawn uniformly in `domain` by the mesher's own generator.

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "opd/metric_frame.h"
+#include "opd/cell_quadrature.h"
 #include "opd/metric_lloyd.h"
 #include "opd/ovt.h"
 #include "opd/reference_energy.h"
@@ -152,7 +153,7 @@ class Mesher {
       y[i] = s.shapes[i].centroid[1];
       z[i] = D == 3 ? s.shapes[i].centroid[D - 1] : 0.0;
     }
-    f_.hessians(PointBatch{x.data(), y.data(), D == 3 ? z.data() : nullptr, n}, h.data());
+    f_.hessians(point_batch<D>(x.data(), y.data(), z.data(), n), h.data());
     for (int i = 0; i < n; ++i)
       if (!s.diagram.cell(i).empty) s.shapes[i].metric_axis = metric_long_axis<D>(s.shapes[i], hessian_matrix<D>(&h[6 * i]));
   }

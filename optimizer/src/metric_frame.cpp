@@ -44,9 +44,9 @@ MetricFrame<D> mean_metric_frame(const Domain<D>& domain, const ScalarField& f, 
   PowerDiagram<D> diagram;
   diagram.compute(lattice, Eigen::VectorXd(), domain);
   QuadraturePoints q;
-  const SimplexRule& rule = D == 2 ? triangle_rule(2) : tetrahedron_rule(2);
+  const SimplexRule& rule = simplex_rule<D>(2);
   for (int i = 0; i < diagram.size(); ++i) append_cell_points<D>(diagram.cell(i), rule, q);
-  const PointBatch batch{q.x.data(), q.y.data(), D == 3 ? q.z.data() : nullptr, q.size()};
+  const PointBatch batch = point_batch<D>(q);
   std::vector<double> hessian(6 * q.size()), density(q.size(), 1.0);
   f.hessians(batch, hessian.data());
   if (rho) rho->values(batch, density.data());

@@ -1,4 +1,5 @@
 #include "opd/metric_lloyd.h"
+#include "opd/cell_quadrature.h"
 
 #include <algorithm>
 #include <cmath>
@@ -31,7 +32,7 @@ std::vector<Matrix<D>> absolute_hessians(const Points<D>& sites, const ScalarFie
     ys[i] = sites(1, i);
     zs[i] = D == 3 ? sites(D - 1, i) : 0.0;
   }
-  f.hessians(PointBatch{xs.data(), ys.data(), D == 3 ? zs.data() : nullptr, n}, h.data());
+  f.hessians(point_batch<D>(xs.data(), ys.data(), zs.data(), n), h.data());
   std::vector<SymmetricEigen<D>> eigen(n);
   std::vector<double> largest;
   for (int i = 0; i < n; ++i) {

@@ -15,11 +15,6 @@ template <int D>
 using Matrix = Eigen::Matrix<double, D, D>;
 
 template <int D>
-PointBatch batch_of(const QuadraturePoints& q) {
-  return PointBatch{q.x.data(), q.y.data(), D == 3 ? q.z.data() : nullptr, q.size()};
-}
-
-template <int D>
 Vec<D> point_of(const QuadraturePoints& q, int k) {
   Vec<D> x;
   x[0] = q.x[k];
@@ -38,7 +33,7 @@ CellMetrics cell_metrics(const PowerDiagram<D>& diagram, const ScalarField& f, c
   const int n = diagram.size();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   CellMetrics m{std::vector<double>(n, nan), std::vector<double>(n, nan), std::vector<double>(n, nan)};
-  const SimplexRule& rule = D == 2 ? triangle_rule(quadrature_degree) : tetrahedron_rule(quadrature_degree);
+  const SimplexRule& rule = simplex_rule<D>(quadrature_degree);
   constexpr int kEntries = D * (D + 1) / 2;  // distinct entries of a symmetric D x D matrix
   constexpr int kRow = kEntries + D;
   QuadraturePoints q, corners;
@@ -50,8 +45,8 @@ CellMetrics cell_metrics(const PowerDiagram<D>& diagram, const ScalarField& f, c
     append_cell_points<D>(cell, rule, q);
     h.resize(6 * q.size());
     r.assign(q.size(), 1.0);
-    f.hessians(batch_of<D>(q), h.data());
-    if (rho) rho->values(batch_of<D>(q), r.data());
+    f.hessians(point_batch<D>(q), h.data());
+    if (rho) rho->values(point_batch<D>(q), r.data());
     Matrix<D> mean = Matrix<D>::Zero();
     double rho_mean = 0;
     for (int k = 0; k < q.size(); ++k) {
@@ -73,7 +68,7 @@ CellMetrics cell_metrics(const PowerDiagram<D>& diagram, const ScalarField& f, c
     for (int v = 0; v < cell.vertex_count; ++v) push(corners, cell.vertex[v].data(), D);
     push(corners, cell.centroid.data(), D);
     hc.resize(6 * corners.size());
-    f.hessians(batch_of<D>(corners), hc.data());
+    f.hessians(point_batch<D>(corners), hc.data());
     const Matrix<D> root = eigen.vectors * values.cwiseSqrt().asDiagonal();
     rows.resize(std::size_t(kRow) * corners.size());
     for (int a = 0; a < corners.size(); ++a) {
@@ -134,7 +129,7 @@ namespace {
 template <int D, class Approximant>
 ApproximationErrors errors(const PowerDiagram<D>& diagram, const ScalarField& f, const ScalarField* rho,
                            int quadrature_degree, Approximant approximant) {
-  const SimplexRule& rule = D == 2 ? triangle_rule(quadrature_degree) : tetrahedron_rule(quadrature_degree);
+  const SimplexRule& rule = simplex_rule<D>(quadrature_degree);
   QuadraturePoints q;
   std::vector<double> fv, r;
   ApproximationErrors e;
@@ -144,8 +139,8 @@ ApproximationErrors errors(const PowerDiagram<D>& diagram, const ScalarField& f,
     append_cell_points<D>(diagram.cell(i), rule, q);
     fv.resize(q.size());
     r.assign(q.size(), 1.0);
-    f.values(batch_of<D>(q), fv.data());
-    if (rho) rho->values(batch_of<D>(q), r.data());
+    f.values(point_batch<D>(q), fv.data());
+    if (rho) rho->values(point_batch<D>(q), r.data());
     for (int k = 0; k < q.size(); ++k) {
       const double d = fv[k] - approximant(i, point_of<D>(q, k));
       e.l1 += q.weight[k] * r[k] * std::abs(d);
@@ -174,7 +169,7 @@ ApproximationErrors ovt_errors(const PowerDiagram<D>& diagram, const Points<D>& 
     y[i] = generators(1, i);
     z[i] = D == 3 ? generators(D - 1, i) : 0.0;
   }
-  const PointBatch batch{x.data(), y.data(), D == 3 ? z.data() : nullptr, n};
+  const PointBatch batch = point_batch<D>(x.data(), y.data(), z.data(), n);
   f.values(batch, value.data());
   f.gradients(batch, gradient.data());
   return errors<D>(diagram, f, rho, quadrature_degree, [&](int i, const Vec<D>& p) {

@@ -19,7 +19,7 @@ void gradients_at(const Points<D>& x, const ScalarField& f, Eigen::VectorXd& val
     ys[i] = x(1, i);
     zs[i] = D == 3 ? x(D - 1, i) : 0.0;
   }
-  const PointBatch batch{xs.data(), ys.data(), D == 3 ? zs.data() : nullptr, n};
+  const PointBatch batch = point_batch<D>(xs.data(), ys.data(), zs.data(), n);
   value.resize(n);
   f.values(batch, value.data());
   f.gradients(batch, g.data());
@@ -49,7 +49,7 @@ double ovt_energy(const PowerDiagram<D>& diagram, const Points<D>& sites, const 
   Eigen::VectorXd value;
   Points<D> gradient;
   gradients_at<D>(sites, f, value, gradient);
-  const SimplexRule& rule = D == 2 ? triangle_rule(quadrature_degree) : tetrahedron_rule(quadrature_degree);
+  const SimplexRule& rule = simplex_rule<D>(quadrature_degree);
   QuadraturePoints q;
   std::vector<double> fv;
   double total = 0;
@@ -57,7 +57,7 @@ double ovt_energy(const PowerDiagram<D>& diagram, const Points<D>& sites, const 
     q.clear();
     append_cell_points<D>(diagram.cell(i), rule, q);
     fv.resize(q.size());
-    f.values(PointBatch{q.x.data(), q.y.data(), D == 3 ? q.z.data() : nullptr, q.size()}, fv.data());
+    f.values(point_batch<D>(q), fv.data());
     for (int k = 0; k < q.size(); ++k) {
       Vec<D> x;
       x[0] = q.x[k];
@@ -157,11 +157,11 @@ double mean_site_offset(const Points<D>& sites, const Points<D>& targets, const 
 
 template <int D>
 bool is_convex_on(const PowerDiagram<D>& diagram, const ScalarField& f, double tolerance) {
-  const SimplexRule& rule = D == 2 ? triangle_rule(2) : tetrahedron_rule(2);
+  const SimplexRule& rule = simplex_rule<D>(2);
   QuadraturePoints q;
   for (int i = 0; i < diagram.size(); ++i) append_cell_points<D>(diagram.cell(i), rule, q);
   std::vector<double> h(6 * q.size());
-  f.hessians(PointBatch{q.x.data(), q.y.data(), D == 3 ? q.z.data() : nullptr, q.size()}, h.data());
+  f.hessians(point_batch<D>(q), h.data());
   for (int k = 0; k < q.size(); ++k) {
     const Eigen::Matrix<double, D, D> H = hessian_matrix<D>(&h[6 * k]);
     const Vec<D> values = symmetric_eigen<D>(H).values;

@@ -19,10 +19,7 @@
 
 namespace {
 
-[[noreturn]] void fail(const char* what) {
-  std::fprintf(stderr, "fuzz_mesh_reader: %s\n", what);
-  std::abort();
-}
+[[noreturn]] void fail(const char* what) { opd_fuzz::fail_finding("fuzz_mesh_reader", what); }
 
 opd_fuzz::ScratchDir scratch;
 const std::string msh_path = scratch.path("mesh.msh"), medit_path = scratch.path("mesh.mesh"),

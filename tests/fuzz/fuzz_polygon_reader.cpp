@@ -18,10 +18,7 @@
 
 namespace {
 
-[[noreturn]] void fail(const char* what) {
-  std::fprintf(stderr, "fuzz_polygon_reader: %s\n", what);
-  std::abort();
-}
+[[noreturn]] void fail(const char* what) { opd_fuzz::fail_finding("fuzz_polygon_reader", what); }
 
 opd_fuzz::ScratchDir scratch;
 const std::string scratch_path = scratch.path("input.polygon");

@@ -14,10 +14,7 @@
 
 namespace {
 
-[[noreturn]] void fail(const char* what) {
-  std::fprintf(stderr, "fuzz_sites_csv: %s\n", what);
-  std::abort();
-}
+[[noreturn]] void fail(const char* what) { opd_fuzz::fail_finding("fuzz_sites_csv", what); }
 
 opd_fuzz::ScratchDir scratch;
 const std::string scratch_path = scratch.path("input.csv");

@@ -18,6 +18,12 @@
 
 namespace opd_fuzz {
 
+// A harness's finding: the message on stderr, then abort (libFuzzer records the input).
+[[noreturn]] inline void fail_finding(const char* harness, const char* what) {
+  std::fprintf(stderr, "%s: %s\n", harness, what);
+  std::abort();
+}
+
 class ScratchDir {
  public:
   ScratchDir() {

@@ -22,20 +22,11 @@ using opd::test::data;
 using opd::test::write_temp;
 
 void check_error(const std::string& name, const std::string& text, int line, const std::string& what) {
-  const std::string path = write_temp(name, text);
-  std::string message;
-  try {
+  opd::test::check_file_error(name, text, line, what, [](const std::string& path) {
     const SimplexMesh m = read_mesh_file(path);
     if (m.dimension == 3) mesh_domain<3>(m, path);
     else mesh_domain<2>(m, path);
-  } catch (const std::invalid_argument& e) {
-    message = e.what();
-  }
-  CAPTURE(text);
-  CAPTURE(message);
-  CHECK(message.rfind(path + ":" + std::to_string(line) + ":", 0) == 0);
-  CHECK(message.find(what) != std::string::npos);
-  std::remove(path.c_str());
+  });
 }
 
 // One unit cube as 5 tetrahedra; `flip` swaps two vertices of tetrahedron `flip`.

@@ -19,18 +19,7 @@ using opd::test::write_temp;
 
 // read_polygon_file(text) throws, its message starting with "FILE:LINE:" and containing `what`.
 void check_error(const std::string& text, int line, const std::string& what) {
-  const std::string path = write_temp("bad.polygon", text);
-  std::string message;
-  try {
-    read_polygon_file(path);
-  } catch (const std::invalid_argument& e) {
-    message = e.what();
-  }
-  CAPTURE(text);
-  CAPTURE(message);
-  CHECK(message.rfind(path + ":" + std::to_string(line) + ":", 0) == 0);
-  CHECK(message.find(what) != std::string::npos);
-  std::remove(path.c_str());
+  opd::test::check_file_error("bad.polygon", text, line, what, [](const std::string& path) { read_polygon_file(path); });
 }
 
 }  // namespace

@@ -1,23 +1,17 @@
 // The L-BFGS local search: descent, thread budgets, the remaining-decrease stop.
 #include <doctest/doctest.h>
 
-#include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <iterator>
 #include <limits>
 #include <vector>
 
 #include "opd/builtin_fields.h"
-#include "opd/field_factory.h"
+#include "opd/energy.h"
 #include "opd/local_search.h"
-#include "opd/mesher.h"
-#include "opd/ovt.h"
-#include "opd/site_operations.h"
 #include "test_support.h"
 
 using namespace opd;
-using opd::test::kSanitized;
 using opd::test::random_sites;
 
 TEST_CASE("local search lowers the energy from a random start, and never raises it") {

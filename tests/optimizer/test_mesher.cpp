@@ -1,24 +1,18 @@
 // The paper's driver (mesher.h): stages, determinism, cancellation, MCM trials, options.
 #include <doctest/doctest.h>
 
-#include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <iterator>
 #include <limits>
 #include <vector>
 
 #include "opd/builtin_fields.h"
 #include "opd/field_factory.h"
-#include "opd/local_search.h"
 #include "opd/mesher.h"
-#include "opd/ovt.h"
-#include "opd/site_operations.h"
 #include "test_support.h"
 
 using namespace opd;
 using opd::test::kSanitized;
-using opd::test::random_sites;
 
 namespace {
 

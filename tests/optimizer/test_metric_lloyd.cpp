@@ -70,12 +70,7 @@ TEST_CASE("the |H| diagram of a convex quadratic is its OVT diagram, in 2D and 3
 TEST_CASE("|H| Lloyd on a saddle with |H| = I is CVT Lloyd") {
   const Domain2 square = Domain2::box(Vec2(-1, -1), Vec2(1, 1));
   Points<2> x = random_sites<2>(square, 80, 14);
-  Points<2> lloyd = x;  // plain Lloyd, written out
-  PowerDiagram2 d;
-  for (int it = 0; it < 8; ++it) {
-    d.compute(lloyd, Eigen::VectorXd(), square);
-    for (int i = 0; i < lloyd.cols(); ++i) lloyd.col(i) = d.cell(i).centroid;
-  }
+  const Points<2> lloyd = opd::test::plain_lloyd<2>(x, square, 8);
   LloydOptions o;
   o.iterations = 8;
   o.tolerance = 0;

@@ -1,23 +1,15 @@
 // OVT / CVT and the power-diagram rewrites (box fitting, alignment with the cells).
 #include <doctest/doctest.h>
 
-#include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <iterator>
-#include <limits>
 #include <vector>
 
 #include "opd/builtin_fields.h"
-#include "opd/field_factory.h"
-#include "opd/local_search.h"
-#include "opd/mesher.h"
 #include "opd/ovt.h"
-#include "opd/site_operations.h"
+#include "opd/power_diagram.h"
 #include "test_support.h"
 
 using namespace opd;
-using opd::test::kSanitized;
 using opd::test::random_sites;
 
 TEST_CASE("OVT with f = |x|^2 is CVT") {
@@ -30,13 +22,8 @@ TEST_CASE("OVT with f = |x|^2 is CVT") {
   // grad f / 2 = x and |x|^2 + |x|^2 - 2|x|^2 = 0: the Voronoi diagram of x.
   CHECK((p - x).cwiseAbs().maxCoeff() < 1e-12);
   CHECK(w.cwiseAbs().maxCoeff() < 1e-12);
-  // OVT Lloyd = plain Lloyd on Voronoi cells (written out here independently).
-  Points<2> lloyd = x;
-  PowerDiagram2 d;
-  for (int it = 0; it < 10; ++it) {
-    d.compute(lloyd, Eigen::VectorXd(), square);
-    for (int i = 0; i < lloyd.cols(); ++i) lloyd.col(i) = d.cell(i).centroid;
-  }
+  // OVT Lloyd = plain Lloyd on Voronoi cells (written out independently).
+  const Points<2> lloyd = opd::test::plain_lloyd<2>(x, square, 10);
   LloydOptions o;
   o.iterations = 10;
   o.tolerance = 0;

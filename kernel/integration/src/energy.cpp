@@ -240,7 +240,7 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
   const std::vector<LinearFit<D>>& fits = map ? mapped_fit_ : result.fit;
 
   const SimplexRule& cell_rule =
-      D == 2 ? triangle_rule(options.quadrature_degree) : tetrahedron_rule(options.quadrature_degree);
+      simplex_rule<D>(options.quadrature_degree);
   const SimplexRule& facet_rule = triangle_rule(options.facet_degree());
   const SegmentRule& segment_rule = gauss_legendre((options.facet_degree() + 2) / 2);  // degree 2n - 1
 

@@ -63,6 +63,13 @@ void expect_count(const std::string& spec, const Spec& s, std::size_t lo, std::s
                                 std::to_string(s.numbers.size()) + " numbers");
 }
 
+// Prefixes a reader's or constructor's message with the spec it came from.
+[[noreturn]] void rethrow_in_context(const std::string& spec, const std::invalid_argument& e) {
+  const std::string what = e.what();
+  if (what.rfind("domain \"", 0) == 0) throw e;
+  throw std::invalid_argument("domain \"" + spec + "\": " + what);
+}
+
 }  // namespace
 
 int domain_spec_dimension(const std::string& spec) {
@@ -104,9 +111,7 @@ Domain2 parse_domain<2>(const std::string& spec) {
       throw std::invalid_argument("domain \"" + spec + "\": a " + s.kind + " is not a 2D domain");
     }
   } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    if (what.rfind("domain \"", 0) == 0) throw;
-    throw std::invalid_argument("domain \"" + spec + "\": " + what);
+    rethrow_in_context(spec, e);
   }
   return d;
 }
@@ -130,9 +135,7 @@ Domain3 parse_domain<3>(const std::string& spec) {
       throw std::invalid_argument("domain \"" + spec + "\": a " + s.kind + " is not a 3D domain");
     }
   } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    if (what.rfind("domain \"", 0) == 0) throw;
-    throw std::invalid_argument("domain \"" + spec + "\": " + what);
+    rethrow_in_context(spec, e);
   }
   return d;
 }

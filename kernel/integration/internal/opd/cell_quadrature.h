@@ -18,6 +18,7 @@
 
 #include "opd/power_diagram.h"
 #include "opd/quadrature.h"
+#include "opd/scalar_field.h"
 
 namespace opd {
 
@@ -79,6 +80,24 @@ struct QuadraturePoints {
   }
   int count_ = 0;
 };
+
+// The rule a D-dimensional cell's simplices take: a triangle rule in 2D, a
+// tetrahedron rule in 3D, of degree >= `degree` (quadrature.h).
+template <int D>
+const SimplexRule& simplex_rule(int degree) {
+  return D == 2 ? triangle_rule(degree) : tetrahedron_rule(degree);
+}
+
+// Points as a field's batch: the first size() points of `q`, or n points given
+// by coordinate arrays (z ignored in 2D: the batch's z is null there).
+template <int D>
+PointBatch point_batch(const QuadraturePoints& q) {
+  return PointBatch{q.x.data(), q.y.data(), D == 3 ? q.z.data() : nullptr, q.size()};
+}
+template <int D>
+PointBatch point_batch(const double* x, const double* y, const double* z, int n) {
+  return PointBatch{x, y, D == 3 ? z : nullptr, n};
+}
 
 // Appends the points of `cell` (empty cells add none). `rule` is a triangle
 // rule in 2D, a tetrahedron rule in 3D. With a `map` B the points are placed
