@@ -91,53 +91,55 @@ int domain_spec_dimension(const std::string& spec) {
                               std::to_string(s.numbers.size()));
 }
 
-template <>
-Domain2 parse_domain<2>(const std::string& spec) {
-  const Spec s = split_spec(spec);
-  Domain2 d;
-  try {
-    if (s.kind == "box") {
-      expect_count(spec, s, 4, 4, "box:x0,x1,y0,y1");
-      d = Domain2::box(Vec2(s.numbers[0], s.numbers[2]), Vec2(s.numbers[1], s.numbers[3]));
-    } else if (s.kind == "disk") {
-      expect_count(spec, s, 3, 4, "disk:cx,cy,r[,segments]");
-      const int segments = s.numbers.size() > 3 ? integer_parameter(spec, s.numbers[3], "segments") : 64;
-      d = disk_domain(Vec2(s.numbers[0], s.numbers[1]), s.numbers[2], segments);
-    } else if (s.kind == "polygon") {
-      d = polygon_file_domain(s.file);
-    } else if (s.kind == "mesh") {
-      d = mesh_file_domain<2>(s.file);
-    } else {
-      throw std::invalid_argument("domain \"" + spec + "\": a " + s.kind + " is not a 2D domain");
-    }
-  } catch (const std::invalid_argument& e) {
-    rethrow_in_context(spec, e);
+namespace {
+
+// The domain of a split spec (errors as thrown by the constructors and readers).
+Domain2 build_domain2(const std::string& spec, const Spec& s) {
+  if (s.kind == "box") {
+    expect_count(spec, s, 4, 4, "box:x0,x1,y0,y1");
+    return Domain2::box(Vec2(s.numbers[0], s.numbers[2]), Vec2(s.numbers[1], s.numbers[3]));
   }
-  return d;
+  if (s.kind == "disk") {
+    expect_count(spec, s, 3, 4, "disk:cx,cy,r[,segments]");
+    const int segments = s.numbers.size() > 3 ? integer_parameter(spec, s.numbers[3], "segments") : 64;
+    return disk_domain(Vec2(s.numbers[0], s.numbers[1]), s.numbers[2], segments);
+  }
+  if (s.kind == "polygon") return polygon_file_domain(s.file);
+  if (s.kind == "mesh") return mesh_file_domain<2>(s.file);
+  throw std::invalid_argument("domain \"" + spec + "\": a " + s.kind + " is not a 2D domain");
 }
 
-template <>
-Domain3 parse_domain<3>(const std::string& spec) {
+Domain3 build_domain3(const std::string& spec, const Spec& s) {
+  if (s.kind == "box") {
+    expect_count(spec, s, 6, 6, "box:x0,x1,y0,y1,z0,z1");
+    return Domain3::box(Vec3(s.numbers[0], s.numbers[2], s.numbers[4]), Vec3(s.numbers[1], s.numbers[3], s.numbers[5]));
+  }
+  if (s.kind == "ball") {
+    expect_count(spec, s, 4, 5, "ball:cx,cy,cz,r[,level]");
+    const int level = s.numbers.size() > 4 ? integer_parameter(spec, s.numbers[4], "level") : 2;
+    return ball_domain(Vec3(s.numbers[0], s.numbers[1], s.numbers[2]), s.numbers[3], level);
+  }
+  if (s.kind == "mesh") return mesh_file_domain<3>(s.file);
+  throw std::invalid_argument("domain \"" + spec + "\": a " + s.kind + " is not a 3D domain");
+}
+
+}  // namespace
+
+template <int D>
+Domain<D> parse_domain(const std::string& spec) {
   const Spec s = split_spec(spec);
-  Domain3 d;
   try {
-    if (s.kind == "box") {
-      expect_count(spec, s, 6, 6, "box:x0,x1,y0,y1,z0,z1");
-      d = Domain3::box(Vec3(s.numbers[0], s.numbers[2], s.numbers[4]),
-                       Vec3(s.numbers[1], s.numbers[3], s.numbers[5]));
-    } else if (s.kind == "ball") {
-      expect_count(spec, s, 4, 5, "ball:cx,cy,cz,r[,level]");
-      const int level = s.numbers.size() > 4 ? integer_parameter(spec, s.numbers[4], "level") : 2;
-      d = ball_domain(Vec3(s.numbers[0], s.numbers[1], s.numbers[2]), s.numbers[3], level);
-    } else if (s.kind == "mesh") {
-      d = mesh_file_domain<3>(s.file);
+    if constexpr (D == 2) {
+      return build_domain2(spec, s);
     } else {
-      throw std::invalid_argument("domain \"" + spec + "\": a " + s.kind + " is not a 3D domain");
+      return build_domain3(spec, s);
     }
   } catch (const std::invalid_argument& e) {
     rethrow_in_context(spec, e);
   }
-  return d;
 }
+
+template Domain2 parse_domain<2>(const std::string&);
+template Domain3 parse_domain<3>(const std::string&);
 
 }  // namespace opd

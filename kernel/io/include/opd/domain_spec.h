@@ -21,9 +21,5 @@ int domain_spec_dimension(const std::string& spec);
 // D = 2 or 3.
 template <int D>
 Domain<D> parse_domain(const std::string& spec);
-template <>
-Domain<2> parse_domain<2>(const std::string& spec);
-template <>
-Domain<3> parse_domain<3>(const std::string& spec);
 
 }  // namespace opd
