@@ -1,3 +1,5 @@
+// Longer than most files: one class, the driver, whose stages (start,
+// initialization, Monte-Carlo trials, polish) share its state and helpers.
 #include "mesher_driver.h"
 
 #include <algorithm>

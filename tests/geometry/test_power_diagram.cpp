@@ -1,3 +1,4 @@
+// Longer than most files: the diagram's suite (oracle, lattices, threads, restricted cells).
 // The kernel against the brute-force oracle (tests/oracle), conservation laws,
 // facet symmetry, thread independence and input validation.
 #include <doctest/doctest.h>

@@ -1,3 +1,4 @@
+// Longer than most files: one suite of oracle comparisons, 2D and 3D.
 // Self-tests of the brute-force oracle against closed forms.
 #include "oracle/brute_force_cells.h"
 

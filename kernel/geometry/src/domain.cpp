@@ -1,3 +1,5 @@
+// Longer than most files: every domain constructor (box, convex, disk, ball,
+// convex polygons, tetrahedra, linear images) shares the piece and tag helpers here.
 #include "opd/domain.h"
 
 #include <array>

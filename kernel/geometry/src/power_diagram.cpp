@@ -1,3 +1,5 @@
+// Longer than most files: the cell builder (grid scans, security radius,
+// hints, restriction to non-convex domains) is one pipeline per cell.
 #include "opd/power_diagram.h"
 #include "opd/thread_count.h"
 
