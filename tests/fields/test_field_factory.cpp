@@ -15,20 +15,10 @@ TEST_CASE("make_field: built-in names, with or without the builtin: prefix") {
   CHECK(opd::make_field("aniso:8,1,1")->has_analytic_derivatives());
   CHECK(opd::make_field("builtin:aniso:2,1,1")->value(1, 1, 1) == 4.0);
 
-  try {
-    opd::make_field("builtin:nope");
-    FAIL("no exception");
-  } catch (const std::invalid_argument& e) {
-    CHECK(std::string(e.what()).find("\"nope\"") != std::string::npos);
-  }
+  CHECK_THROWS_WITH_AS(opd::make_field("builtin:nope"), doctest::Contains("\"nope\""), std::invalid_argument);
   // A bad coefficient list is a bad built-in, not a formula.
-  try {
-    opd::make_field("aniso:1,x,3");
-    FAIL("no exception");
-  } catch (const std::invalid_argument& e) {
-    CHECK(std::string(e.what()).find("aniso:1,x,3") != std::string::npos);
-    CHECK(std::string(e.what()).find("coefficient") != std::string::npos);
-  }
+  CHECK_THROWS_WITH_AS(opd::make_field("aniso:1,x,3"), doctest::Contains("aniso:1,x,3"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(opd::make_field("aniso:1,x,3"), doctest::Contains("coefficient"), std::invalid_argument);
 }
 
 #ifdef OPD_WITH_MUPARSER
@@ -37,21 +27,11 @@ TEST_CASE("make_field: anything else is a formula") {
   CHECK(dynamic_cast<const opd::FormulaField*>(field.get()) != nullptr);
   CHECK(field->description() == "x^2+y^2");
   CHECK(field->value(1, 2) == 5.0);
-  try {
-    opd::make_field("x^2+*y");
-    FAIL("no exception");
-  } catch (const std::invalid_argument& e) {
-    CHECK(std::string(e.what()).find("position 4") != std::string::npos);
-  }
+  CHECK_THROWS_WITH_AS(opd::make_field("x^2+*y"), doctest::Contains("position 4"), std::invalid_argument);
 }
 #else
 TEST_CASE("make_field: without muparser, formulas are refused with the reason") {
-  try {
-    opd::make_field("x^2+y^2");
-    FAIL("no exception");
-  } catch (const std::invalid_argument& e) {
-    CHECK(std::string(e.what()).find("muparser") != std::string::npos);
-    CHECK(std::string(e.what()).find("x2y2") != std::string::npos);
-  }
+  CHECK_THROWS_WITH_AS(opd::make_field("x^2+y^2"), doctest::Contains("muparser"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(opd::make_field("x^2+y^2"), doctest::Contains("x2y2"), std::invalid_argument);
 }
 #endif
