@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include <LBFGSB.h>
@@ -11,13 +12,19 @@
 namespace opd {
 
 void LocalSearchOptions::check() const {
-  if (max_iterations < 1) throw std::invalid_argument("local search: max_iterations must be >= 1");
-  if (decrease_window < 1) throw std::invalid_argument("local search: decrease_window must be >= 1");
-  if (history < 1) throw std::invalid_argument("local search: history must be >= 1");
-  if (!(max_move > 0)) throw std::invalid_argument("local search: max_move must be > 0");
-  if (max_line_search < 1) throw std::invalid_argument("local search: max_line_search must be >= 1");
-  if (!(relative_decrease >= 0) || !(epsilon >= 0) || !(remaining_fraction >= 0))
-    throw std::invalid_argument("local search: tolerances must be >= 0");
+  const auto bad = [](const char* field, double value, const char* rule) {
+    std::ostringstream m;
+    m << "local search option " << field << " = " << value << ": " << rule;
+    throw std::invalid_argument(m.str());
+  };
+  if (max_iterations < 1) bad("max_iterations", max_iterations, "must be >= 1");
+  if (decrease_window < 1) bad("decrease_window", decrease_window, "must be >= 1");
+  if (history < 1) bad("history", history, "must be >= 1");
+  if (!(max_move > 0)) bad("max_move", max_move, "must be > 0");
+  if (max_line_search < 1) bad("max_line_search", max_line_search, "must be >= 1");
+  if (!(relative_decrease >= 0)) bad("relative_decrease", relative_decrease, "must be >= 0");
+  if (!(epsilon >= 0)) bad("epsilon", epsilon, "must be >= 0");
+  if (!(remaining_fraction >= 0)) bad("remaining_fraction", remaining_fraction, "must be >= 0");
   energy.check();
 }
 

@@ -19,10 +19,10 @@ namespace opd {
 
 void EnergyOptions::check() const {
   if (quadrature_degree < 1 || quadrature_degree + 1 > std::min(max_triangle_degree(), max_tetrahedron_degree()))
-    throw std::invalid_argument("quadrature degree must be in [1, " +
+    throw std::invalid_argument("energy option quadrature_degree must be in [1, " +
                                 std::to_string(std::min(max_triangle_degree(), max_tetrahedron_degree()) - 1) +
                                 "], got " + std::to_string(quadrature_degree));
-  if (threads < 0) throw std::invalid_argument("threads must be >= 0, got " + std::to_string(threads));
+  if (threads < 0) throw std::invalid_argument("energy option threads must be >= 0, got " + std::to_string(threads));
 }
 
 template <int D>
