@@ -66,6 +66,7 @@ add_subdirectory(kernel)
 # The fuzz-only tree (`make fuzz`) needs the kernel alone.
 if(NOT OPD_FUZZ OR OPD_BUILD_APPS OR OPD_BUILD_TESTS OR OPD_BUILD_BENCH)
   add_subdirectory(optimizer)
+  add_subdirectory(mesh)
 endif()
 if(OPD_BUILD_APPS)
   add_subdirectory(apps)

@@ -1,19 +1,20 @@
-# `cmake --install` puts the two libraries, their public headers and a package
+# `cmake --install` puts the libraries (kernel, optimizer, mesh), their public headers and a package
 # config under the prefix, so that another project can write
 #   find_package(opd 0.1 REQUIRED)
-#   target_link_libraries(app PRIVATE opd::kernel opd::optimizer)
+#   target_link_libraries(app PRIVATE opd::kernel opd::optimizer opd::mesh)
 # (tests/consumer builds such a project, and one that uses add_subdirectory).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 set(OPD_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/opd)
 
-install(TARGETS opd_kernel opd_optimizer EXPORT opdTargets
+install(TARGETS opd_kernel opd_optimizer opd_mesh EXPORT opdTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/kernel/include/opd ${PROJECT_SOURCE_DIR}/optimizer/include/opd
+                  ${PROJECT_SOURCE_DIR}/mesh/include/opd
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
 if(TARGET opd)
   install(TARGETS opd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -2,12 +2,13 @@
 file(GLOB OPD_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/kernel/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/optimizer/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/oracle/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/oracle/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/mesh/*.cpp)
 add_executable(opd_tests main.cpp ${OPD_TEST_SOURCES})
 target_include_directories(opd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Small meshes and polygons for the domain readers and restricted cells.
 target_compile_definitions(opd_tests PRIVATE OPD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-target_link_libraries(opd_tests PRIVATE opd::kernel opd::optimizer doctest::doctest opd_warnings)
+target_link_libraries(opd_tests PRIVATE opd::kernel opd::optimizer opd::mesh doctest::doctest opd_warnings)
 # The suites compile as two unity files, the kernel's and the others' (main.cpp,
 # doctest's runner, on its own): each suite file spent seconds parsing the same
 # headers, and Release took 225 s of CPU for them, 92 s as two unity files (one

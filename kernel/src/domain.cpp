@@ -337,7 +337,7 @@ Domain2 convex_polygon_domain(const std::vector<Vec2>& vertices) {
 }
 
 Domain2 convex_polygons_domain(const std::vector<Vec2>& points, const std::vector<std::vector<int>>& polygons,
-                               std::string description) {
+                               std::string description, const BoundaryTagger<2>& tagger) {
   const int np = int(points.size());
   // Undirected edge -> number of polygons using it (sorted list, no map).
   std::vector<std::pair<std::pair<int, int>, int>> edges;  // ((min, max), polygon)
@@ -404,7 +404,10 @@ Domain2 convex_polygons_domain(const std::vector<Vec2>& points, const std::vecto
                                     std::to_string(count) + " polygons (overlapping polygons)");
       const HalfSpace<2> h{normal, normal.dot(a)};
       add_plane<2>(piece, h, count == 2 ? kInteriorFace : kDomainBoundary);
-      if (count == 1) boundary.push_back(BoundaryFace<2>{{a, b}, h});
+      if (count == 1) {
+        const std::array<int, 2> ends{poly[v], poly[(v + 1) % n]};
+        boundary.push_back(BoundaryFace<2>{{a, b}, h, tagger ? tagger(ends) : BoundaryTag{int(boundary.size()), -1}});
+      }
     }
     pieces.push_back(std::move(piece));
   }
@@ -412,7 +415,7 @@ Domain2 convex_polygons_domain(const std::vector<Vec2>& points, const std::vecto
 }
 
 Domain3 tetrahedra_domain(const std::vector<Vec3>& points, const std::vector<std::array<int, 4>>& tetrahedra,
-                          std::string description, TetrahedraMerge merge) {
+                          std::string description, TetrahedraMerge merge, const BoundaryTagger<3>& tagger) {
   const int np = int(points.size());
   struct FaceKey {
     std::array<int, 3> key;
@@ -471,18 +474,21 @@ Domain3 tetrahedra_domain(const std::vector<Vec3>& points, const std::vector<std
       extent.hi = extent.hi.cwiseMax(points[v]);
     }
     for (int f = 0; f < 4; ++f) {
-      Vec3 p = points[t[kFace[f][0]]], q = points[t[kFace[f][1]]], r = points[t[kFace[f][2]]];
+      std::array<int, 3> ids{t[kFace[f][0]], t[kFace[f][1]], t[kFace[f][2]]};
+      Vec3 p = points[ids[0]], q = points[ids[1]], r = points[ids[2]];
       Vec3 normal = (q - p).cross(r - p);
       if (normal.dot(points[t[f]] - p) > 0) {  // point away from the opposite vertex
         normal = -normal;
         std::swap(q, r);
+        std::swap(ids[1], ids[2]);
       }
       normal.normalize();
       const HalfSpace<3> h{normal, normal.dot(p)};
       const bool interior = shared[4 * k + f] == 2;
       cell.plane.push_back(h);
       cell.tag.push_back(interior ? kInteriorFace : kDomainBoundary);
-      if (!interior) boundary.push_back(BoundaryFace<3>{{p, q, r}, h});
+      if (!interior)
+        boundary.push_back(BoundaryFace<3>{{p, q, r}, h, tagger ? tagger(ids) : BoundaryTag{int(boundary.size()), -1}});
     }
     cells.push_back(std::move(cell));
   }

@@ -119,6 +119,11 @@ SimplexMesh read_gmsh(const std::string& path) {
   NodeIds ids;
   std::vector<std::array<int, 4>> triangles, tetrahedra;
   std::vector<int> triangle_line, tetrahedron_line;
+  // Physical groups: per (entity dimension, entity tag) its first physical tag.
+  std::map<std::pair<long, long>, int> physical;
+  std::vector<std::array<int, 3>> lines;  // line elements (type 1), [2] unused
+  std::vector<int> line_group, triangle_group;
+  double msh_version = 4.1;
   bool format = false, nodes = false;
   while (!t.done()) {
     const int section_line = t.line();
@@ -135,6 +140,32 @@ SimplexMesh read_gmsh(const std::string& path) {
       if (binary != 0) t.fail("binary MSH files are not supported (use ASCII)", version_line);
       t.expect("$EndMeshFormat");
       format = true;
+      msh_version = version;
+    } else if (section == "$Entities") {
+      long count[4];
+      for (long& c : count) {
+        c = t.integer("an entity count");
+        if (c < 0) t.fail("negative entity count", section_line);
+      }
+      for (int dim = 0; dim < 4; ++dim)
+        for (long e = 0; e < count[dim]; ++e) {
+          const long tag = t.integer("an entity tag");
+          // MSH 4.1 points have x y z; curves and up (and 4.0 points) a box.
+          const int reals = dim == 0 && msh_version >= 4.1 ? 3 : 6;
+          for (int k = 0; k < reals; ++k) t.real("an entity's coordinates");
+          const long groups = t.integer("an entity's physical tag count");
+          if (groups < 0) t.fail("negative physical tag count");
+          for (long g = 0; g < groups; ++g) {
+            const long group = t.integer("a physical tag");
+            if (g == 0) physical[{dim, tag}] = int(group);
+          }
+          if (dim > 0) {
+            const long bounding = t.integer("an entity's bounding entity count");
+            if (bounding < 0) t.fail("negative bounding entity count");
+            for (long b = 0; b < bounding; ++b) t.integer("a bounding entity tag");
+          }
+        }
+      t.expect("$EndEntities");
     } else if (section == "$Nodes") {
       if (!format) t.fail("$Nodes before $MeshFormat", section_line);
       const long blocks = t.integer("the number of node blocks");
@@ -176,8 +207,10 @@ SimplexMesh read_gmsh(const std::string& path) {
       t.integer("the minimum element tag");
       t.integer("the maximum element tag");
       for (long b = 0; b < blocks; ++b) {
-        t.integer("an element block's entity dimension");
-        t.integer("an element block's entity tag");
+        const long entity_dim = t.integer("an element block's entity dimension");
+        const long entity_tag = t.integer("an element block's entity tag");
+        const auto group_it = physical.find({entity_dim, entity_tag});
+        const int group = group_it == physical.end() ? -1 : group_it->second;
         const int type_line = t.line();
         const long type = t.integer("an element block's element type");
         const long in_block = t.integer("an element block's element count");
@@ -190,11 +223,15 @@ SimplexMesh read_gmsh(const std::string& path) {
           for (int v = 0; v < per; ++v) {
             const int node_line = t.line();
             const long id = t.integer("an element's node tags");
-            if (type == 2 || type == 4) cell[v] = ids.find(id, t, node_line);
+            if (type == 1 || type == 2 || type == 4) cell[v] = ids.find(id, t, node_line);
           }
-          if (type == 2) {
+          if (type == 1) {
+            lines.push_back({cell[0], cell[1], 0});
+            line_group.push_back(group);
+          } else if (type == 2) {
             triangles.push_back(cell);
             triangle_line.push_back(line);
+            triangle_group.push_back(group);
           } else if (type == 4) {
             tetrahedra.push_back(cell);
             tetrahedron_line.push_back(line);
@@ -210,6 +247,13 @@ SimplexMesh read_gmsh(const std::string& path) {
   mesh.dimension = tetrahedra.empty() ? 2 : 3;
   mesh.cells = tetrahedra.empty() ? triangles : tetrahedra;
   mesh.cell_line = tetrahedra.empty() ? triangle_line : tetrahedron_line;
+  if (tetrahedra.empty()) {
+    mesh.facets = lines;
+    mesh.facet_group = line_group;
+  } else {
+    for (const auto& c : triangles) mesh.facets.push_back({c[0], c[1], c[2]});
+    mesh.facet_group = triangle_group;
+  }
   if (mesh.cells.empty()) t.fail("no triangles nor tetrahedra in the mesh");
   mesh.cell_file.assign(1, path);
   mesh.point_file = path;
@@ -560,6 +604,34 @@ void check_overlaps(const SimplexMesh& m) {
   check_overlapping_elements<D>(m);
 }
 
+// The physical groups of the mesh's boundary elements by their sorted nodes:
+// tags the domain's boundary faces (BoundaryTag: id = index in the domain's
+// boundary list, group = the element's physical tag or -1).
+template <int D>
+class FacetGroups {
+ public:
+  explicit FacetGroups(const SimplexMesh& mesh) {
+    for (std::size_t k = 0; k < mesh.facets.size(); ++k) {
+      std::array<int, D> key;
+      for (int v = 0; v < D; ++v) key[v] = mesh.facets[k][v];
+      std::sort(key.begin(), key.end());
+      const int g = k < mesh.facet_group.size() ? mesh.facet_group[k] : -1;
+      if (g >= 0) group_.emplace(key, g);  // the first element on these nodes
+    }
+  }
+  BoundaryTagger<D> tagger() const {
+    return [this, count = 0](const std::array<int, D>& face) mutable {
+      std::array<int, D> key = face;
+      std::sort(key.begin(), key.end());
+      const auto it = group_.find(key);
+      return BoundaryTag{count++, it == group_.end() ? -1 : it->second};
+    };
+  }
+
+ private:
+  std::map<std::array<int, D>, int> group_;
+};
+
 }  // namespace
 
 SimplexMesh read_mesh_file(const std::string& path) {
@@ -591,14 +663,16 @@ Domain2 mesh_domain2(SimplexMesh mesh, const std::string& name) {
   for (const Vec3& p : mesh.points) points.emplace_back(p.x(), p.y());
   std::vector<std::vector<int>> triangles;
   for (const auto& c : mesh.cells) triangles.push_back({c[0], c[1], c[2]});
-  return convex_polygons_domain(points, triangles, "mesh " + name);
+  const FacetGroups<2> groups(mesh);
+  return convex_polygons_domain(points, triangles, "mesh " + name, groups.tagger());
 }
 
 Domain3 mesh_domain3(SimplexMesh mesh, const std::string& name) {
   if (mesh.dimension != 3) throw std::invalid_argument(name + ": a triangle (2D) mesh where a 3D domain is needed");
   orient(mesh, name);
   check_overlaps<3>(mesh);
-  return tetrahedra_domain(mesh.points, mesh.cells, "mesh " + name);
+  const FacetGroups<3> groups(mesh);
+  return tetrahedra_domain(mesh.points, mesh.cells, "mesh " + name, TetrahedraMerge::convex_pieces, groups.tagger());
 }
 
 Domain2 mesh_file_domain2(const std::string& path) { return mesh_domain2(read_mesh_file(path), path); }

@@ -210,10 +210,22 @@ Domain2 polygon_domain(const PolygonWithHoles& polygon, const std::string& name)
     }
   }
   std::vector<Vec2> points;
-  for (const auto& loop : loops) points.insert(points.end(), loop.begin(), loop.end());
+  std::vector<int> loop_of, loop_first;  // per point its loop; per loop its first point
+  for (std::size_t l = 0; l < loops.size(); ++l) {
+    loop_first.push_back(int(points.size()));
+    points.insert(points.end(), loops[l].begin(), loops[l].end());
+    loop_of.insert(loop_of.end(), loops[l].size(), int(l));
+  }
   const std::vector<std::array<int, 3>> triangles = triangulate_polygon(loops);
   const std::vector<std::vector<int>> pieces = merge_convex(points, triangles);
-  return convex_polygons_domain(points, pieces, "polygon " + name);
+  // Boundary edge (a, b): edge k of its loop runs from the loop's vertex k to
+  // k + 1 in file order, whichever way the pieces run it.
+  const BoundaryTagger<2> tagger = [&](const std::array<int, 2>& e) {
+    const int l = loop_of[e[0]], first = loop_first[l], n = int(loops[l].size());
+    const bool forward = (e[0] - first + 1) % n == e[1] - first;
+    return BoundaryTag{forward ? e[0] : e[1], l};
+  };
+  return convex_polygons_domain(points, pieces, "polygon " + name, tagger);
 }
 
 Domain2 polygon_file_domain(const std::string& path) { return polygon_domain(read_polygon_file(path), path); }

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -41,13 +42,33 @@ struct ConvexPiece {
   }
 };
 
+// What a boundary face is in the input, for boundary conditions. `id`: the
+// input's boundary element (polygon files: the edge, numbered over the loops
+// in file order, edge k of a loop running from its vertex k to k+1; meshes:
+// the face's index in the domain's boundary list unless the reader says
+// otherwise). `group`: polygon files, the loop (0 outer, then the holes in
+// file order); Gmsh files, the first physical tag of the boundary element
+// (2D line, 3D triangle) on the same nodes; -1 if none.
+struct BoundaryTag {
+  int id = -1;
+  int group = -1;
+};
+
 // A face of a non-convex domain's boundary: a segment (2D) or a triangle (3D),
-// with the outward plane it lies on.
+// with the outward plane it lies on and its tag.
 template <int D>
 struct BoundaryFace {
   std::array<Vec<D>, D> vertex;
   HalfSpace<D> plane;  // outward normal; the domain is locally on the side <= offset
+  BoundaryTag tag;
 };
+
+// Called by the union-of-polytopes builders once per boundary face with the
+// face's point indices (2D: the edge (a, b) as the counter-clockwise polygon
+// runs; 3D: the triangle, outward oriented). Empty: tag.id = the face's
+// index in the boundary list, tag.group = -1.
+template <int D>
+using BoundaryTagger = std::function<BoundaryTag(const std::array<int, D>& points)>;
 
 template <int D>
 class Domain {
@@ -115,7 +136,7 @@ Domain3 ball_domain(const Vec3& center, double radius, int level = 2);
 // std::invalid_argument naming the polygon on a bad index or a non-convex,
 // clockwise or self-overlapping polygon.
 Domain2 convex_polygons_domain(const std::vector<Vec2>& points, const std::vector<std::vector<int>>& polygons,
-                               std::string description);
+                               std::string description, const BoundaryTagger<2>& tagger = {});
 // Union of tetrahedra (indices into `points`, positively oriented:
 // (b-a).((c-a)x(d-a)) > 0). A triangle shared by two tetrahedra is interior.
 // By default adjacent tetrahedra are merged into larger convex pieces (fewer
@@ -123,7 +144,8 @@ Domain2 convex_polygons_domain(const std::vector<Vec2>& points, const std::vecto
 // stay the mesh's triangles.
 enum class TetrahedraMerge { convex_pieces, none };
 Domain3 tetrahedra_domain(const std::vector<Vec3>& points, const std::vector<std::array<int, 4>>& tetrahedra,
-                          std::string description, TetrahedraMerge merge = TetrahedraMerge::convex_pieces);
+                          std::string description, TetrahedraMerge merge = TetrahedraMerge::convex_pieces,
+                          const BoundaryTagger<3>& tagger = {});
 
 // The image { A x : x in domain } of a domain under an invertible linear map:
 // each piece's facets keep their tags, boundary faces are mapped, measures are

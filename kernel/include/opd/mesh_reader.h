@@ -38,12 +38,19 @@ struct SimplexMesh {
   std::vector<std::string> cell_file;       // source file of each cell (.ele for TetGen)
   std::vector<int> point_line;              // source line of each point (may be empty: no lines known)
   std::string point_file;                   // source file of the points (.node for TetGen)
+  // Boundary elements given in the file (Gmsh: 2D its lines, 3D its triangles),
+  // 0-based points ([2] unused in 2D), and the first physical tag of each
+  // element's entity ($Entities), -1 if none. Empty for the other formats.
+  std::vector<std::array<int, 3>> facets;
+  std::vector<int> facet_group;
 };
 
 // Reads a mesh; elements are returned as in the file (orientation unchecked).
 SimplexMesh read_mesh_file(const std::string& path);
 int mesh_file_dimension(const std::string& path);
-// Checks orientation and overlaps (see above) and builds the domain.
+// Checks orientation and overlaps (see above) and builds the domain. Its
+// boundary faces are tagged (BoundaryTag) with their index in the boundary
+// list and the physical group of the `facets` element on the same nodes.
 Domain2 mesh_file_domain2(const std::string& path);
 Domain3 mesh_file_domain3(const std::string& path);
 Domain2 mesh_domain2(SimplexMesh mesh, const std::string& name);

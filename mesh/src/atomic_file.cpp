@@ -1,4 +1,4 @@
-#include "atomic_file.h"
+#include "opd/atomic_file.h"
 
 #include <cerrno>
 #include <cstdio>
@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <unistd.h>
 
-namespace opd::app {
+namespace opd {
 
 AtomicFile::AtomicFile(std::string path)
     : path_(std::move(path)), temporary_(path_ + ".tmp." + std::to_string(::getpid())) {
@@ -32,4 +32,4 @@ void AtomicFile::commit() {
   committed_ = true;
 }
 
-}  // namespace opd::app
+}  // namespace opd

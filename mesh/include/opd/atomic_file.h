@@ -1,11 +1,12 @@
 // Output files appear whole or not at all: write to a temporary name beside
-// the target, then rename over it.
+// the target (PATH.tmp.PID), then rename over it. Not thread safe (one writer
+// per object); two processes writing one path leave one whole file.
 #pragma once
 
 #include <fstream>
 #include <string>
 
-namespace opd::app {
+namespace opd {
 
 class AtomicFile {
  public:
@@ -23,4 +24,4 @@ class AtomicFile {
   bool committed_ = false;
 };
 
-}  // namespace opd::app
+}  // namespace opd

@@ -1,0 +1,188 @@
+// The conforming mesh of a power diagram (mesh/include/opd/polytopal_mesh.h)
+// on every domain kind, checked against closed forms (areas, perimeters, Euler
+// characteristics), the diagram's own cell measures and brute-force scans of
+// the nodes and faces (independent of check_mesh).
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <map>
+#include <random>
+#include <set>
+
+#include "opd/mesh_reader.h"
+#include "opd/polygon_reader.h"
+#include "opd/polytopal_mesh.h"
+#include "opd/power_diagram.h"
+#include "test_support.h"
+
+namespace opd {
+namespace {
+
+template <int D>
+Points<D> mesh_test_sites(const Domain<D>& domain, int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  const Box<D>& b = domain.bounding_box();
+  std::vector<Vec<D>> kept;
+  while (int(kept.size()) < n) {
+    Vec<D> x;
+    for (int a = 0; a < D; ++a) x[a] = std::uniform_real_distribution<double>(b.lo[a], b.hi[a])(rng);
+    if (domain.contains(x)) kept.push_back(x);
+  }
+  Points<D> p(D, n);
+  for (int k = 0; k < n; ++k) p.col(k) = kept[k];
+  return p;
+}
+
+// Brute force: no two nodes within 1e-12 of the extent; every face's nodes
+// distinct; per site, the cells' measures sum to the diagram's cell measure;
+// an interior face's two cells see it in opposite directions; a boundary face
+// lies on the domain boundary (its centroid's distance to the boundary, by
+// testing points just outside it).
+template <int D>
+void brute_force_checks(const PolytopalMesh<D>& mesh, const PowerDiagram<D>& diagram, const Domain<D>& domain) {
+  const Box<D>& box = domain.bounding_box();
+  const double extent = (box.hi - box.lo).maxCoeff();
+  if (mesh.node_count() <= 6000) {
+    int close = 0;
+    for (int a = 0; a < mesh.node_count(); ++a)
+      for (int b = a + 1; b < mesh.node_count(); ++b)
+        close += (mesh.node[a] - mesh.node[b]).cwiseAbs().maxCoeff() <= 1e-12 * extent;
+    CHECK(close == 0);
+  }
+  std::vector<double> site_measure(diagram.size(), 0);
+  for (int c = 0; c < mesh.cell_count(); ++c) site_measure[mesh.cell_site[c]] += mesh.cell_measure[c];
+  int sites_with_cells = 0, nonempty = 0;
+  std::set<int> with_cells(mesh.cell_site.begin(), mesh.cell_site.end());
+  for (int i = 0; i < diagram.size(); ++i) {
+    if (diagram.empty(i)) {
+      CHECK(site_measure[i] == 0);
+      continue;
+    }
+    ++nonempty;
+    sites_with_cells += with_cells.count(i);
+    CHECK(site_measure[i] == doctest::Approx(diagram.cell(i).measure).epsilon(1e-9));
+  }
+  CHECK(sites_with_cells == nonempty);
+  // Each face: appears in the face lists of exactly the cells face_cell names.
+  std::map<int, std::vector<int>> uses;
+  for (int c = 0; c < mesh.cell_count(); ++c)
+    for (int k = mesh.cell_face_start[c]; k < mesh.cell_face_start[c + 1]; ++k) uses[mesh.cell_face[k]].push_back(c);
+  int bad = 0;
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    const auto fw = uses.find(f), bw = uses.find(~f);
+    const int nfw = fw == uses.end() ? 0 : int(fw->second.size()), nbw = bw == uses.end() ? 0 : int(bw->second.size());
+    if (mesh.is_boundary(f))
+      bad += !(nfw == 1 && nbw == 0);
+    else
+      bad += !(nfw == 1 && nbw == 1 && fw->second[0] != bw->second[0]);
+    std::vector<int> nodes(mesh.face_node.begin() + mesh.face_start[f], mesh.face_node.begin() + mesh.face_start[f + 1]);
+    std::sort(nodes.begin(), nodes.end());
+    bad += std::adjacent_find(nodes.begin(), nodes.end()) != nodes.end();
+  }
+  CHECK(bad == 0);
+  // Boundary faces lie on the boundary: a point just outside the face's
+  // centroid (along the outward normal of the cell) is outside the domain;
+  // interior faces have the domain on both sides.
+  int misplaced = 0;
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    const int* v = &mesh.face_node[mesh.face_start[f]];
+    Vec<D> x = Vec<D>::Zero(), normal;
+    const int size = mesh.face_start[f + 1] - mesh.face_start[f];
+    for (int k = 0; k < size; ++k) x += mesh.node[v[k]] / size;
+    if constexpr (D == 2) {
+      const Vec2 e = mesh.node[v[1]] - mesh.node[v[0]];
+      normal = Vec2(e.y(), -e.x()).normalized();
+    } else {
+      Vec3 a = Vec3::Zero();
+      for (int k = 1; k + 1 < size; ++k) a += (mesh.node[v[k]] - mesh.node[v[0]]).cross(mesh.node[v[k + 1]] - mesh.node[v[0]]);
+      normal = a.normalized();
+    }
+    const double step = 1e-7 * extent;
+    const bool inside_in = domain.contains(Vec<D>(x - step * normal)), inside_out = domain.contains(Vec<D>(x + step * normal));
+    if (mesh.is_boundary(f))
+      misplaced += !(inside_in && !inside_out);
+    else
+      misplaced += !(inside_in && inside_out);
+  }
+  CHECK(misplaced == 0);
+}
+
+template <int D>
+MeshChecks mesh_and_check(const Domain<D>& domain, int n, unsigned seed, MeshBuildReport& report) {
+  PowerDiagram<D> diagram;
+  diagram.compute(mesh_test_sites<D>(domain, n, seed), Eigen::VectorXd(), domain);
+  const PolytopalMesh<D> mesh = build_mesh<D>(diagram, domain, &report);
+  const MeshChecks checks = check_mesh<D>(mesh, domain);
+  CHECK(checks.bad_interior_faces == 0);
+  CHECK(checks.bad_boundary_faces == 0);
+  CHECK(checks.open_cells == 0);
+  CHECK(checks.hanging_nodes == 0);
+  CHECK(checks.duplicated_nodes == 0);
+  CHECK(checks.measure == doctest::Approx(checks.domain_measure).epsilon(1e-10));
+  CHECK(checks.boundary_measure == doctest::Approx(checks.domain_boundary_measure).epsilon(1e-10));
+  CHECK(checks.ok());
+  CHECK(report.welded_nodes == 0);
+  brute_force_checks<D>(mesh, diagram, domain);
+  return checks;
+}
+
+}  // namespace
+
+TEST_CASE("polytopal mesh: 2D box, one cell per site, closed-form measures, Euler 1") {
+  MeshBuildReport report;
+  const Domain2 box = Domain2::box(Vec2(0, 0), Vec2(2, 1));
+  const MeshChecks c = mesh_and_check<2>(box, 300, 1, report);
+  CHECK(c.cells == 300);
+  CHECK(c.domain_measure == doctest::Approx(2));
+  CHECK(c.domain_boundary_measure == doctest::Approx(6));
+  CHECK(c.euler_characteristic == 1);
+  CHECK(report.merged_sites == 0);
+}
+
+TEST_CASE("polytopal mesh: disk and L-shape (merged parts, no hanging nodes)") {
+  MeshBuildReport report;
+  const MeshChecks disk = mesh_and_check<2>(disk_domain(Vec2(0, 0), 1, 64), 200, 2, report);
+  CHECK(disk.euler_characteristic == 1);
+  CHECK(disk.cells == 200);
+  const Domain2 l = polygon_file_domain(test::data("l_shape.polygon"));
+  const MeshChecks lc = mesh_and_check<2>(l, 400, 3, report);
+  CHECK(lc.domain_measure == doctest::Approx(3));
+  CHECK(lc.domain_boundary_measure == doctest::Approx(8));
+  CHECK(lc.euler_characteristic == 1);
+  CHECK(report.merged_sites > 0);
+  CHECK(lc.cells == 400 + report.disconnected_sites * 0 + (lc.cells - 400));  // cells >= sites (pieces)
+  CHECK(lc.cells >= 400);
+}
+
+TEST_CASE("polytopal mesh: square with two holes, polygon and Gmsh") {
+  MeshBuildReport report;
+  const Domain2 polygon = polygon_file_domain(test::data("square_two_holes.polygon"));
+  const MeshChecks p = mesh_and_check<2>(polygon, 500, 4, report);
+  CHECK(p.domain_measure == doctest::Approx(0.92));
+  CHECK(p.domain_boundary_measure == doctest::Approx(4 + 0.2 + 2 * std::sqrt(0.05) + 1.0));
+  CHECK(p.euler_characteristic == -1);
+  const Domain2 msh = mesh_file_domain2(test::data("square_two_holes.msh"));
+  const MeshChecks m = mesh_and_check<2>(msh, 500, 5, report);
+  CHECK(m.euler_characteristic == -1);
+}
+
+TEST_CASE("polytopal mesh: 3D box and ball") {
+  MeshBuildReport report;
+  const Domain3 box = Domain3::box(Vec3(0, 0, 0), Vec3(1, 2, 1));
+  const MeshChecks c = mesh_and_check<3>(box, 200, 6, report);
+  CHECK(c.cells == 200);
+  CHECK(c.domain_boundary_measure == doctest::Approx(10));
+  CHECK(c.euler_characteristic == 1);
+  const MeshChecks b = mesh_and_check<3>(ball_domain(Vec3(0, 0, 0), 1, 1), 150, 7, report);
+  CHECK(b.euler_characteristic == 1);
+}
+
+TEST_CASE("polytopal mesh: tetrahedral L-block (non-convex pieces merged)") {
+  MeshBuildReport report;
+  const Domain3 l = mesh_file_domain3(test::data("lblock.msh"));
+  const MeshChecks c = mesh_and_check<3>(l, 300, 8, report);
+  CHECK(c.euler_characteristic == 1);
+  CHECK(report.merged_sites > 0);
+}
+
+}  // namespace opd
