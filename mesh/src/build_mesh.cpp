@@ -1,8 +1,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <map>
 #include <numeric>
 #include <stdexcept>
@@ -215,9 +213,9 @@ void drop_repeats(std::vector<int>& v) {
 
 // 3D: the fragments of one face (same entity: the parts of a cell split by
 // the domain's piece interfaces) merged into polygons: shared edges cancel,
-// the rest chain into loops. Then nodes on a piece interface that lie on
-// fewer than three of the cell's faces (mid-edge points) leave the loops.
-void merge_fragments(std::vector<CellFace>& faces, const std::vector<char>& node_interior) {
+// the rest chain into loops. Records, per node on a piece interface, the
+// largest number of one cell's faces it lies on.
+void merge_fragments(std::vector<CellFace>& faces, const std::vector<char>& node_interior, std::vector<int>& max_degree) {
   std::map<int, std::vector<int>> by_entity;
   for (std::size_t k = 0; k < faces.size(); ++k) by_entity[faces[k].entity].push_back(int(k));
   std::vector<CellFace> out;
@@ -263,19 +261,28 @@ void merge_fragments(std::vector<CellFace>& faces, const std::vector<char>& node
       if (f.nodes.size() >= 3) out.push_back(f);
     }
   }
-  // Mid-edge interface nodes: on at most two of the cell's faces.
+  faces.swap(out);
+  // Per interface node, the largest number of one cell's faces it lies on.
   std::map<int, int> degree;
-  for (const CellFace& f : out)
+  for (const CellFace& f : faces)
     for (int v : f.nodes)
       if (node_interior[v]) ++degree[v];
-  faces.clear();
-  for (CellFace& f : out) {
+  for (const auto& d : degree) max_degree[d.first] = std::max(max_degree[d.first], d.second);
+}
+
+// Mid-edge interface nodes (on at most two faces of every cell that has
+// them) leave the loops.
+void drop_mid_edge_nodes(std::vector<CellFace>& faces, const std::vector<char>& node_interior,
+                         const std::vector<int>& max_degree) {
+  std::vector<CellFace> out;
+  for (CellFace& f : faces) {
     std::vector<int> kept;
     for (int v : f.nodes)
-      if (!node_interior[v] || degree[v] >= 3) kept.push_back(v);
+      if (!node_interior[v] || max_degree[v] >= 3) kept.push_back(v);
     f.nodes = kept;
-    if (f.nodes.size() >= 3) faces.push_back(std::move(f));
+    if (f.nodes.size() >= 3) out.push_back(std::move(f));
   }
+  faces.swap(out);
 }
 
 }  // namespace
@@ -301,6 +308,7 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
   std::vector<Vec<D>> pts;
   std::vector<std::array<int, 3>> vertex_entity;  // (vertex in part, entity, interior facet)
   std::vector<int> sites, planes;
+  std::vector<std::pair<int, int>> adjacent;
   for (int i = 0; i < n; ++i) {
     cell_first_instance[i] = int(instance.size());
     cell_first_facet[i] = int(facet_entity.size());
@@ -389,6 +397,60 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
         for (std::size_t s = 0; s < sites.size(); ++s) name[3 + s] = sites[s];
         instance.push_back({name, i, vertex_base + v, interior});
       }
+      // Vertices their facets do not pin down (where more than D planes meet,
+      // clipping leaves copies joined by edges of no length): named as their
+      // nearest neighbour along an edge of the part that is pinned down.
+      const int inst0 = int(instance.size()) - part.vertex_count;
+      auto determined = [&](const Name& m) {
+        switch (m[0]) {
+          case kOnPoint: return true;
+          case kSitesOnly: return m[2] >= D + 1;
+          case kOnPlane: return m[2] >= D;
+          case kOnLine: return m[2] >= 2;
+          default: return false;
+        }
+      };
+      bool any = false;
+      for (int v = 0; v < part.vertex_count && !any; ++v) any = !determined(instance[inst0 + v].name);
+      if (!any) continue;
+      adjacent.clear();
+      if constexpr (D == 2) {
+        for (int v = 0; v < part.vertex_count; ++v) {
+          adjacent.push_back({v, (v + 1) % part.vertex_count});
+          adjacent.push_back({(v + 1) % part.vertex_count, v});
+        }
+      } else {
+        for (int k = 0; k < part.facet_count; ++k) {
+          const Facet& f = part.facet[k];
+          for (int j = 0; j < f.size; ++j) {
+            const int a = part.loop[f.first + j], b = part.loop[f.first + (j + 1) % f.size];
+            adjacent.push_back({a, b});
+            adjacent.push_back({b, a});
+          }
+        }
+      }
+      std::sort(adjacent.begin(), adjacent.end());
+      for (int pass = 0; pass < 4; ++pass) {
+        bool changed = false;
+        for (int v = 0; v < part.vertex_count; ++v) {
+          if (determined(instance[inst0 + v].name)) continue;
+          int best = -1;
+          double best_distance = INFINITY;
+          for (auto it = std::lower_bound(adjacent.begin(), adjacent.end(), std::make_pair(v, -1));
+               it != adjacent.end() && it->first == v; ++it) {
+            const int w = it->second;
+            if (!determined(instance[inst0 + w].name)) continue;
+            const double d = (part.vertex[v] - part.vertex[w]).norm();
+            if (d < best_distance) best_distance = d, best = w;
+          }
+          if (best < 0) continue;
+          instance[inst0 + v].name = instance[inst0 + best].name;
+          instance[inst0 + v].interior = instance[inst0 + v].interior || instance[inst0 + best].interior;
+          ++report.degenerate_vertices;
+          changed = true;
+        }
+        if (!changed) break;
+      }
     }
   }
   cell_first_instance[n] = int(instance.size());
@@ -434,6 +496,12 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
     const int v = node_of[order[a]];
     if (name[0] == kOnPoint) raw_position[v] = features.point_position(name[1]);
     if (name[0] == kUnique) unmatched[v] = 1;
+    bool interior = false;
+    for (std::size_t c = a; c < b; ++c) interior |= instance[order[c]].interior;
+    if (interior) {  // piece-interface vertices are dropped where virtual
+      a = b;
+      continue;
+    }
     for (int s = 0; s < name[2] && !unmatched[v]; ++s) {
       const int site = name[3 + s];
       if (diagram.empty(site)) continue;
@@ -450,18 +518,7 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
   {
     const double tolerance = 1e-11 * features.extent();
     const std::vector<std::pair<int, int>> close = close_pairs<D>(raw_position, tolerance);
-    std::vector<int> name_of_node(raw_nodes);
-    for (std::size_t k = 0; k < instance.size(); ++k) name_of_node[node_of[k]] = int(k);
     for (const auto& pr : close) {
-      if (std::getenv("OPD_MESH_DEBUG")) {
-        for (int q : {pr.first, pr.second}) {
-          const Instance& in = instance[name_of_node[q]];
-          std::fprintf(stderr, "node %d cell %d interior %d unmatched %d name", q, in.cell, in.interior, unmatched[q]);
-          for (int x : in.name) std::fprintf(stderr, " %d", x);
-          std::fprintf(stderr, "\n");
-        }
-        std::fprintf(stderr, "--\n");
-      }
       report.welded_nodes += weld.unite(pr.first, pr.second);
     }
   }
@@ -531,12 +588,13 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
     return reversed ? ~id : id;
   };
 
-  std::vector<CellFace> faces;
+  std::vector<std::vector<CellFace>> cell_faces(n);
+  std::vector<int> max_degree(mesh.node.size(), 0);
   for (int i = 0; i < n; ++i) {
     const CellView<D> cell = diagram.cell(i);
     if (cell.empty) continue;
     // The cell's non-interior facets as node lists.
-    faces.clear();
+    std::vector<CellFace>& faces = cell_faces[i];
     int facet_index = cell_first_facet[i];
     for (int p = 0; p < std::max(cell.part_count, 1); ++p) {
       const CellView<D> part = cell.part(p);
@@ -560,6 +618,40 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
         faces.push_back(std::move(pf));
       }
     }
+    if constexpr (D == 3) merge_fragments(faces, node_interior, max_degree);
+  }
+  if constexpr (D == 3) {
+    // Fallback: a node of one cell on another's face edge (names that did not
+    // match, in degenerate configurations) joins that edge.
+    std::vector<char> used(mesh.node.size(), 0);
+    double total = 0;
+    int count = 0;
+    for (int i = 0; i < n; ++i) {
+      drop_mid_edge_nodes(cell_faces[i], node_interior, max_degree);
+      for (const CellFace& f : cell_faces[i])
+        for (std::size_t j = 0; j < f.nodes.size(); ++j) {
+          used[f.nodes[j]] = 1;
+          total += (mesh.node[f.nodes[j]] - mesh.node[f.nodes[(j + 1) % f.nodes.size()]]).norm();
+          ++count;
+        }
+    }
+    const SegmentNodes<D> on_segment(mesh.node, used, std::max(count ? total / count : 1.0, 1e-9 * features.extent()));
+    std::vector<std::pair<double, int>> inside;
+    for (int i = 0; i < n; ++i)
+      for (CellFace& f : cell_faces[i]) {
+        std::vector<int> loop;
+        for (std::size_t j = 0; j < f.nodes.size(); ++j) {
+          loop.push_back(f.nodes[j]);
+          on_segment.find(f.nodes[j], f.nodes[(j + 1) % f.nodes.size()], inside);
+          for (const auto& t : inside) loop.push_back(t.second);
+          report.inserted_nodes += int(inside.size());
+        }
+        f.nodes = loop;
+      }
+  }
+  for (int i = 0; i < n; ++i) {
+    if (diagram.empty(i)) continue;
+    std::vector<CellFace>& faces = cell_faces[i];
     std::vector<std::vector<int>> pieces;  // per piece, its faces (indices into `faces`)
     std::vector<std::vector<int>> loops;   // 2D: per piece, its outer loop's nodes
     if constexpr (D == 2) {
@@ -640,7 +732,6 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
         loops.push_back(loop);
       }
     } else {
-      merge_fragments(faces, node_interior);
       UnionFind uf(int(faces.size()));
       std::map<std::pair<int, int>, int> edge_owner;
       for (std::size_t a = 0; a < faces.size(); ++a) {

@@ -133,45 +133,11 @@ MeshChecks check_mesh(const PolytopalMesh<D>& mesh, const Domain<D>& domain) {
   double mean_length = 0;
   for (const auto& e : edges) mean_length += (mesh.node[e.second] - mesh.node[e.first]).norm();
   mean_length = edges.empty() ? extent : mean_length / edges.size();
-  const double h = std::max(mean_length, 1e-9 * extent);
-  auto bucket = [&](const Vec<D>& x, int a) { return std::int64_t(std::floor((x[a] - box.lo[a]) / h)); };
-  auto hash = [](const std::int64_t* c) {
-    std::uint64_t k = 1469598103934665603ull;
-    for (int a = 0; a < D; ++a) k = (k ^ std::uint64_t(c[a])) * 1099511628211ull;
-    return k;
-  };
-  std::unordered_map<std::uint64_t, std::vector<int>> grid;
-  for (int k = 0; k < r.nodes; ++k) {
-    std::int64_t c[D];
-    for (int a = 0; a < D; ++a) c[a] = bucket(mesh.node[k], a);
-    grid[hash(c)].push_back(k);
-  }
+  const SegmentNodes<D> on_segment(mesh.node, {}, std::max(mean_length, 1e-9 * extent));
+  std::vector<std::pair<double, int>> inside;
   for (const auto& e : edges) {
-    const Vec<D> &a = mesh.node[e.first], &b = mesh.node[e.second];
-    const double length = (b - a).norm();
-    if (!(length > 0)) continue;
-    const double tol = 1e-9 * length;
-    std::int64_t lo[D], hi[D], c[D];
-    for (int k = 0; k < D; ++k) {
-      lo[k] = bucket(Vec<D>(a.cwiseMin(b).array() - tol), k);
-      hi[k] = bucket(Vec<D>(a.cwiseMax(b).array() + tol), k);
-      c[k] = lo[k];
-    }
-    while (true) {
-      const auto it = grid.find(hash(c));
-      if (it != grid.end())
-        for (int w : it->second) {
-          if (w == e.first || w == e.second) continue;
-          const Vec<D> x = mesh.node[w];
-          const double t = (x - a).dot(b - a) / (length * length);
-          if (t <= 1e-9 || t >= 1 - 1e-9) continue;
-          if ((a + t * (b - a) - x).norm() < tol) ++r.hanging_nodes;
-        }
-      int k = 0;
-      while (k < D && c[k] == hi[k]) c[k] = lo[k], ++k;
-      if (k == D) break;
-      ++c[k];
-    }
+    on_segment.find(e.first, e.second, inside);
+    r.hanging_nodes += int(inside.size());
   }
 
   r.duplicated_nodes = int(close_pairs<D>(mesh.node, 1e-12 * extent).size());

@@ -53,6 +53,63 @@ std::vector<std::pair<int, int>> close_pairs(const std::vector<Vec<D>>& p, doubl
   return out;
 }
 
+// Nodes lying on the interior of a segment: within 1e-9 of its length from it,
+// strictly between its ends (parameter in (1e-9, 1 - 1e-9)); a hash grid of
+// buckets `h` over the points.
+template <int D>
+class SegmentNodes {
+ public:
+  SegmentNodes(const std::vector<Vec<D>>& p, const std::vector<char>& use, double h) : p_(p), h_(h) {
+    for (int k = 0; k < int(p.size()); ++k)
+      if (use.empty() || use[k]) {
+        std::int64_t c[D];
+        for (int a = 0; a < D; ++a) c[a] = bucket(p[k], a);
+        grid_[hash(c)].push_back(k);
+      }
+  }
+  // Appends (parameter, node) pairs for the nodes inside segment (a, b), ascending.
+  void find(int ia, int ib, std::vector<std::pair<double, int>>& out) const {
+    out.clear();
+    const Vec<D> &a = p_[ia], &b = p_[ib];
+    const double length = (b - a).norm();
+    if (!(length > 0)) return;
+    const double tol = 1e-9 * length;
+    std::int64_t lo[D], hi[D], c[D];
+    for (int k = 0; k < D; ++k) {
+      lo[k] = bucket(Vec<D>(a.cwiseMin(b).array() - tol), k);
+      hi[k] = bucket(Vec<D>(a.cwiseMax(b).array() + tol), k);
+      c[k] = lo[k];
+    }
+    while (true) {
+      const auto it = grid_.find(hash(c));
+      if (it != grid_.end())
+        for (int w : it->second) {
+          if (w == ia || w == ib) continue;
+          const Vec<D>& x = p_[w];
+          const double t = (x - a).dot(b - a) / (length * length);
+          if (t <= 1e-9 || t >= 1 - 1e-9) continue;
+          if ((a + t * (b - a) - x).norm() < tol) out.push_back({t, w});
+        }
+      int k = 0;
+      while (k < D && c[k] == hi[k]) c[k] = lo[k], ++k;
+      if (k == D) break;
+      ++c[k];
+    }
+    std::sort(out.begin(), out.end());
+  }
+
+ private:
+  std::int64_t bucket(const Vec<D>& x, int a) const { return std::int64_t(std::floor(x[a] / h_)); }
+  static std::uint64_t hash(const std::int64_t* c) {
+    std::uint64_t k = 1469598103934665603ull;
+    for (int a = 0; a < D; ++a) k = (k ^ std::uint64_t(c[a])) * 1099511628211ull;
+    return k;
+  }
+  const std::vector<Vec<D>>& p_;
+  double h_;
+  std::unordered_map<std::uint64_t, std::vector<int>> grid_;
+};
+
 // Length (2D) / area (3D, from the fan's vector area) of face f.
 template <int D>
 double face_measure_of(const PolytopalMesh<D>& m, int f) {

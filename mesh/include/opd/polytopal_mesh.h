@@ -16,10 +16,16 @@
 // 1e-9 of the domain's extent (offsets, points): that is the domain's input
 // geometry, not the diagram's.
 //
-// Fallback: a name that some cell it names does not use (degenerate input: five
-// co-spherical sites, a bisector through a domain vertex), and any two nodes
-// closer than 1e-11 of the extent, are welded by distance; the count is
-// reported (MeshBuildReport::welded_nodes), 0 on generic input.
+// Fallbacks, each counted in MeshBuildReport: a part vertex its facets do not
+// pin down (more than D planes through one point leave copies joined by edges
+// of no length) takes the name of its nearest neighbour along an edge of the
+// part (degenerate_vertices); any two nodes closer than 1e-11 of the extent
+// are welded (welded_nodes); in 3D a node lying on another cell's face edge
+// (within 1e-9 of the edge's length) is inserted into that edge
+// (inserted_nodes). unmatched_names counts the names, off piece interfaces,
+// that some site they name does not use. On generic input (random sites in a
+// box) all are 0; tetrahedral domains have degenerate vertices wherever many
+// tetrahedra meet.
 //
 // A site whose restricted cell has several convex parts (non-convex domains)
 // becomes one cell: facets between its parts (kInteriorFace) are dropped and
@@ -87,8 +93,13 @@ struct MeshBuildReport {
   int disconnected_sites = 0;   // sites written as several cells (their pieces)
   std::vector<int> disconnected;  // those sites, ascending
   int cells_with_holes = 0;     // 2D: a cell whose boundary has an inner loop (written with its outer loop; faces include both)
+  // Part vertices their facets do not pin down (where more than D planes meet,
+  // clipping leaves copies joined by edges of no length; a facet of no area):
+  // named as their nearest neighbour along an edge of the part.
+  int degenerate_vertices = 0;
   int welded_nodes = 0;         // nodes merged by the distance fallback
-  int unmatched_names = 0;      // vertex names some named cell does not use (before welding)
+  int inserted_nodes = 0;       // 3D fallback: (node, face edge) pairs where a node within 1e-9 of an edge's length from it joined it
+  int unmatched_names = 0;      // vertex names (off piece interfaces) some named cell does not use (before welding)
   int dropped_faces = 0;        // facets of zero length / fewer than 3 distinct nodes
   int degenerate_cells = 0;     // the diagram's CellView::degenerate cells (3D)
 };
