@@ -24,6 +24,7 @@
 #include "opd/formula_field.h"
 #include "opd/mesher.h"
 #include "opd/ovt.h"
+#include "opd/polytopal_mesh.h"
 #include "opd/site_operations.h"
 #include "presets.h"
 #include "progress.h"
@@ -37,7 +38,8 @@ struct MeshCommandOptions {
   std::string sites;  // start from these sites instead of an initialization
   int n = 1000, threads = 0, quadrature = EnergyOptions{}.quadrature_degree;
   unsigned long long seed = 1;
-  bool quiet = false, svg_sites = false;
+  bool quiet = false, svg_sites = false, cell_soup = false;
+  double min_edge = 0;  // --min-edge: short-edge clean-up (0: off)
   std::string split = "long";
   std::string solver = "auto";
   MesherOptions mesher;
@@ -68,6 +70,36 @@ std::string evaluation_of(const ScalarField& field) {
     return formula->evaluates_batches() ? "program" : "muparser";
 #endif
   return "built-in";
+}
+
+// report.json "mesh": the conforming mesh's construction and validity checks.
+nlohmann::ordered_json mesh_json(const MeshBuildReport& b, const MeshChecks& c) {
+  nlohmann::ordered_json j;
+  j["ok"] = c.ok();
+  j["cells"] = c.cells;
+  j["nodes"] = c.nodes;
+  j["faces"] = c.faces;
+  j["boundary_faces"] = c.boundary_faces;
+  j["bad_interior_faces"] = c.bad_interior_faces;
+  j["bad_boundary_faces"] = c.bad_boundary_faces;
+  j["open_cells"] = c.open_cells;
+  j["hanging_nodes"] = c.hanging_nodes;
+  j["duplicated_nodes"] = c.duplicated_nodes;
+  j["euler_characteristic"] = c.euler_characteristic;
+  j["measure"] = c.measure;
+  j["domain_measure"] = c.domain_measure;
+  j["boundary_measure"] = c.boundary_measure;
+  j["domain_boundary_measure"] = c.domain_boundary_measure;
+  j["min_edge_ratio"] = c.min_edge_ratio;
+  j["merged_sites"] = b.merged_sites;
+  j["disconnected_sites"] = b.disconnected;
+  j["cells_with_holes"] = b.cells_with_holes;
+  j["degenerate_vertices"] = b.degenerate_vertices;
+  j["welded_nodes"] = b.welded_nodes;
+  j["inserted_nodes"] = b.inserted_nodes;
+  j["unmatched_names"] = b.unmatched_names;
+  j["dropped_faces"] = b.dropped_faces;
+  return j;
 }
 
 template <int D>
@@ -166,9 +198,13 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   caption << (o.preset.empty() ? "" : o.preset + ": ") << "f = " << readable(o.f)
           << (o.rho.empty() ? "" : ", rho = " + readable(o.rho))
           << ", " << o.n << " sites, " << o.method << ", E = " << mesh.energy.energy;
+  // The conforming mesh the files are written from, and its checks.
+  MeshBuildReport built;
+  const PolytopalMesh<D> polytopes = build_mesh<D>(mesh.diagram, domain, &built);
+  const MeshChecks checks = check_mesh<D>(polytopes, domain);
   std::vector<std::string> files = {"sites.csv"};
-  for (const std::string& name :
-       write_mesh_files<D>(o.output, mesh, r.sites, domain, MeshFilesOptions{caption.str(), o.svg_sites}))
+  for (const std::string& name : write_mesh_files<D>(o.output, mesh, polytopes, r.sites, domain,
+                                                     MeshFilesOptions{caption.str(), o.svg_sites, o.cell_soup}))
     files.push_back(name);
   files.push_back("report.json");
 
@@ -207,18 +243,21 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
                           "n_empty"})
     metrics.erase(key);
   report["metrics"] = metrics;
+  report["mesh"] = mesh_json(built, checks);
   report["files"] = files;
   AtomicFile json(o.output + "/report.json");
   json.stream() << report.dump(2) << '\n';
   json.commit();
 
+  if (!checks.ok())
+    std::cerr << "opd mesh: warning: the mesh fails its validity checks (a bug; report.json \"mesh\" has the counts)\n";
   if (!o.quiet) {
     std::cerr << "opd mesh: E = " << mesh.energy.energy << " (degree " << mesh.reference_degree << "; the optimizer's degree "
               << o.quadrature << ": " << mesh.objective_energy << "), " << mesh.energy.n_empty << " empty cells, "
               << seconds() << " s" << (r.cancelled ? " (cancelled: the best result so far)" : "") << '\n';
     std::cout << "wrote " << o.output << "/: " << (D == 2 ? "mesh.svg (cells by error), fitted.svg (the fit)"
                                                        : "cutaway.svg, exterior.svg (cells by error)")
-              << ", histograms.svg, cells.vtu / cells.obj / cells.off (the cells), sites.csv, report.json\n";
+              << ", histograms.svg, cells.vtu / boundary.vtu / fit.vtu / mesh.off / mesh.obj / mesh.txt (the conforming mesh), sites.csv, report.json\n";
   }
   // Interrupted: the files are whole; the exit status still says it was a signal.
   const int signal = interrupt_signal();
@@ -286,6 +325,8 @@ Action add_mesh_command(CLI::App& app) {
                 "Optimize in the mean metric frame of f (default) or in the domain's coordinates");
   cmd->add_option("-o,--output", o->output, "Output directory (default opd-out, or opd-PRESET)");
   cmd->add_flag("--svg-sites", o->svg_sites, "Draw the sites in mesh.svg");
+  cmd->add_flag("--cell-soup", o->cell_soup,
+                "Also write the per-cell files (cells_soup.vtu, cells.obj, cells.off: every cell its own vertices, one VTK cell per convex part)");
   cmd->add_flag("--quiet", o->quiet, "No progress on stderr, no summary");
   return [cmd, o]() -> int {
     if (!*cmd) return 0;

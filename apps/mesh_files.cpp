@@ -1,6 +1,7 @@
 #include "mesh_files.h"
 
 #include "obj_off_writer.h"
+#include "opd/mesh_writers.h"
 #include "svg_cutaway.h"
 #include "svg_histograms.h"
 #include "svg_mesh.h"
@@ -9,16 +10,43 @@
 namespace opd::app {
 
 template <int D>
-std::vector<std::string> write_mesh_files(const std::string& dir, const MeshAnalysis<D>& mesh, const Points<D>& sites,
+std::vector<std::string> write_mesh_files(const std::string& dir, const MeshAnalysis<D>& mesh,
+                                          const PolytopalMesh<D>& polytopes, const Points<D>& sites,
                                           const Domain<D>& domain, const MeshFilesOptions& options) {
   std::vector<std::string> written;
   auto path = [&](const std::string& name) {
     written.push_back(name);
     return dir + "/" + name;
   };
-  write_vtu<D>(path("cells.vtu"), mesh.diagram, mesh.cell_fields());
-  write_obj<D>(path("cells.obj"), mesh.diagram);
-  write_off<D>(path("cells.off"), mesh.diagram);
+  // Cell data: the analysis' per-site values (the measure comes from the mesh's
+  // nodes), the fit at the cell's centroid and its gradient (3 components).
+  std::vector<SiteField> fields;
+  for (const CellField& f : mesh.cell_fields())
+    if (f.name != "area" && f.name != "volume") fields.push_back(SiteField{f.name, 1, f.values});
+  const int n = mesh.diagram.size();
+  SiteField value{"fit_value", 1, std::vector<double>(n, 0.0)}, gradient{"fit_gradient", 3, std::vector<double>(3 * n, 0.0)};
+  for (int i = 0; i < n; ++i) {
+    if (mesh.diagram.empty(i)) continue;
+    const LinearFit<D>& fit = mesh.energy.fit[i];
+    value.values[i] = fit(mesh.diagram.cell(i).centroid);
+    for (int a = 0; a < D; ++a) gradient.values[3 * i + a] = fit.slope[a];
+  }
+  fields.push_back(value);
+  fields.push_back(gradient);
+  write_cells_vtu<D>(path("cells.vtu"), polytopes, fields);
+  write_fit_vtu<D>(path("fit.vtu"), polytopes, mesh.energy.fit);
+  write_boundary_vtu<D>(path("boundary.vtu"), polytopes);
+  write_mesh_off<D>(path("mesh.off"), polytopes);
+  write_mesh_obj<D>(path("mesh.obj"), polytopes);
+  if constexpr (D == 2)
+    write_polygon_mesh_text(path("mesh.txt"), polytopes);
+  else
+    write_polyhedral_mesh_text(path("mesh.txt"), polytopes);
+  if (options.cell_soup) {
+    write_vtu<D>(path("cells_soup.vtu"), mesh.diagram, mesh.cell_fields());
+    write_obj<D>(path("cells.obj"), mesh.diagram);
+    write_off<D>(path("cells.off"), mesh.diagram);
+  }
   if constexpr (D == 2) {
     write_error_svg(path("mesh.svg"), mesh.diagram, sites, mesh.energy.cell_energy, domain.bounding_box(),
                     MeshPicture{options.caption, options.svg_sites});
@@ -35,9 +63,11 @@ std::vector<std::string> write_mesh_files(const std::string& dir, const MeshAnal
   return written;
 }
 
-template std::vector<std::string> write_mesh_files<2>(const std::string&, const MeshAnalysis<2>&, const Points<2>&,
-                                                      const Domain<2>&, const MeshFilesOptions&);
-template std::vector<std::string> write_mesh_files<3>(const std::string&, const MeshAnalysis<3>&, const Points<3>&,
-                                                      const Domain<3>&, const MeshFilesOptions&);
+template std::vector<std::string> write_mesh_files<2>(const std::string&, const MeshAnalysis<2>&,
+                                                      const PolytopalMesh<2>&, const Points<2>&, const Domain<2>&,
+                                                      const MeshFilesOptions&);
+template std::vector<std::string> write_mesh_files<3>(const std::string&, const MeshAnalysis<3>&,
+                                                      const PolytopalMesh<3>&, const Points<3>&, const Domain<3>&,
+                                                      const MeshFilesOptions&);
 
 }  // namespace opd::app

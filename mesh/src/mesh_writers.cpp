@@ -54,13 +54,12 @@ std::vector<double> xyz(const std::vector<Vec<D>>& p) {
   return out;
 }
 
-// The cell order of the VTU files: 2D as stored; 3D by node count, stable.
+// The cell order of the VTU files: by node count, stable.
 template <int D>
 std::vector<int> vtu_order(const PolytopalMesh<D>& mesh) {
   std::vector<int> order(mesh.cell_count());
   std::iota(order.begin(), order.end(), 0);
-  if (D == 3)
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
       return mesh.cell_node_start[a + 1] - mesh.cell_node_start[a] < mesh.cell_node_start[b + 1] - mesh.cell_node_start[b];
     });
   return order;

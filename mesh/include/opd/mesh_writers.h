@@ -25,9 +25,10 @@ struct SiteField {
 // cells.vtu: VTK XML UnstructuredGrid (ASCII). 2D cells VTK_POLYGON (z = 0,
 // counter-clockwise); 3D cells VTK_POLYHEDRON with `faces` / `faceoffsets`,
 // each face outward. Cell data: site_id, area / volume (from the nodes), then
-// `fields`. 3D cells are written in ascending order of their node count
-// (stable in cell order): meshio 5 groups polyhedra by node count and assigns
-// cell data as if the file were so ordered. site_id maps each written cell back.
+// `fields`. Cells are written in ascending order of their node count (stable
+// in cell order): meshio 5 groups polyhedra by node count and assigns cell
+// data as if the file were so ordered (and reads 2D polygons as one block per
+// size). site_id maps each written cell back.
 template <int D>
 void write_cells_vtu(const std::string& path, const PolytopalMesh<D>& mesh, const std::vector<SiteField>& fields);
 
