@@ -96,6 +96,7 @@ nlohmann::ordered_json mesh_json(const MeshBuildReport& b, const MeshChecks& c) 
   j["cells_with_holes"] = b.cells_with_holes;
   j["degenerate_vertices"] = b.degenerate_vertices;
   j["welded_nodes"] = b.welded_nodes;
+  j["interface_junctions"] = b.interface_junctions;
   j["inserted_nodes"] = b.inserted_nodes;
   j["unmatched_names"] = b.unmatched_names;
   j["dropped_faces"] = b.dropped_faces;

@@ -215,7 +215,10 @@ void drop_repeats(std::vector<int>& v) {
 // the domain's piece interfaces) merged into polygons: shared edges cancel,
 // the rest chain into loops. Records, per node on a piece interface, the
 // largest number of one cell's faces it lies on.
-void merge_fragments(std::vector<CellFace>& faces, const std::vector<char>& node_interior, std::vector<int>& max_degree) {
+template <int D>
+int merge_fragments(std::vector<CellFace>& faces, const std::vector<Vec<D>>& position,
+                    const std::vector<char>& node_interior, std::vector<int>& max_degree) {
+  int inserted = 0;
   std::map<int, std::vector<int>> by_entity;
   for (std::size_t k = 0; k < faces.size(); ++k) by_entity[faces[k].entity].push_back(int(k));
   std::vector<CellFace> out;
@@ -224,6 +227,35 @@ void merge_fragments(std::vector<CellFace>& faces, const std::vector<char>& node
     if (g.size() == 1) {
       out.push_back(faces[g[0]]);
       continue;
+    }
+    // Merged convex pieces need not meet facet to facet: a fragment's edge
+    // along an interface may hold another fragment's vertex (a T-junction).
+    // Split such edges at those vertices so that shared edges cancel.
+    std::vector<int> group_nodes;
+    for (int k : g) group_nodes.insert(group_nodes.end(), faces[k].nodes.begin(), faces[k].nodes.end());
+    std::sort(group_nodes.begin(), group_nodes.end());
+    group_nodes.erase(std::unique(group_nodes.begin(), group_nodes.end()), group_nodes.end());
+    for (int k : g) {
+      std::vector<int>& v = faces[k].nodes;
+      std::vector<int> split;
+      std::vector<std::pair<double, int>> on;
+      for (std::size_t j = 0; j < v.size(); ++j) {
+        split.push_back(v[j]);
+        const Vec<D> &a = position[v[j]], &b = position[v[(j + 1) % v.size()]];
+        const double length2 = (b - a).squaredNorm();
+        if (!(length2 > 0)) continue;
+        on.clear();
+        for (int w : group_nodes) {
+          if (w == v[j] || w == v[(j + 1) % v.size()]) continue;
+          const double t = (position[w] - a).dot(b - a) / length2;
+          if (t <= 1e-9 || t >= 1 - 1e-9) continue;
+          if ((a + t * (b - a) - position[w]).squaredNorm() < 1e-18 * length2) on.push_back({t, w});
+        }
+        std::sort(on.begin(), on.end());
+        for (const auto& t : on) split.push_back(t.second);
+        inserted += int(on.size());
+      }
+      v = split;
     }
     std::map<std::pair<int, int>, int> directed;  // edge -> multiplicity
     for (int k : g) {
@@ -268,6 +300,7 @@ void merge_fragments(std::vector<CellFace>& faces, const std::vector<char>& node
     for (int v : f.nodes)
       if (node_interior[v]) ++degree[v];
   for (const auto& d : degree) max_degree[d.first] = std::max(max_degree[d.first], d.second);
+  return inserted;
 }
 
 // Mid-edge interface nodes (on at most two faces of every cell that has
@@ -309,6 +342,7 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
   std::vector<std::array<int, 3>> vertex_entity;  // (vertex in part, entity, interior facet)
   std::vector<int> sites, planes;
   std::vector<std::pair<int, int>> adjacent;
+  const double weld_tolerance = 1e-11 * features.extent();
   for (int i = 0; i < n; ++i) {
     cell_first_instance[i] = int(instance.size());
     cell_first_facet[i] = int(facet_entity.size());
@@ -399,7 +433,9 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
       }
       // Vertices their facets do not pin down (where more than D planes meet,
       // clipping leaves copies joined by edges of no length): named as their
-      // nearest neighbour along an edge of the part that is pinned down.
+      // nearest neighbour along an edge of the part that is pinned down, if
+      // within the welding distance (a farther one is a real vertex whose name
+      // is merely short: welding or the checks deal with it).
       const int inst0 = int(instance.size()) - part.vertex_count;
       auto determined = [&](const Name& m) {
         switch (m[0]) {
@@ -441,7 +477,7 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
             const int w = it->second;
             if (!determined(instance[inst0 + w].name)) continue;
             const double d = (part.vertex[v] - part.vertex[w]).norm();
-            if (d < best_distance) best_distance = d, best = w;
+            if (d < best_distance && d <= weld_tolerance) best_distance = d, best = w;
           }
           if (best < 0) continue;
           instance[inst0 + v].name = instance[inst0 + best].name;
@@ -516,8 +552,7 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
   // 3. Fallback: weld nodes closer than 1e-11 of the extent.
   UnionFind weld(raw_nodes);
   {
-    const double tolerance = 1e-11 * features.extent();
-    const std::vector<std::pair<int, int>> close = close_pairs<D>(raw_position, tolerance);
+    const std::vector<std::pair<int, int>> close = close_pairs<D>(raw_position, weld_tolerance);
     for (const auto& pr : close) {
       report.welded_nodes += weld.unite(pr.first, pr.second);
     }
@@ -618,7 +653,7 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
         faces.push_back(std::move(pf));
       }
     }
-    if constexpr (D == 3) merge_fragments(faces, node_interior, max_degree);
+    if constexpr (D == 3) report.interface_junctions += merge_fragments<D>(faces, mesh.node, node_interior, max_degree);
   }
   if constexpr (D == 3) {
     // Fallback: a node of one cell on another's face edge (names that did not

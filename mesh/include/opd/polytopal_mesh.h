@@ -19,7 +19,7 @@
 // Fallbacks, each counted in MeshBuildReport: a part vertex its facets do not
 // pin down (more than D planes through one point leave copies joined by edges
 // of no length) takes the name of its nearest neighbour along an edge of the
-// part (degenerate_vertices); any two nodes closer than 1e-11 of the extent
+// part within 1e-11 of the extent (degenerate_vertices); any two nodes closer than 1e-11 of the extent
 // are welded (welded_nodes); in 3D a node lying on another cell's face edge
 // (within 1e-9 of the edge's length) is inserted into that edge
 // (inserted_nodes). unmatched_names counts the names, off piece interfaces,
@@ -95,9 +95,13 @@ struct MeshBuildReport {
   int cells_with_holes = 0;     // 2D: a cell whose boundary has an inner loop (written with its outer loop; faces include both)
   // Part vertices their facets do not pin down (where more than D planes meet,
   // clipping leaves copies joined by edges of no length; a facet of no area):
-  // named as their nearest neighbour along an edge of the part.
+  // named as their nearest neighbour along an edge of the part (within 1e-11 of the extent).
   int degenerate_vertices = 0;
   int welded_nodes = 0;         // nodes merged by the distance fallback
+  // 3D: vertices of one part of a cell on another part's facet edge (merged
+  // convex pieces that do not meet facet to facet), found within 1e-9 of the
+  // edge's length and joined to it so that the fragments merge.
+  int interface_junctions = 0;
   int inserted_nodes = 0;       // 3D fallback: (node, face edge) pairs where a node within 1e-9 of an edge's length from it joined it
   int unmatched_names = 0;      // vertex names (off piece interfaces) some named cell does not use (before welding)
   int dropped_faces = 0;        // facets of zero length / fewer than 3 distinct nodes
