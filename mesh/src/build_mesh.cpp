@@ -40,7 +40,11 @@ class DomainFeatures {
   // `normal`, not normalized): the best-fitting plane of the pieces whose boxes
   // meet the facet's. `local` gets that plane's index in its piece (half-spaces,
   // then box faces 2 * axis + side).
-  int facet_plane(const std::vector<Vec<D>>& v, const Vec<D>& normal, int& local) {
+  // `kind` gets the piece's tag of that plane (kDomainBoundary or
+  // kInteriorFace): the kernel tags a facet by whichever coincident plane cut
+  // it first, and a piece's box face (always kDomainBoundary) may lie on an
+  // interface, so the facet's own tag is not used. Half-spaces win ties.
+  int facet_plane(const std::vector<Vec<D>>& v, const Vec<D>& normal, int& local, int& kind) {
     Box<D> box{v[0], v[0]};
     for (const Vec<D>& p : v) {
       box.lo = box.lo.cwiseMin(p);
@@ -55,9 +59,16 @@ class DomainFeatures {
     double best = INFINITY;
     HalfSpace<D> plane{Vec<D>::Zero(), 0};
     local = -1;
+    Vec<D> middle = Vec<D>::Zero();
+    for (const Vec<D>& p : v) middle += p / double(v.size());
     for (int k : found_) {
       const ConvexPiece<D>& piece = domain_.pieces()[k];
       const int nh = int(piece.halfspaces.size());
+      // The facet must lie in the piece: its planes (box faces too) may touch
+      // another piece's only at a vertex.
+      double outside = std::max(0.0, (piece.box.lo - middle).maxCoeff());
+      outside = std::max(outside, (middle - piece.box.hi).maxCoeff());
+      for (const HalfSpace<D>& h : piece.halfspaces) outside = std::max(outside, h.normal.dot(middle) - h.offset);
       for (int h = 0; h < nh + 2 * D; ++h) {
         HalfSpace<D> c;
         if (h < nh) {
@@ -72,7 +83,15 @@ class DomainFeatures {
         for (const Vec<D>& p : v) residual = std::max(residual, std::abs(c.normal.dot(p) - c.offset));
         // The part lies on the inner side (a facet of no area has no say).
         if (c.normal.dot(normal) < -0.5 * normal.norm()) residual += extent_;
-        if (residual < best) best = residual, plane = c, local = h;
+        residual += outside;
+        if (h >= nh) residual += 1e-12 * extent_;  // half-spaces win ties, in any piece order
+        if (residual < best) {
+          best = residual, plane = c, local = h;
+          if (h < nh)
+            kind = piece.halfspace_tag.empty() ? kDomainBoundary : piece.halfspace_tag[h];
+          else
+            kind = piece.box_tag[h - nh];
+        }
       }
     }
     if (!(best < 1e-6 * extent_))
@@ -332,14 +351,15 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
     Name name;
     int cell, vertex;  // vertex index in the cell's arrays
     bool interior;     // on a facet between two pieces of the domain (kInteriorFace)
+    bool boundary;     // on a boundary facet
   };
   std::vector<Instance> instance;
   std::vector<int> cell_first_instance(n + 1, 0);
   // Per facet of every cell (in the cell's facet order): entity and local plane.
-  std::vector<int> facet_entity, facet_local, cell_first_facet(n + 1, 0);
+  std::vector<int> facet_entity, facet_local, facet_kind, cell_first_facet(n + 1, 0);
   int unique_names = 0;
   std::vector<Vec<D>> pts;
-  std::vector<std::array<int, 3>> vertex_entity;  // (vertex in part, entity, interior facet)
+  std::vector<std::array<int, 4>> vertex_entity;  // (vertex in part, entity, interior facet, boundary facet)
   std::vector<int> sites, planes;
   std::vector<std::pair<int, int>> adjacent;
   const double weld_tolerance = 1e-11 * features.extent();
@@ -372,15 +392,19 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
           for (int j = 1; j + 1 < f.size; ++j) area += (pts[j] - pts[0]).cross(pts[j + 1] - pts[0]);
           normal = area;
         }
-        if (entity < 0) entity = plane_entity(features.facet_plane(pts, normal, local));
+        int kind = f.neighbor, plane_kind = f.neighbor;
+        if (entity < 0) entity = plane_entity(features.facet_plane(pts, normal, local, plane_kind));
+        // A facet of no measure keeps the kernel's tag (its plane is any through its point).
+        if (f.measure > 1e-12 * std::pow(features.extent(), D - 1)) kind = plane_kind;
         facet_entity.push_back(entity);
         facet_local.push_back(local);
-        const int interior = f.neighbor == kInteriorFace;
+        facet_kind.push_back(kind);
+        const int interior = kind == kInteriorFace, boundary = kind == kDomainBoundary;
         if constexpr (D == 2) {
-          vertex_entity.push_back({k, entity, interior});
-          vertex_entity.push_back({(k + 1) % part.vertex_count, entity, interior});
+          vertex_entity.push_back({k, entity, interior, boundary});
+          vertex_entity.push_back({(k + 1) % part.vertex_count, entity, interior, boundary});
         } else {
-          for (int j = 0; j < f.size; ++j) vertex_entity.push_back({part.loop[f.first + j], entity, interior});
+          for (int j = 0; j < f.size; ++j) vertex_entity.push_back({part.loop[f.first + j], entity, interior, boundary});
         }
       }
       std::sort(vertex_entity.begin(), vertex_entity.end());
@@ -389,9 +413,10 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
       for (int v = 0; v < part.vertex_count; ++v) {
         sites.assign(1, i);
         planes.clear();
-        bool interior = false;
+        bool interior = false, on_boundary = false;
         while (at < vertex_entity.size() && vertex_entity[at][0] == v) {
           interior |= vertex_entity[at][2] != 0;
+          on_boundary |= vertex_entity[at][3] != 0;
           const int e = vertex_entity[at++][1];
           if (is_plane(e))
             planes.push_back(plane_of(e));
@@ -429,7 +454,7 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
         }
         name[2] = int(sites.size());
         for (std::size_t s = 0; s < sites.size(); ++s) name[3 + s] = sites[s];
-        instance.push_back({name, i, vertex_base + v, interior});
+        instance.push_back({name, i, vertex_base + v, interior, on_boundary});
       }
       // Vertices their facets do not pin down (where more than D planes meet,
       // clipping leaves copies joined by edges of no length): named as their
@@ -577,9 +602,12 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
   auto node_at = [&](int instance_index) { return final_of[node_of[instance_index]]; };
 
   // 4. Cells and faces.
-  std::vector<char> node_interior(mesh.node.size(), 0);
-  for (std::size_t k = 0; k < instance.size(); ++k)
+  std::vector<char> node_interior(mesh.node.size(), 0), node_corner(mesh.node.size(), 0);
+  for (std::size_t k = 0; k < instance.size(); ++k) {
     if (instance[k].interior) node_interior[node_at(int(k))] = 1;
+    // A domain vertex on the boundary stays (boundary tags change there).
+    if (instance[k].boundary && instance[k].name[0] == kOnPoint) node_corner[node_at(int(k))] = 1;
+  }
   std::unordered_map<std::uint64_t, int> edge_face;  // 2D
   std::map<std::vector<int>, int> polygon_face;      // 3D: sorted nodes
   std::vector<char> face_boundary;                    // the diagram called it boundary
@@ -638,8 +666,9 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
       const int inst0 = cell_first_instance[i] + vertex_base;
       for (int k = 0; k < part.facet_count; ++k, ++facet_index) {
         const Facet& f = part.facet[k];
-        if (f.neighbor == kInteriorFace) continue;
-        CellFace pf{facet_entity[facet_index], facet_local[facet_index], f.neighbor == kDomainBoundary, {}};
+        const int kind = facet_kind[facet_index];
+        if (kind == kInteriorFace) continue;
+        CellFace pf{facet_entity[facet_index], facet_local[facet_index], kind == kDomainBoundary, {}};
         if constexpr (D == 2) {
           pf.nodes = {node_at(inst0 + k), node_at(inst0 + (k + 1) % part.vertex_count)};
         } else {
@@ -716,14 +745,14 @@ PolytopalMesh<D> build_mesh(const PowerDiagram<D>& diagram, const Domain<D>& dom
         // Merge runs: a node reached by two edges of one entity, on a piece interface.
         const int m = int(edges.size());
         int first = 0;  // start the walk at a node that stays
-        while (first < m && node_interior[faces[edges[first]].nodes[0]] &&
+        while (first < m && node_interior[faces[edges[first]].nodes[0]] && !node_corner[faces[edges[first]].nodes[0]] &&
                faces[edges[first]].entity == faces[edges[(first + m - 1) % m]].entity)
           ++first;
         std::vector<int> loop;
         if (first == m) first = 0;
         for (int r = 0; r < m; ++r) {
           const CellFace& cur = faces[edges[(first + r) % m]];
-          if (r > 0 && node_interior[cur.nodes[0]] && cur.entity == merged.back().entity) {
+          if (r > 0 && node_interior[cur.nodes[0]] && !node_corner[cur.nodes[0]] && cur.entity == merged.back().entity) {
             merged.back().nodes[1] = cur.nodes[1];
             continue;
           }

@@ -80,29 +80,36 @@ void brute_force_checks(const PolytopalMesh<D>& mesh, const PowerDiagram<D>& dia
     bad += std::adjacent_find(nodes.begin(), nodes.end()) != nodes.end();
   }
   CHECK(bad == 0);
-  // Boundary faces lie on the boundary: a point just outside the face's
-  // centroid (along the outward normal of the cell) is outside the domain;
-  // interior faces have the domain on both sides.
+  // Boundary faces lie on the boundary: a point just outside a face (along its
+  // outward normal for the first cell) is outside the domain and one just
+  // inside is inside; interior faces have the domain on both sides. Faces may
+  // be non-convex (a bisector cut by a hole), so the points tried are the
+  // centroids of the triangles of consecutive nodes; one must pass.
   int misplaced = 0;
   for (int f = 0; f < mesh.face_count(); ++f) {
     const int* v = &mesh.face_node[mesh.face_start[f]];
-    Vec<D> x = Vec<D>::Zero(), normal;
     const int size = mesh.face_start[f + 1] - mesh.face_start[f];
-    for (int k = 0; k < size; ++k) x += mesh.node[v[k]] / size;
+    Vec<D> normal;
+    std::vector<Vec<D>> probes;
     if constexpr (D == 2) {
       const Vec2 e = mesh.node[v[1]] - mesh.node[v[0]];
       normal = Vec2(e.y(), -e.x()).normalized();
+      probes.push_back(0.5 * (mesh.node[v[0]] + mesh.node[v[1]]));
     } else {
       Vec3 a = Vec3::Zero();
       for (int k = 1; k + 1 < size; ++k) a += (mesh.node[v[k]] - mesh.node[v[0]]).cross(mesh.node[v[k + 1]] - mesh.node[v[0]]);
       normal = a.normalized();
+      for (int k = 0; k < size; ++k)
+        probes.push_back((mesh.node[v[k]] + mesh.node[v[(k + 1) % size]] + mesh.node[v[(k + 2) % size]]) / 3);
     }
-    const double step = 1e-7 * extent;
-    const bool inside_in = domain.contains(Vec<D>(x - step * normal)), inside_out = domain.contains(Vec<D>(x + step * normal));
-    if (mesh.is_boundary(f))
-      misplaced += !(inside_in && !inside_out);
-    else
-      misplaced += !(inside_in && inside_out);
+    const double step = 1e-4 * std::pow(mesh.face_measure[f], 1.0 / (D - 1));  // well inside the face's own size
+    bool right = false;
+    for (const Vec<D>& x : probes) {
+      const bool in = domain.contains(Vec<D>(x - step * normal)), out = domain.contains(Vec<D>(x + step * normal));
+      right |= mesh.is_boundary(f) ? in && !out : in && out;
+    }
+    if (!right) MESSAGE("misplaced face " << f << (mesh.is_boundary(f) ? " (boundary)" : " (interior)"));
+    misplaced += !right;
   }
   CHECK(misplaced == 0);
 }
@@ -183,6 +190,101 @@ TEST_CASE("polytopal mesh: tetrahedral L-block (non-convex pieces merged)") {
   const MeshChecks c = mesh_and_check<3>(l, 300, 8, report);
   CHECK(c.euler_characteristic == 1);
   CHECK(report.merged_sites > 0);
+}
+
+namespace {
+
+// Boundary measure per tag (group if >= 0, else id) of a mesh.
+template <int D>
+std::map<int, double> tag_measures(const PolytopalMesh<D>& mesh, bool by_group) {
+  std::map<int, double> m;
+  for (int f = 0; f < mesh.face_count(); ++f)
+    if (mesh.is_boundary(f)) m[by_group ? mesh.face_tag[f].group : mesh.face_tag[f].id] += mesh.face_measure[f];
+  return m;
+}
+
+template <int D>
+PolytopalMesh<D> random_mesh(const Domain<D>& domain, int n, unsigned seed) {
+  PowerDiagram<D> diagram;
+  diagram.compute(mesh_test_sites<D>(domain, n, seed), Eigen::VectorXd(), domain);
+  return build_mesh<D>(diagram, domain);
+}
+
+}  // namespace
+
+TEST_CASE("polytopal mesh: boundary tags of a box are its sides (2 * axis + side), lengths in closed form") {
+  const auto m2 = tag_measures<2>(random_mesh<2>(Domain2::box(Vec2(0, 0), Vec2(2, 1)), 200, 11), false);
+  REQUIRE(m2.size() == 4);
+  CHECK(m2.at(0) == doctest::Approx(1));  // x = 0
+  CHECK(m2.at(1) == doctest::Approx(1));  // x = 2
+  CHECK(m2.at(2) == doctest::Approx(2));  // y = 0
+  CHECK(m2.at(3) == doctest::Approx(2));  // y = 1
+  const auto m3 = tag_measures<3>(random_mesh<3>(Domain3::box(Vec3(0, 0, 0), Vec3(1, 2, 3)), 150, 12), false);
+  REQUIRE(m3.size() == 6);
+  const double area[6] = {6, 6, 3, 3, 2, 2};
+  for (int k = 0; k < 6; ++k) CHECK(m3.at(k) == doctest::Approx(area[k]));
+}
+
+TEST_CASE("polytopal mesh: polygon-file tags are (loop, edge in file order)") {
+  // square_two_holes.polygon: outer loop 0..4 (edges of length 0.5, 0.5, 1, 1, 1),
+  // triangle hole 5..7, rectangle hole 8..11 (0.2 x 0.3).
+  const PolytopalMesh2 mesh = random_mesh<2>(polygon_file_domain(test::data("square_two_holes.polygon")), 400, 13);
+  const auto loops = tag_measures<2>(mesh, true);
+  REQUIRE(loops.size() == 3);
+  CHECK(loops.at(0) == doctest::Approx(4));
+  CHECK(loops.at(1) == doctest::Approx(0.2 + 2 * std::sqrt(0.05)));
+  CHECK(loops.at(2) == doctest::Approx(1.0));
+  const auto edges = tag_measures<2>(mesh, false);
+  REQUIRE(edges.size() == 12);
+  // Edges 0 and 1 are collinear: a cell whose boundary edge crosses their common
+  // vertex without a node there (a cell the kernel keeps whole) is tagged by
+  // its midpoint's edge, so only their sum is exact.
+  const double length[12] = {0.5, 0.5, 1, 1, 1, 0.2, std::sqrt(0.05), std::sqrt(0.05), 0.2, 0.3, 0.2, 0.3};
+  CHECK(edges.at(0) + edges.at(1) == doctest::Approx(1));
+  for (int k = 2; k < 12; ++k) CHECK(edges.at(k) == doctest::Approx(length[k]));
+  const auto l = tag_measures<2>(random_mesh<2>(polygon_file_domain(test::data("l_shape.polygon")), 300, 14), false);
+  REQUIRE(l.size() == 6);  // a single loop: edge k from vertex k (2, 1, 1, 1, 1, 2)
+  const double l_length[6] = {2, 1, 1, 1, 1, 2};
+  for (int k = 0; k < 6; ++k) CHECK(l.at(k) == doctest::Approx(l_length[k]));
+}
+
+TEST_CASE("polytopal mesh: Gmsh physical curves of a plate with a hole") {
+  // tests/data/make_plate_hole.py: groups 1 (x = -1), 2 (x = 1), 3 (y = +-1), 4 (the hole).
+  const Domain2 plate = mesh_file_domain2(test::data("plate_hole.msh"));
+  CHECK(plate.measure() == doctest::Approx(3.5009453585329395));
+  MeshBuildReport report;
+  const MeshChecks c = mesh_and_check<2>(plate, 400, 15, report);
+  CHECK(c.euler_characteristic == 0);
+  const auto groups = tag_measures<2>(random_mesh<2>(plate, 400, 15), true);
+  REQUIRE(groups.size() == 4);
+  CHECK(groups.at(1) == doctest::Approx(2));
+  CHECK(groups.at(2) == doctest::Approx(2));
+  CHECK(groups.at(3) == doctest::Approx(4));
+  CHECK(groups.at(4) == doctest::Approx(2.5087657663603835));
+}
+
+TEST_CASE("polytopal mesh: tetrahedral bracket, tags are boundary triangles") {
+  const Domain3 bracket = mesh_file_domain3(std::string(OPD_TEST_DATA) + "/../../data/bracket.msh");
+  MeshBuildReport report;
+  const MeshChecks c = mesh_and_check<3>(bracket, 400, 16, report);
+  CHECK(c.euler_characteristic == -1);  // two tunnels through a ball: 1 - 2
+  const PolytopalMesh3 mesh = random_mesh<3>(bracket, 400, 16);
+  // Every boundary face is tagged with a boundary triangle of the mesh whose
+  // plane holds it (faces straddling coplanar triangles go to their centroid's).
+  int untagged = 0, off_plane = 0;
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    if (!mesh.is_boundary(f)) continue;
+    const int id = mesh.face_tag[f].id;
+    if (id < 0 || id >= int(bracket.boundary_faces().size())) {
+      ++untagged;
+      continue;
+    }
+    const HalfSpace<3>& h = bracket.boundary_faces()[id].plane;
+    for (int k = mesh.face_start[f]; k < mesh.face_start[f + 1]; ++k)
+      off_plane += std::abs(h.normal.dot(mesh.node[mesh.face_node[k]]) - h.offset) > 1e-9;
+  }
+  CHECK(untagged == 0);
+  CHECK(off_plane == 0);
 }
 
 }  // namespace opd
