@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Reads cells.vtu with the real clients, meshio and VTK (Debian's python3-meshio
 and python3-vtk9), and checks the total measure against the domain's, the cell
-count and the site ids. A client that is missing or cannot read the file is
+count, the site ids and that meshio 5 reads every cell data array (3D too);
+VTK also reads boundary.vtu and fit.vtu of the same directory. A client that is missing or cannot read the file is
 reported, and skipped, with the reason printed; a wrong answer fails.
 
 Usage: check_vtu_clients.py FILE.vtu DIM N_CELLS DOMAIN_MEASURE
@@ -40,22 +41,10 @@ def with_meshio():
     try:
         mesh = meshio.read(path)
     except ValueError as e:
-        # meshio 5.0 (Debian 12) splits polyhedra into blocks by point count but
-        # not their cell data, and refuses the file ("Incompatible cell data").
-        # Its geometry is still checked, from a copy without the cell data.
-        print("NOTE meshio %s cannot read these cells with their cell data (%s);"
-              " checking the geometry of a copy without it" % (meshio.__version__, e))
-        import os
-        import re
-        import tempfile
-        text = re.sub(r"<CellData.*?</CellData>", "", open(path).read(), flags=re.S)
-        with tempfile.NamedTemporaryFile("w", suffix=".vtu", delete=False) as copy:
-            copy.write(text)
-        try:
-            mesh = meshio.read(copy.name)
-        finally:
-            os.unlink(copy.name)
-        site_data = False
+        # meshio 5.0 groups polyhedra by point count and assigns cell data as
+        # if the file were in that order; cells.vtu is written so.
+        failures.append("meshio %s cannot read the file with its cell data: %s" % (meshio.__version__, e))
+        return
     points = mesh.points
     total, count = 0.0, 0
     for block in mesh.cells:
@@ -69,10 +58,16 @@ def with_meshio():
     print("meshio %s: %d cells, total measure %.15g" % (meshio.__version__, count, total))
     if count != n_cells or not close(total, domain_measure):
         failures.append("meshio: %d cells, total %r (expected %d, %r)" % (count, total, n_cells, domain_measure))
-    # meshio regroups cells into blocks by type (polyhedra: by point count), so
-    # the ids come block by block: one per cell (a site's parts share one).
+    # meshio regroups cells into blocks by type (polyhedra: by point count);
+    # cells.vtu is in that order, so its cell data reads back cell for cell.
     if site_data and len(site_ids) != count:
         failures.append("meshio: not one site id per cell")
+    for name, data in mesh.cell_data.items():
+        if sum(len(d) for d in data) != count:
+            failures.append("meshio: cell data %s has %d values for %d cells" % (name, sum(len(d) for d in data), count))
+    if dim == 3 and "fit_gradient" in mesh.cell_data:
+        if any(d.shape[1:] != (3,) for d in mesh.cell_data["fit_gradient"]):
+            failures.append("meshio: fit_gradient is not a 3-vector")
 
 
 def with_vtk():
@@ -106,7 +101,7 @@ def with_vtk():
             faces_total += volume
             if volume <= 0:
                 negative += 1
-            if data.GetValue(c) > volume + 1e-12 * max(1.0, volume):
+            if data.GetValue(c) > volume * (1 + 1e-2) + 1e-12:
                 gained += 1
     ids = grid.GetCellData().GetArray("site_id")
     site_ids = [int(ids.GetValue(c)) for c in range(ids.GetNumberOfTuples())]
@@ -114,25 +109,45 @@ def with_vtk():
           (vtkVersion.GetVTKVersion(), grid.GetNumberOfCells(), total,
            ", %.15g over VTK's faces, %d cells with inward faces" % (faces_total, negative)
            if dim == 3 else ""))
-    # vtkCellSizeFilter integrates a polyhedron over a tetrahedralization of its
-    # points (vtkOrderedTriangulator), which drops slivers under nearly coplanar
-    # neighbouring faces: 2 of 115 cells of the tetrahedral L-block lost 5e-4 and
-    # 9e-4 of their volume (7e-6 of the total); with other sites 4 of 122 lost up
-    # to 2% (3.1e-4 of the total). Each VTK cell is one convex part, and tetrahedra
-    # on its points lie inside it, so the filter can lose volume, never gain it.
-    # So in 3D the faces VTK read must enclose the domain's volume to 1e-9, no
-    # cell may come out larger by the filter, and its total is held to 1e-3;
-    # 2D areas to 1e-9.
-    if dim == 3 and (not close(faces_total, domain_measure) or negative or gained):
-        failures.append("vtk: faces of %d cells enclose %r, %d inward, %d larger by the filter"
-                        " (expected %r)" % (grid.GetNumberOfCells(), faces_total, negative,
-                                            gained, domain_measure))
-    tolerance = 1e-9 if dim == 2 else 1e-3
-    if grid.GetNumberOfCells() != n_cells or not close(total, domain_measure, tolerance):
-        failures.append("vtk: %d cells, total %r (expected %d, %r)" %
-                        (grid.GetNumberOfCells(), total, n_cells, domain_measure))
-    if site_ids != sorted(site_ids):
-        failures.append("vtk: site ids not in order")
+    # vtkCellSizeFilter triangulates polygons and tetrahedralizes polyhedra on
+    # their points, which is wrong for non-convex cells (a site's merged parts
+    # on a non-convex domain: a cell wrapping round a hole's corner came out
+    # 40% larger) and drops slivers under nearly coplanar faces. So the
+    # measures are computed from the geometry VTK hands out (2D: its points in
+    # order, shoelace; 3D: its faces, divergence theorem), held to 1e-9, and
+    # the filter's total is only printed.
+    own_total = faces_total
+    if dim == 2:
+        own_total = 0.0
+        for c in range(grid.GetNumberOfCells()):
+            cell = grid.GetCell(c)
+            own_total += polygon_area([cell.GetPoints().GetPoint(j) for j in range(cell.GetNumberOfPoints())])
+    if not close(own_total, domain_measure) or negative:
+        failures.append("vtk: %d cells enclose %r, %d inward (expected %r)" %
+                        (grid.GetNumberOfCells(), own_total, negative, domain_measure))
+    if grid.GetNumberOfCells() != n_cells:
+        failures.append("vtk: %d cells (expected %d)" % (grid.GetNumberOfCells(), n_cells))
+    if not close(total, domain_measure, 1e-9):
+        print("NOTE vtkCellSizeFilter's total %r differs from the domain's %r (non-convex cells; %d cells larger by it)"
+              % (total, domain_measure, gained))
+    if len(site_ids) != grid.GetNumberOfCells():
+        failures.append("vtk: not one site id per cell")
+    # The other files of the directory: VTK reads them, with their arrays.
+    import os
+    directory = os.path.dirname(path)
+    for name, arrays in (("boundary.vtu", ["tag", "face_id", "group", "site_id"]), ("fit.vtu", ["site_id"])):
+        r = vtkXMLUnstructuredGridReader()
+        r.SetFileName(os.path.join(directory, name))
+        r.Update()
+        g = r.GetOutput()
+        if g.GetNumberOfCells() == 0:
+            failures.append("vtk: %s has no cells" % name)
+        for a in arrays:
+            if g.GetCellData().GetArray(a) is None:
+                failures.append("vtk: %s lacks cell data %s" % (name, a))
+        if name == "fit.vtu" and (g.GetPointData().GetArray("fit") is None or g.GetNumberOfCells() != n_cells):
+            failures.append("vtk: fit.vtu lacks the point data fit or has %d cells" % g.GetNumberOfCells())
+        print("vtk: %s: %d points, %d cells" % (name, g.GetNumberOfPoints(), g.GetNumberOfCells()))
 
 
 with_meshio()

@@ -131,8 +131,9 @@ here=$(cd "$(dirname "$0")" && pwd)
 python=python3
 # The Debian clients (python3-meshio, python3-vtk9) live in the system interpreter.
 [ -x /usr/bin/python3 ] && python=/usr/bin/python3
-check_files() {  # DIR DOMAIN_MEASURE DIM
-  if "$python" "$here/check_mesh_files.py" "$1" "$2" > "$work/check" 2>&1; then pass; else fail "mesh files of $1: $(cat "$work/check")"; fi
+check_files() {  # DIR DOMAIN_MEASURE DIM [BOUNDARY_MEASURE [TAG_MEASURES_JSON]]
+  if "$python" "$here/check_mesh_files.py" "$1" "$2" ${4:+"$4"} ${5:+"$5"} > "$work/check" 2>&1; then pass; else fail "mesh files of $1: $(cat "$work/check")"; fi
+  grep -q '"ok": true' "$1/report.json" && pass || fail "report.json of $1: the mesh fails its checks"
   local cells
   cells=$(sed -n 's/.*: \([0-9]*\) cells, total measure.*/\1/p' "$work/check")
   if "$python" "$here/check_vtu_clients.py" "$1/cells.vtu" "$3" "$cells" "$2" > "$work/clients" 2>&1; then pass; else fail "clients on $1: $(cat "$work/clients")"; fi
@@ -140,23 +141,54 @@ check_files() {  # DIR DOMAIN_MEASURE DIM
 }
 quick="--position-iterations 1 --weight-iterations 1 --threads 1"
 expect 0 "" -- "$opd" mesh -n 60 --f aniso100 $quick --svg-sites -o "$work/m2" --quiet
-check_files "$work/m2" 4 2
+check_files "$work/m2" 4 2 8 '{"0": 2, "1": 2, "2": 2, "3": 2}'
 grep -q "<circle" "$work/m2/mesh.svg" && pass || fail "--svg-sites draws the sites"
 # A regular 32-gon of radius 1: area 16 sin(pi/16).
 expect 0 "" -- "$opd" mesh -n 40 --f sincos --domain disk:0,0,1,32 $quick -o "$work/disk" --quiet
-check_files "$work/disk" "$(awk 'BEGIN { printf "%.17g", 16 * sin(atan2(0, -1) / 16) }')" 2
+check_files "$work/disk" "$(awk 'BEGIN { printf "%.17g", 16 * sin(atan2(0, -1) / 16) }')" 2 "$(awk 'BEGIN { printf "%.17g", 64 * sin(atan2(0, -1) / 32) }')"
 expect 0 "" -- "$opd" mesh -n 40 --f fig15 --domain box:0,2,-1,1,0,0.5 --position-iterations 1 --weight-iterations 0 --threads 1 -o "$work/m3" --quiet
-check_files "$work/m3" 2 3
+check_files "$work/m3" 2 3 12 '{"0": 1, "1": 1, "2": 1, "3": 1, "4": 4, "5": 4}'
 # Non-convex domains: cells of several convex parts. Areas from the files' own comments:
 # the L-shape is [-1,1]^2 less a quadrant (3); the square less its two holes (0.92); the
 # L-block is [0,2]x[0,1]^2 plus [1,2]x[1,2]x[0,1] (3).
 data="$here/../data"
 expect 0 "" -- "$opd" mesh -n 40 --f cubic2 --domain "polygon:$data/l_shape.polygon" $quick -o "$work/lshape" --quiet
-check_files "$work/lshape" 3 2
+check_files "$work/lshape" 3 2 8 '{"0": 8}'
 expect 0 "" -- "$opd" mesh -n 40 --f x2y2 --domain "polygon:$data/square_two_holes.polygon" $quick -o "$work/holes" --quiet
-check_files "$work/holes" 0.92 2
+check_files "$work/holes" 0.92 2 "$(awk 'BEGIN { printf "%.17g", 5.2 + 2 * sqrt(0.05) }')" "{\"0\": 4, \"1\": $(awk 'BEGIN { printf "%.17g", 0.2 + 2 * sqrt(0.05) }'), \"2\": 1}"
 expect 0 "" -- "$opd" mesh -n 30 --f fig15 --domain "mesh:$data/lblock.mesh" --batches 4 --position-iterations 1 --weight-iterations 0 --no-polish --threads 1 -o "$work/lblock" --quiet
-check_files "$work/lblock" 3 3
+check_files "$work/lblock" 3 3 14
+# A Gmsh plate with a hole and physical curves (tests/data/make_plate_hole.py:
+# areas and lengths there): boundary tags are the groups.
+expect 0 "" -- "$opd" mesh -n 60 --f x2y2 --domain "mesh:$data/plate_hole.msh" $quick -o "$work/plate" --quiet
+check_files "$work/plate" 3.5009453585329395 2 10.5087657663603835 '{"1": 2, "2": 2, "3": 4, "4": 2.5087657663603835}'
+# The tetrahedral bracket: its volume and boundary area from the .msh itself.
+bracket="$here/../../data/bracket.msh"
+bracket_measures=$("$python" -c '
+import sys
+lines = open(sys.argv[1]).read().split("\n")
+i = lines.index("$Nodes"); nb = int(lines[i + 1].split()[0]); k = i + 2; p = {}
+for _ in range(nb):
+    d, t, par, n = map(int, lines[k].split()); tags = [int(lines[k + 1 + j]) for j in range(n)]
+    for j in range(n): p[tags[j]] = [float(v) for v in lines[k + 1 + n + j].split()]
+    k += 1 + 2 * n
+i = lines.index("$Elements"); nb = int(lines[i + 1].split()[0]); k = i + 2; tets = []
+for _ in range(nb):
+    d, t, ty, n = map(int, lines[k].split())
+    if ty == 4: tets += [[int(v) for v in lines[k + 1 + j].split()[1:]] for j in range(n)]
+    k += 1 + n
+def sub(a, b): return [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+def cross(a, b): return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+vol, faces = 0.0, {}
+for t in tets:
+    a, b, c, d = (p[v] for v in t)
+    vol += abs(sum(x * y for x, y in zip(sub(b, a), cross(sub(c, a), sub(d, a))))) / 6
+    for f in ((t[1], t[2], t[3]), (t[0], t[2], t[3]), (t[0], t[1], t[3]), (t[0], t[1], t[2])):
+        key = tuple(sorted(f)); faces[key] = faces.get(key, 0) + 1
+area = sum(0.5 * sum(v * v for v in cross(sub(p[f[1]], p[f[0]]), sub(p[f[2]], p[f[0]]))) ** 0.5 for f, n in faces.items() if n == 1)
+print("%.17g %.17g" % (vol, area))' "$bracket")
+expect 0 "" -- "$opd" mesh -n 60 --f fig15 --domain "mesh:$bracket" --batches 4 --position-iterations 1 --weight-iterations 0 --no-polish --threads 1 -o "$work/bracket" --quiet
+check_files "$work/bracket" ${bracket_measures% *} 3 ${bracket_measures#* }
 expect 0 "" -- "$opd" mesh -n 30 --method ovt --f aniso100 --threads 1 -o "$work/ovt2" --quiet
 check_files "$work/ovt2" 4 2
 
