@@ -24,7 +24,9 @@
 #include "opd/formula_field.h"
 #include "opd/mesher.h"
 #include "opd/ovt.h"
+#include "opd/mesh_cleanup.h"
 #include "opd/polytopal_mesh.h"
+#include "opd/quadrature.h"
 #include "opd/site_operations.h"
 #include "presets.h"
 #include "progress.h"
@@ -201,7 +203,30 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
           << ", " << o.n << " sites, " << o.method << ", E = " << mesh.energy.energy;
   // The conforming mesh the files are written from, and its checks.
   MeshBuildReport built;
-  const PolytopalMesh<D> polytopes = build_mesh<D>(mesh.diagram, domain, &built);
+  PolytopalMesh<D> polytopes = build_mesh<D>(mesh.diagram, domain, &built);
+  nlohmann::ordered_json cleanup;
+  if (o.min_edge > 0) {
+    if constexpr (D == 3) {
+      throw std::runtime_error("--min-edge: the short-edge clean-up is implemented for 2D meshes only");
+    } else {
+      // The cleaned cells are no longer a power diagram: their energy with their own best fits.
+      const int degree = std::min(mesh.reference_degree, max_triangle_degree());
+      CleanupReport c;
+      const double before = partition_energy(polytopes, *f, rho.get(), degree);
+      polytopes = collapse_short_edges(polytopes, o.min_edge, &c);
+      const double after = partition_energy(polytopes, *f, rho.get(), degree);
+      cleanup["min_edge"] = o.min_edge;
+      cleanup["collapsed"] = c.collapsed;
+      cleanup["skipped"] = c.skipped;
+      cleanup["short_edges_before"] = c.short_edges_before;
+      cleanup["short_edges_after"] = c.short_edges_after;
+      cleanup["min_edge_ratio_before"] = c.min_edge_ratio_before;
+      cleanup["min_edge_ratio_after"] = c.min_edge_ratio_after;
+      cleanup["energy_before"] = before;  // the diagram's cells, with this rule
+      cleanup["energy_after"] = after;
+      cleanup["quadrature"] = degree;
+    }
+  }
   const MeshChecks checks = check_mesh<D>(polytopes, domain);
   std::vector<std::string> files = {"sites.csv"};
   for (const std::string& name : write_mesh_files<D>(o.output, mesh, polytopes, r.sites, domain,
@@ -245,6 +270,7 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
     metrics.erase(key);
   report["metrics"] = metrics;
   report["mesh"] = mesh_json(built, checks);
+  if (!cleanup.empty()) report["cleanup"] = cleanup;
   report["files"] = files;
   AtomicFile json(o.output + "/report.json");
   json.stream() << report.dump(2) << '\n';
@@ -326,6 +352,10 @@ Action add_mesh_command(CLI::App& app) {
                 "Optimize in the mean metric frame of f (default) or in the domain's coordinates");
   cmd->add_option("-o,--output", o->output, "Output directory (default opd-out, or opd-PRESET)");
   cmd->add_flag("--svg-sites", o->svg_sites, "Draw the sites in mesh.svg");
+  cmd->add_option("--min-edge", o->min_edge,
+                  "2D: collapse mesh edges shorter than this fraction of their cell's diameter, keeping the mesh conforming "
+                  "and cells star-shaped (for VEM; the cleaned cells are no longer a power diagram: report.json \"cleanup\")")
+      ->check(positive_fraction());
   cmd->add_flag("--cell-soup", o->cell_soup,
                 "Also write the per-cell files (cells_soup.vtu, cells.obj, cells.off: every cell its own vertices, one VTK cell per convex part)");
   cmd->add_flag("--quiet", o->quiet, "No progress on stderr, no summary");

@@ -13,4 +13,4 @@ else()
 endif()
 
 add_executable(consumer main.cpp)
-target_link_libraries(consumer PRIVATE opd::kernel opd::optimizer)
+target_link_libraries(consumer PRIVATE opd::kernel opd::optimizer opd::mesh)

@@ -1,5 +1,5 @@
-// Uses both libraries through their public headers only; checks answers known
-// in closed form. Exit 0 when they agree.
+// Uses the libraries (kernel, optimizer, mesh) through their public headers
+// only; checks answers known in closed form. Exit 0 when they agree.
 #include <cmath>
 #include <cstdio>
 
@@ -7,6 +7,7 @@
 #include <opd/energy.h>
 #include <opd/mesher.h>
 #include <opd/metrics.h>
+#include <opd/polytopal_mesh.h>
 
 int main() {
   const opd::Domain2 square = opd::Domain2::box(opd::Vec2(0, 0), opd::Vec2(1, 1));
@@ -18,6 +19,10 @@ int main() {
   opd::PowerDiagram2 diagram;
   diagram.compute(sites, weights, square);
   const bool cells_ok = std::abs(diagram.cell(0).measure - 0.6) < 1e-12;
+  // Its conforming mesh: two rectangles on 6 nodes, 7 edges (one interior).
+  const opd::PolytopalMesh2 polygons = opd::build_mesh<2>(diagram, square);
+  const bool mesh_ok = polygons.cell_count() == 2 && polygons.node_count() == 6 && polygons.face_count() == 7 &&
+                       opd::check_mesh<2>(polygons, square).ok();
 
   // One cell, f = x^2 + y^2: E = 2/180 (the best fit of x^2 on [0, 1] leaves 1/180).
   const auto f = opd::make_builtin_field("x2y2");
@@ -36,7 +41,7 @@ int main() {
   const auto mesh = opd::optimal_power_diagram<2>(square, *f, nullptr, options);
   const bool mesher_ok = mesh.sites.cols() == 8 && std::isfinite(mesh.energy) && mesh.energy > 0;
 
-  std::printf("cells %s, energy %s (%.17g), mesher %s (E = %g)\n", cells_ok ? "ok" : "WRONG",
-              energy_ok ? "ok" : "WRONG", energy, mesher_ok ? "ok" : "WRONG", mesh.energy);
-  return cells_ok && energy_ok && mesher_ok ? 0 : 1;
+  std::printf("cells %s, mesh %s, energy %s (%.17g), mesher %s (E = %g)\n", cells_ok ? "ok" : "WRONG",
+              mesh_ok ? "ok" : "WRONG", energy_ok ? "ok" : "WRONG", energy, mesher_ok ? "ok" : "WRONG", mesh.energy);
+  return cells_ok && mesh_ok && energy_ok && mesher_ok ? 0 : 1;
 }

@@ -288,3 +288,53 @@ TEST_CASE("polytopal mesh: tetrahedral bracket, tags are boundary triangles") {
 }
 
 }  // namespace opd
+
+#include "opd/builtin_fields.h"
+#include "opd/energy.h"
+#include "opd/mesh_cleanup.h"
+
+namespace opd {
+
+TEST_CASE("short-edge clean-up: conforming, star-shaped, area kept; partition energy equals the diagram's") {
+  const Domain2 l = polygon_file_domain(test::data("l_shape.polygon"));
+  PowerDiagram2 diagram;
+  const Points<2> sites = mesh_test_sites<2>(l, 400, 21);
+  diagram.compute(sites, Eigen::VectorXd(), l);
+  const PolytopalMesh2 mesh = build_mesh<2>(diagram, l);
+  const auto f = make_builtin_field("x2y2");
+  // The energy of the unchanged cells, by fans from their centroids, is the kernel's OPD energy.
+  const double kernel = opd_energy<2>(sites, Eigen::VectorXd(), l, *f, nullptr).energy;
+  CHECK(partition_energy(mesh, *f, nullptr, 6) == doctest::Approx(kernel).epsilon(1e-10));
+  CleanupReport report;
+  const PolytopalMesh2 clean = collapse_short_edges(mesh, 0.1, &report);
+  CHECK(report.short_edges_before > 0);
+  CHECK(report.collapsed > 0);
+  CHECK(report.short_edges_after < report.short_edges_before);
+  CHECK(report.min_edge_ratio_after > report.min_edge_ratio_before);
+  const MeshChecks c = check_mesh<2>(clean, l);
+  CHECK(c.ok());
+  CHECK(c.euler_characteristic == 1);
+  CHECK(clean.cell_count() == mesh.cell_count());
+  // Star-shaped w.r.t. the centroid (every fan triangle positive): no cell that
+  // was (merged cells round the reflex corner need not be) stops being.
+  auto star = [](const PolytopalMesh2& m, int k) {
+    const int n = m.cell_node_start[k + 1] - m.cell_node_start[k];
+    const int* v = &m.cell_node[m.cell_node_start[k]];
+    for (int j = 0; j < n; ++j) {
+      const Vec2 a = m.node[v[j]] - m.cell_centroid[k], b = m.node[v[(j + 1) % n]] - m.cell_centroid[k];
+      if (!(a.x() * b.y() - a.y() * b.x() > 0)) return false;
+    }
+    return true;
+  };
+  int lost = 0;
+  for (int k = 0; k < clean.cell_count(); ++k) lost += star(mesh, k) && !star(clean, k);
+  CHECK(lost == 0);
+  // Boundary tags survive: the L's six edges keep their lengths.
+  const auto tags = tag_measures<2>(clean, false);
+  const double l_length[6] = {2, 1, 1, 1, 1, 2};
+  REQUIRE(tags.size() == 6);
+  for (int k = 0; k < 6; ++k) CHECK(tags.at(k) == doctest::Approx(l_length[k]));
+  CHECK_THROWS_AS(collapse_short_edges(mesh, 0.0), std::invalid_argument);
+}
+
+}  // namespace opd
