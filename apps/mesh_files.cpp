@@ -25,10 +25,18 @@ std::vector<std::string> write_mesh_files(const std::string& dir, const MeshAnal
     if (f.name != "area" && f.name != "volume") fields.push_back(SiteField{f.name, 1, f.values});
   const int n = mesh.diagram.size();
   SiteField value{"fit_value", 1, std::vector<double>(n, 0.0)}, gradient{"fit_gradient", 3, std::vector<double>(3 * n, 0.0)};
+  // The centroid of each site's written cells together (the diagram cell's,
+  // unless --min-edge moved nodes).
+  std::vector<double> measure(n, 0.0);
+  std::vector<Vec<D>> moment(n, Vec<D>::Zero());
+  for (int c = 0; c < polytopes.cell_count(); ++c) {
+    measure[polytopes.cell_site[c]] += polytopes.cell_measure[c];
+    moment[polytopes.cell_site[c]] += polytopes.cell_measure[c] * polytopes.cell_centroid[c];
+  }
   for (int i = 0; i < n; ++i) {
-    if (mesh.diagram.empty(i)) continue;
+    if (!(measure[i] > 0)) continue;
     const LinearFit<D>& fit = mesh.energy.fit[i];
-    value.values[i] = fit(mesh.diagram.cell(i).centroid);
+    value.values[i] = fit(Vec<D>(moment[i] / measure[i]));
     for (int a = 0; a < D; ++a) gradient.values[3 * i + a] = fit.slope[a];
   }
   fields.push_back(value);

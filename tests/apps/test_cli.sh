@@ -158,6 +158,20 @@ expect 0 "" -- "$opd" mesh -n 40 --f x2y2 --domain "polygon:$data/square_two_hol
 check_files "$work/holes" 0.92 2 "$(awk 'BEGIN { printf "%.17g", 5.2 + 2 * sqrt(0.05) }')" "{\"0\": 4, \"1\": $(awk 'BEGIN { printf "%.17g", 0.2 + 2 * sqrt(0.05) }'), \"2\": 1}"
 expect 0 "" -- "$opd" mesh -n 30 --f fig15 --domain "mesh:$data/lblock.mesh" --batches 4 --position-iterations 1 --weight-iterations 0 --no-polish --threads 1 -o "$work/lblock" --quiet
 check_files "$work/lblock" 3 3 14
+# Short-edge clean-up (2D): the cleaned mesh passes the same read-back checks;
+# report.json says what changed; 3D and a bad fraction are refused.
+expect 0 "" -- "$opd" mesh -n 80 --f aniso100 --domain "polygon:$data/l_shape.polygon" $quick --min-edge 0.1 -o "$work/clean" --quiet
+check_files "$work/clean" 3 2 8 '{"0": 8}'
+grep -q '"cleanup"' "$work/clean/report.json" && grep -q '"collapsed"' "$work/clean/report.json" && pass || fail "--min-edge: no cleanup in report.json"
+expect 1 "2D meshes only" -- "$opd" mesh -n 20 --domain box:0,1,0,1,0,1 --f fig15 --position-iterations 1 --weight-iterations 0 --min-edge 0.1 --quiet -o "$work/bad"
+expect 2 "" -- "$opd" mesh -n 20 --min-edge 0 --quiet -o "$work/bad"
+# The mesh files do not depend on the thread count; --cell-soup adds the per-cell files.
+expect 0 "" -- "$opd" mesh -n 50 --f cubic2 --domain "polygon:$data/square_two_holes.polygon" --position-iterations 1 --weight-iterations 1 --threads 1 -o "$work/t1" --quiet
+expect 0 "" -- "$opd" mesh -n 50 --f cubic2 --domain "polygon:$data/square_two_holes.polygon" --position-iterations 1 --weight-iterations 1 --threads 2 --cell-soup -o "$work/t2" --quiet
+for name in cells.vtu boundary.vtu fit.vtu mesh.txt mesh.off mesh.obj; do
+  cmp -s "$work/t1/$name" "$work/t2/$name" && pass || fail "$name differs between 1 and 2 threads"
+done
+[ -f "$work/t2/cells_soup.vtu" ] && [ -f "$work/t2/cells.obj" ] && [ -f "$work/t2/cells.off" ] && [ ! -f "$work/t1/cells.obj" ] && pass || fail "--cell-soup files"
 # A Gmsh plate with a hole and physical curves (tests/data/make_plate_hole.py:
 # areas and lengths there): boundary tags are the groups.
 expect 0 "" -- "$opd" mesh -n 60 --f x2y2 --domain "mesh:$data/plate_hole.msh" $quick -o "$work/plate" --quiet
