@@ -59,6 +59,7 @@ class DomainFeatures {
     double best = INFINITY;
     HalfSpace<D> plane{Vec<D>::Zero(), 0};
     local = -1;
+    const bool oriented = normal.norm() > 1e-12 * std::pow(extent_, D - 1);
     Vec<D> middle = Vec<D>::Zero();
     for (const Vec<D>& p : v) middle += p / double(v.size());
     for (int k : found_) {
@@ -82,7 +83,7 @@ class DomainFeatures {
         double residual = 0;
         for (const Vec<D>& p : v) residual = std::max(residual, std::abs(c.normal.dot(p) - c.offset));
         // The part lies on the inner side (a facet of no area has no say).
-        if (c.normal.dot(normal) < -0.5 * normal.norm()) residual += extent_;
+        if (oriented && c.normal.dot(normal) < -0.5 * normal.norm()) residual += extent_;
         residual += outside;
         if (h >= nh) residual += 1e-12 * extent_;  // half-spaces win ties, in any piece order
         if (residual < best) {

@@ -338,3 +338,42 @@ TEST_CASE("short-edge clean-up: conforming, star-shaped, area kept; partition en
 }
 
 }  // namespace opd
+
+#include <fstream>
+#include <sstream>
+
+namespace opd {
+
+TEST_CASE("polytopal mesh: a ball cell touching the box at a pole (a facet of no area on a box face)") {
+  // tests/data/ball_pole_sites.csv: fig10's sites after a short optimization; a
+  // cell's zero-area facet on the bounding box's face y = 1 had an inward normal
+  // and matched no plane (build_mesh threw).
+  std::ifstream in(test::data("ball_pole_sites.csv"));
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::array<double, 4>> rows;
+  while (std::getline(in, line)) {
+    std::array<double, 4> r{};
+    char comma;
+    std::istringstream s(line);
+    s >> r[0] >> comma >> r[1] >> comma >> r[2] >> comma >> r[3];
+    rows.push_back(r);
+  }
+  REQUIRE(rows.size() == 500);
+  Points<3> x(3, int(rows.size()));
+  Eigen::VectorXd w(int(rows.size()));
+  for (int k = 0; k < int(rows.size()); ++k) {
+    x.col(k) = Vec3(rows[k][0], rows[k][1], rows[k][2]);
+    w[k] = rows[k][3];
+  }
+  const Domain3 ball = parse_domain3("ball:0,0,0,1");
+  PowerDiagram3 diagram;
+  diagram.compute(x, w, ball);
+  const PolytopalMesh3 mesh = build_mesh<3>(diagram, ball);
+  const MeshChecks c = check_mesh<3>(mesh, ball);
+  CHECK(c.ok());
+  CHECK(c.euler_characteristic == 1);
+  brute_force_checks<3>(mesh, diagram, ball);
+}
+
+}  // namespace opd
