@@ -377,3 +377,42 @@ TEST_CASE("polytopal mesh: a ball cell touching the box at a pole (a facet of no
 }
 
 }  // namespace opd
+
+namespace opd {
+
+TEST_CASE("polytopal mesh: lattices (four / eight cells per vertex) give the grid's closed-form counts") {
+  // Degenerate input: the clipping leaves copies of each vertex, which the
+  // distance fallback welds (and reports). The result must be the grid.
+  const int m = 10;
+  Points<2> p2(2, m * m);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j) p2.col(i * m + j) = Vec2((i + 0.5) / m, (j + 0.5) / m);
+  const Domain2 square = Domain2::box(Vec2(0, 0), Vec2(1, 1));
+  PowerDiagram2 d2;
+  d2.compute(p2, Eigen::VectorXd(), square);
+  MeshBuildReport r2;
+  const PolytopalMesh2 g2 = build_mesh<2>(d2, square, &r2);
+  const MeshChecks c2 = check_mesh<2>(g2, square);
+  CHECK(c2.ok());
+  CHECK(c2.nodes == (m + 1) * (m + 1));
+  CHECK(c2.faces == 2 * m * (m + 1));
+  CHECK(c2.min_edge_ratio == doctest::Approx(1 / std::sqrt(2.0)));
+  MESSAGE("2D lattice: " << r2.welded_nodes << " nodes welded");
+  const int k = 5;
+  Points<3> p3(3, k * k * k);
+  int at = 0;
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j < k; ++j)
+      for (int l = 0; l < k; ++l) p3.col(at++) = Vec3((i + 0.5) / k, (j + 0.5) / k, (l + 0.5) / k);
+  const Domain3 cube = Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
+  PowerDiagram3 d3;
+  d3.compute(p3, Eigen::VectorXd(), cube);
+  const PolytopalMesh3 g3 = build_mesh<3>(d3, cube);
+  const MeshChecks c3 = check_mesh<3>(g3, cube);
+  CHECK(c3.ok());
+  CHECK(c3.nodes == (k + 1) * (k + 1) * (k + 1));
+  CHECK(c3.faces == 3 * k * k * (k + 1));
+  for (int c = 0; c < g3.cell_count(); ++c) CHECK(g3.cell_face_start[c + 1] - g3.cell_face_start[c] == 6);
+}
+
+}  // namespace opd
