@@ -2,8 +2,10 @@
 //
 // Formats, chosen by the file name's extension:
 // - `.msh`: Gmsh MSH 4 ASCII ($MeshFormat 4.x 0 8, $Nodes, $Elements); uses its
-//   tetrahedra (type 4) if any, else its triangles (type 2); other elements
-//   (points, lines, quads...) are skipped.
+//   tetrahedra (type 4) if any, else its triangles (type 2); its boundary
+//   elements (2D: lines, type 1; 3D: triangles) and the physical tags of their
+//   entities ($Entities) become SimplexMesh::facets / facet_group; other
+//   elements (points, quads...) are skipped.
 // - `.mesh`: Medit ASCII (Dimension, Vertices, Triangles, Tetrahedra; other
 //   sections skipped).
 // - `.node` / `.ele`: TetGen (or Triangle, for 2D) — the pair FILE.node and
