@@ -1,26 +1,8 @@
-// Output files appear whole or not at all: write to a temporary name beside
-// the target, then rename over it.
+// AtomicFile lives in the mesh library (opd/atomic_file.h); the apps name it opd::app::AtomicFile.
 #pragma once
 
-#include <fstream>
-#include <string>
+#include "opd/atomic_file.h"
 
 namespace opd::app {
-
-class AtomicFile {
- public:
-  explicit AtomicFile(std::string path);  // throws std::runtime_error if it cannot be created
-  ~AtomicFile();                          // removes the temporary unless committed
-  AtomicFile(const AtomicFile&) = delete;
-  AtomicFile& operator=(const AtomicFile&) = delete;
-
-  std::ostream& stream() { return out_; }
-  void commit();  // flushes, checks for write errors, renames into place
-
- private:
-  std::string path_, temporary_;
-  std::ofstream out_;
-  bool committed_ = false;
-};
-
+using opd::AtomicFile;
 }  // namespace opd::app

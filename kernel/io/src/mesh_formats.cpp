@@ -117,6 +117,11 @@ SimplexMesh read_gmsh(const std::string& path) {
   NodeIds ids;
   std::vector<std::array<int, 4>> triangles, tetrahedra;
   std::vector<int> triangle_line, tetrahedron_line;
+  // Physical groups: per (entity dimension, entity tag) its first physical tag.
+  std::map<std::pair<long, long>, int> physical;
+  std::vector<std::array<int, 3>> lines;  // line elements (type 1), [2] unused
+  std::vector<int> line_group, triangle_group;
+  double msh_version = 4.1;
   bool format = false, nodes = false;
   while (!t.done()) {
     const int section_line = t.line();
@@ -133,6 +138,32 @@ SimplexMesh read_gmsh(const std::string& path) {
       if (binary != 0) t.fail("binary MSH files are not supported (use ASCII)", version_line);
       t.expect("$EndMeshFormat");
       format = true;
+      msh_version = version;
+    } else if (section == "$Entities") {
+      long count[4];
+      for (long& c : count) {
+        c = t.integer("an entity count");
+        if (c < 0) t.fail("negative entity count", section_line);
+      }
+      for (int dim = 0; dim < 4; ++dim)
+        for (long e = 0; e < count[dim]; ++e) {
+          const long tag = t.integer("an entity tag");
+          // MSH 4.1 points have x y z; curves and up (and 4.0 points) a box.
+          const int reals = dim == 0 && msh_version >= 4.1 ? 3 : 6;
+          for (int k = 0; k < reals; ++k) t.real("an entity's coordinates");
+          const long groups = t.integer("an entity's physical tag count");
+          if (groups < 0) t.fail("negative physical tag count");
+          for (long g = 0; g < groups; ++g) {
+            const long group = t.integer("a physical tag");
+            if (g == 0) physical[{dim, tag}] = int(group);
+          }
+          if (dim > 0) {
+            const long bounding = t.integer("an entity's bounding entity count");
+            if (bounding < 0) t.fail("negative bounding entity count");
+            for (long b = 0; b < bounding; ++b) t.integer("a bounding entity tag");
+          }
+        }
+      t.expect("$EndEntities");
     } else if (section == "$Nodes") {
       if (!format) t.fail("$Nodes before $MeshFormat", section_line);
       const long blocks = t.integer("the number of node blocks");
@@ -174,8 +205,10 @@ SimplexMesh read_gmsh(const std::string& path) {
       t.integer("the minimum element tag");
       t.integer("the maximum element tag");
       for (long b = 0; b < blocks; ++b) {
-        t.integer("an element block's entity dimension");
-        t.integer("an element block's entity tag");
+        const long entity_dim = t.integer("an element block's entity dimension");
+        const long entity_tag = t.integer("an element block's entity tag");
+        const auto group_it = physical.find({entity_dim, entity_tag});
+        const int group = group_it == physical.end() ? -1 : group_it->second;
         const int type_line = t.line();
         const long type = t.integer("an element block's element type");
         const long in_block = t.integer("an element block's element count");
@@ -188,11 +221,15 @@ SimplexMesh read_gmsh(const std::string& path) {
           for (int v = 0; v < per; ++v) {
             const int node_line = t.line();
             const long id = t.integer("an element's node tags");
-            if (type == 2 || type == 4) cell[v] = ids.find(id, t, node_line);
+            if (type == 1 || type == 2 || type == 4) cell[v] = ids.find(id, t, node_line);
           }
-          if (type == 2) {
+          if (type == 1) {
+            lines.push_back({cell[0], cell[1], 0});
+            line_group.push_back(group);
+          } else if (type == 2) {
             triangles.push_back(cell);
             triangle_line.push_back(line);
+            triangle_group.push_back(group);
           } else if (type == 4) {
             tetrahedra.push_back(cell);
             tetrahedron_line.push_back(line);
@@ -208,6 +245,13 @@ SimplexMesh read_gmsh(const std::string& path) {
   mesh.dimension = tetrahedra.empty() ? 2 : 3;
   mesh.cells = tetrahedra.empty() ? triangles : tetrahedra;
   mesh.cell_line = tetrahedra.empty() ? triangle_line : tetrahedron_line;
+  if (tetrahedra.empty()) {
+    mesh.facets = lines;
+    mesh.facet_group = line_group;
+  } else {
+    for (const auto& c : triangles) mesh.facets.push_back({c[0], c[1], c[2]});
+    mesh.facet_group = triangle_group;
+  }
   if (mesh.cells.empty()) t.fail("no triangles nor tetrahedra in the mesh");
   mesh.cell_file.assign(1, path);
   mesh.point_file = path;

@@ -1,6 +1,8 @@
 #include "opd/mesh_reader.h"
 
 #include <algorithm>
+#include <array>
+#include <map>
 #include <cmath>
 #include <stdexcept>
 
@@ -13,6 +15,34 @@ namespace {
 bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
+
+// The physical groups of the mesh's boundary elements by their sorted nodes:
+// tags the domain's boundary faces (BoundaryTag: id = index in the domain's
+// boundary list, group = the element's physical tag or -1).
+template <int D>
+class FacetGroups {
+ public:
+  explicit FacetGroups(const SimplexMesh& mesh) {
+    for (std::size_t k = 0; k < mesh.facets.size(); ++k) {
+      std::array<int, D> key;
+      for (int v = 0; v < D; ++v) key[v] = mesh.facets[k][v];
+      std::sort(key.begin(), key.end());
+      const int g = k < mesh.facet_group.size() ? mesh.facet_group[k] : -1;
+      if (g >= 0) group_.emplace(key, g);  // the first element on these nodes
+    }
+  }
+  BoundaryTagger<D> tagger() const {
+    return [this, count = 0](const std::array<int, D>& face) mutable {
+      std::array<int, D> key = face;
+      std::sort(key.begin(), key.end());
+      const auto it = group_.find(key);
+      return BoundaryTag{count++, it == group_.end() ? -1 : it->second};
+    };
+  }
+
+ private:
+  std::map<std::array<int, D>, int> group_;
+};
 
 }  // namespace
 
@@ -45,7 +75,8 @@ Domain2 mesh_domain<2>(SimplexMesh mesh, const std::string& name) {
   for (const Vec3& p : mesh.points) points.emplace_back(p.x(), p.y());
   std::vector<std::vector<int>> triangles;
   for (const auto& c : mesh.cells) triangles.push_back({c[0], c[1], c[2]});
-  return convex_polygons_domain(points, triangles, "mesh " + name);
+  const FacetGroups<2> groups(mesh);
+  return convex_polygons_domain(points, triangles, "mesh " + name, groups.tagger());
 }
 
 template <>
@@ -53,7 +84,8 @@ Domain3 mesh_domain<3>(SimplexMesh mesh, const std::string& name) {
   if (mesh.dimension != 3) throw std::invalid_argument(name + ": a triangle (2D) mesh where a 3D domain is needed");
   orient(mesh, name);
   check_overlaps<3>(mesh);
-  return tetrahedra_domain(mesh.points, mesh.cells, "mesh " + name);
+  const FacetGroups<3> groups(mesh);
+  return tetrahedra_domain(mesh.points, mesh.cells, "mesh " + name, TetrahedraMerge::convex_pieces, groups.tagger());
 }
 
 template <>

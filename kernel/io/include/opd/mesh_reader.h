@@ -2,8 +2,10 @@
 //
 // Formats, chosen by the file name's extension:
 // - `.msh`: Gmsh MSH 4 ASCII ($MeshFormat 4.x 0 8, $Nodes, $Elements); uses its
-//   tetrahedra (type 4) if any, else its triangles (type 2); other elements
-//   (points, lines, quads...) are skipped.
+//   tetrahedra (type 4) if any, else its triangles (type 2); its boundary
+//   elements (2D: lines, type 1; 3D: triangles) and the physical tags of their
+//   entities ($Entities) become SimplexMesh::facets / facet_group; other
+//   elements (points, quads...) are skipped.
 // - `.mesh`: Medit ASCII (Dimension, Vertices, Triangles, Tetrahedra; other
 //   sections skipped).
 // - `.node` / `.ele`: TetGen (or Triangle, for 2D) — the pair FILE.node and
@@ -38,12 +40,19 @@ struct SimplexMesh {
   std::vector<std::string> cell_file;       // source file of each cell (.ele for TetGen)
   std::vector<int> point_line;              // source line of each point (may be empty: no lines known)
   std::string point_file;                   // source file of the points (.node for TetGen)
+  // Boundary elements given in the file (Gmsh: 2D its lines, 3D its triangles),
+  // 0-based points ([2] unused in 2D), and the first physical tag of each
+  // element's entity ($Entities), -1 if none. Empty for the other formats.
+  std::vector<std::array<int, 3>> facets;
+  std::vector<int> facet_group;
 };
 
 // Reads a mesh; elements are returned as in the file (orientation unchecked).
 SimplexMesh read_mesh_file(const std::string& path);
 int mesh_file_dimension(const std::string& path);
-// Checks orientation and overlaps (see above) and builds the domain.
+// Checks orientation and overlaps (see above) and builds the domain. Its
+// boundary faces are tagged (BoundaryTag) with their index in the boundary
+// list and the physical group of the `facets` element on the same nodes.
 // D = 2 (triangles) or 3 (tetrahedra); a mesh of the other dimension is an error.
 template <int D>
 Domain<D> mesh_file_domain(const std::string& path);
