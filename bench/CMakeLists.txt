@@ -13,3 +13,10 @@ target_compile_definitions(bench_paper PRIVATE OPD_DATA_DIR="${CMAKE_CURRENT_SOU
 # Soak: the optimizer on a few hundred random problems, each result checked (README "Robustness").
 add_executable(bench_soak bench_soak.cpp)
 target_link_libraries(bench_soak PRIVATE opd::optimizer opd_warnings opd_kernel_internal)
+# opd against CGAL's regular triangulation + dual cells, on the same points:
+# only when CGAL is installed (Debian libcgal-dev); nothing else links CGAL.
+find_package(CGAL QUIET)
+if(CGAL_FOUND)
+  add_executable(bench_cgal bench_cgal.cpp)
+  target_link_libraries(bench_cgal PRIVATE opd_bench_common opd::kernel opd_warnings CGAL::CGAL)
+endif()

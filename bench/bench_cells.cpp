@@ -4,12 +4,21 @@
 // 3D, when the Debian `voro++` command is installed, times it on the same
 // weighted points (radical tessellation) and prints our speed over its speed.
 //
-// usage: bench_cells [--quick] [--runs R] [--max-n N]
+// Then the inputs where the old security radius was quadratic (2D, 20,000
+// sites, 1 thread, seconds per diagram): sites far from their cells (the
+// squashed generators of a 10:1 stretched random diagram on [-1,1]^2, as an
+// anisotropic `opd mesh` result: sites within |y| < 0.01, cells spanning
+// [-1,1]; and, with --sites FILE, an x,y,w file such as `opd mesh`'s
+// sites.csv, domain [-1,1]^2), and weights spread over 1e6 h^2, each with the
+// ratio to 20,000 uniform unweighted sites in the same run.
+//
+// usage: bench_cells [--quick] [--runs R] [--max-n N] [--sites FILE] [--far-only]
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <random>
 #include <string>
 
 #include "bench_common.h"
@@ -36,6 +45,89 @@ std::vector<double> measure_opd(long n, bool weighted, int threads, int runs) {
     rates.push_back(n / seconds_since(start));
   }
   return {median(rates), diagram.total_measure(), double(diagram.empty_count())};
+}
+
+// Seconds per diagram (median of `runs`, 1 thread, a fresh diagram each run).
+double time_2d(const Points<2>& sites, const Eigen::VectorXd& weights, const Domain<2>& domain, int runs,
+               double* total = nullptr) {
+  std::vector<double> seconds;
+  PowerDiagram<2> diagram;
+  for (int r = 0; r < runs; ++r) {
+    diagram = PowerDiagram<2>();
+    const double start = now();
+    diagram.compute(sites, weights, domain, DiagramOptions{1, 2.0});
+    seconds.push_back(seconds_since(start));
+  }
+  if (total) *total = diagram.total_measure();
+  return median(seconds);
+}
+
+// x,y,w rows after a header line; empty on any problem.
+bool read_sites(const std::string& path, Points<2>& sites, Eigen::VectorXd& weights) {
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return false;
+  std::vector<double> v;
+  double x, y, w;
+  char c1, c2;
+  while (in >> x >> c1 >> y >> c2 >> w) v.insert(v.end(), {x, y, w});
+  const long n = long(v.size() / 3);
+  if (n == 0) return false;
+  sites.resize(2, n);
+  weights.resize(n);
+  for (long i = 0; i < n; ++i) sites(0, i) = v[3 * i], sites(1, i) = v[3 * i + 1], weights[i] = v[3 * i + 2];
+  return true;
+}
+
+void far_and_spread(int runs, const std::string& sites_file) {
+  const long n = 20000;
+  const Domain<2> square = Domain<2>::box(Vec2(-1, -1), Vec2(1, 1));
+  const SiteSet uniform = random_sites(2, n, -1, 1, false, 777);
+  const Points<2> base = uniform.positions;
+  double total = 0;
+  const double reference = time_2d(base, Eigen::VectorXd(), square, runs, &total);
+  std::printf("\n| 2D input, N = %ld, 1 thread | seconds (median of %d) | vs uniform | sum of measures |\n", n, runs);
+  std::printf("|---|---|---|---|\n");
+  std::printf("| uniform, unweighted | %.4f | 1 | %.15g |\n", reference, total);
+  // Squashed generators: p uniform in A^-1 [-1,1]^2, A = diag(1, 10); the
+  // cells A(Vor(p)) are the power cells of x = A^-T p, w = |x|^2 - |p|^2.
+  {
+    Points<2> x(2, n);
+    Eigen::VectorXd w(n);
+    for (long i = 0; i < n; ++i) {
+      const Vec2 p(base(0, i), base(1, i) / 10);
+      x.col(i) = Vec2(p.x(), p.y() / 10);
+      w[i] = x.col(i).squaredNorm() - p.squaredNorm();
+    }
+    const double t = time_2d(x, w, square, runs, &total);
+    std::printf("| squashed generators of a 10:1 stretched diagram (|y| < 0.01) | %.4f | %.2f | %.15g |\n", t,
+                t / reference, total);
+  }
+  if (!sites_file.empty()) {
+    Points<2> x;
+    Eigen::VectorXd w;
+    if (!read_sites(sites_file, x, w)) {
+      std::printf("| %s: not an x,y,w file | | | |\n", sites_file.c_str());
+    } else {
+      const SiteSet u = random_sites(2, x.cols(), -1, 1, false, 778);
+      const Points<2> ux = u.positions;
+      const double ref = time_2d(ux, Eigen::VectorXd(), square, runs);
+      const double t = time_2d(x, w, square, runs, &total);
+      std::printf("| %s (%ld sites; uniform: %.4f s) | %.4f | %.2f | %.15g |\n", sites_file.c_str(), long(x.cols()),
+                  ref, t, t / ref, total);
+    }
+  }
+  const double h2 = 4.0 / n;
+  std::mt19937_64 rng(779);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (bool log_spread : {false, true}) {
+    Eigen::VectorXd w(n);
+    for (long i = 0; i < n; ++i) w[i] = h2 * (log_spread ? std::pow(10.0, 6 * u(rng)) : 1e6 * u(rng));
+    const double t = time_2d(base, w, square, runs, &total);
+    std::printf("| uniform, weights %s over 1e6 h^2 | %.4f | %.2f | %.15g |\n",
+                log_spread ? "log-uniform" : "uniform", t, t / reference, total);
+  }
+  std::fflush(stdout);
 }
 
 bool have_voro() { return std::system("command -v voro++ > /dev/null 2>&1") == 0; }
@@ -72,14 +164,22 @@ std::vector<double> measure_voro(long n, int runs) {
 int main(int argc, char** argv) {
   int runs = 5;
   long max_n = 1000000;
+  std::string sites_file;
+  bool far_only = false;  // only the far-sites / spread-weights table
   for (int k = 1; k < argc; ++k) {
     if (!std::strcmp(argv[k], "--quick")) max_n = 100000, runs = 3;
     else if (!std::strcmp(argv[k], "--runs") && k + 1 < argc) runs = std::atoi(argv[++k]);
     else if (!std::strcmp(argv[k], "--max-n") && k + 1 < argc) max_n = std::atol(argv[++k]);
+    else if (!std::strcmp(argv[k], "--sites") && k + 1 < argc) sites_file = argv[++k];
+    else if (!std::strcmp(argv[k], "--far-only")) far_only = true;
     else {
-      std::fprintf(stderr, "usage: bench_cells [--quick] [--runs R] [--max-n N]\n");
+      std::fprintf(stderr, "usage: bench_cells [--quick] [--runs R] [--max-n N] [--sites FILE] [--far-only]\n");
       return 2;
     }
+  }
+  if (far_only) {
+    far_and_spread(std::min(runs, 3), sites_file);
+    return 0;
   }
   const bool voro = have_voro();
   std::printf("| d | N | weights | threads | cells/s (median of %d) | per thread | peak MiB | sum of measures | empty | vs voro++ |\n", runs);
@@ -113,5 +213,6 @@ int main(int argc, char** argv) {
         }
       }
   if (!voro) std::printf("\n(voro++ not installed: `apt-get install voro++` to compare)\n");
+  far_and_spread(std::min(runs, 3), sites_file);
   return 0;
 }

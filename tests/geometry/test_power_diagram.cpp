@@ -85,10 +85,11 @@ std::map<int, double> facets_of(const CellView<D>& c) {
 }
 
 // `reused`: a diagram that already holds other cells (compute() then starts
-// each cell from its old neighbours); a fresh one if null.
+// each cell from its old neighbours); a fresh one if null. `slack` scales the
+// rounding tolerances, for inputs whose conditioning is known to be worse.
 template <int D>
 void compare_with_oracle(const Config<D>& c, const Domain<D>& domain, const std::string& what,
-                         PowerDiagram<D>* reused = nullptr) {
+                         PowerDiagram<D>* reused = nullptr, double slack = 1) {
   CAPTURE(what);
   PowerDiagram<D> fresh;
   PowerDiagram<D>& diagram = reused ? *reused : fresh;
@@ -105,14 +106,14 @@ void compare_with_oracle(const Config<D>& c, const Domain<D>& domain, const std:
     total += cell.measure;
     // A cell of measure ~1e-13 of the mean is a sliver whose emptiness rounding decides.
     if (cell.empty != o.empty) {
-      CHECK(std::max(cell.measure, o.measure) < 1e-12 * mean_measure);
+      CHECK(std::max(cell.measure, o.measure) < slack * 1e-12 * mean_measure);
       continue;
     }
-    CHECK(std::abs(cell.measure - o.measure) <= 1e-12 * std::max(o.measure, 1e-3 * mean_measure));
+    CHECK(std::abs(cell.measure - o.measure) <= slack * 1e-12 * std::max(o.measure, 1e-3 * mean_measure));
     if (o.empty) continue;
     for (int a = 0; a < D; ++a)
       CHECK(std::abs(cell.centroid[a] - o.centroid[a]) <=
-            1e-9 * std::pow(mean_measure, 1.0 / D) * std::max(1.0, mean_measure / o.measure));
+            slack * 1e-9 * std::pow(mean_measure, 1.0 / D) * std::max(1.0, mean_measure / o.measure));
     const auto got = facets_of<D>(cell);
     // On a non-convex domain the oracle's key -1 also holds the interfaces
     // between pieces; only neighbour facets are comparable.
@@ -122,7 +123,7 @@ void compare_with_oracle(const Config<D>& c, const Domain<D>& domain, const std:
       const int neighbour = j;  // CAPTURE takes no structured binding (clang 14)
       CAPTURE(neighbour);
       REQUIRE(got.count(j));
-      CHECK(std::abs(got.at(j) - m) <= 1e-9 * std::max(m, typical_facet * 1e-3));
+      CHECK(std::abs(got.at(j) - m) <= slack * 1e-9 * std::max(m, typical_facet * 1e-3));
     }
     for (const auto& [j, m] : got) {
       if (m < kTinyFacet * typical_facet || (neighbours_only && j < 0)) continue;
@@ -131,7 +132,7 @@ void compare_with_oracle(const Config<D>& c, const Domain<D>& domain, const std:
       CHECK(o.facets.count(j));
     }
   }
-  CHECK(std::abs(total - domain.measure()) <= 1e-12 * domain.measure());
+  CHECK(std::abs(total - domain.measure()) <= slack * 1e-12 * domain.measure());
 }
 
 template <int D>
@@ -387,6 +388,136 @@ void check_threads_identical(int n) {
 TEST_CASE("1 and 2 threads give identical diagrams") {
   check_threads_identical<2>(20000);
   check_threads_identical<3>(5000);
+}
+
+// Sites far from their cells: the affine image v = A q + b of a power diagram
+// of sites p_i, weights omega_i, is the power diagram of the sites
+// x_i = b + A^-T p_i with weights w_i = |A^-T p_i|^2 - |p_i|^2 + omega_i (the
+// quadratic form common to all cells is replaced by |v - b|^2). A stretching A
+// squashes the sites: with A = diag(1, 20) they span 1/20 of the height, the
+// cells 20 times it (an anisotropic optimizer's result, whose sites are exact
+// generators of cells they lie nowhere near). The oracle decides the cells.
+template <int D>
+Config<D> affine_image(const Config<D>& original, const Eigen::Matrix<double, D, D>& a, const Vec<D>& b) {
+  const Eigen::Matrix<double, D, D> a_inv_t = a.inverse().transpose();
+  Config<D> c{Points<D>(D, original.sites.cols()), Eigen::VectorXd(original.sites.cols())};
+  for (int i = 0; i < int(c.sites.cols()); ++i) {
+    const Vec<D> p = original.sites.col(i), y = a_inv_t * p;
+    c.sites.col(i) = b + y;
+    c.weights[i] = y.squaredNorm() - p.squaredNorm() + (original.weights.size() ? original.weights[i] : 0.0);
+  }
+  return c;
+}
+
+template <int D>
+Eigen::Matrix<double, D, D> stretch(double factor, double angle) {
+  Eigen::Matrix<double, D, D> a = Eigen::Matrix<double, D, D>::Identity();
+  a(D - 1, D - 1) = factor;
+  Eigen::Matrix<double, D, D> r = Eigen::Matrix<double, D, D>::Identity();
+  r(0, 0) = r(D - 1, D - 1) = std::cos(angle);
+  r(0, D - 1) = -std::sin(angle);
+  r(D - 1, 0) = std::sin(angle);
+  return r * a;
+}
+
+TEST_CASE("sites far outside their cells (squashed generators of stretched diagrams) match the oracle") {
+  std::mt19937_64 rng(31);
+  for (double factor : {20.0, 200.0}) {
+    for (double angle : {0.0, 0.3}) {
+      const std::string what = "stretch " + std::to_string(factor) + " angle " + std::to_string(angle);
+      // A lattice (co-circular sites) and random weighted sites in the unit square / cube.
+      const Config<2> lattice2 = lattice<2>(14, 1.0 / 14, Vec2(0.5 / 14, 0.5 / 14));
+      const Config<2> random2 = random_config<2>(rng, 300, Box<2>{Vec2(0, 0), Vec2(1, 1)}, 0.3);
+      const Config<3> lattice3 = lattice<3>(5, 0.2, Vec3(0.1, 0.1, 0.1));
+      const Config<3> random3 = random_config<3>(rng, 150, Box<3>{Vec3(0, 0, 0), Vec3(1, 1, 1)}, 0.3);
+      const auto a2 = stretch<2>(factor, angle);
+      const auto a3 = stretch<3>(factor, angle);
+      const Vec2 b2(0.3, -0.2);
+      const Vec3 b3(0.3, -0.2, 0.1);
+      // The image of the unit square: a parallelogram (a box when angle = 0).
+      std::vector<Vec2> corners;
+      for (const Vec2& q : {Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1)}) corners.push_back(a2 * q + b2);
+      const Domain2 image2 = convex_polygon_domain(corners);
+      std::vector<HalfSpace<3>> faces;
+      const Eigen::Matrix3d a3_inv_t = a3.inverse().transpose();
+      for (int axis = 0; axis < 3; ++axis) {
+        // q_axis >= 0 and q_axis <= 1 for q = A^-1 (v - b): rows of A^-1.
+        const Vec3 row = a3_inv_t.col(axis);
+        faces.push_back({-row / row.norm(), -row.dot(b3) / row.norm()});
+        faces.push_back({row / row.norm(), (1 + row.dot(b3)) / row.norm()});
+      }
+      const Domain3 image3 = Domain3::convex(faces);
+      // Both the kernel and the oracle round the sites' coordinates, which
+      // the stretch amplifies in the cells: rounding tolerances 10x wider
+      // for the largest (errors up to 1.6x the default were seen).
+      const double slack = factor > 100 ? 10 : 1;
+      compare_with_oracle<2>(affine_image<2>(lattice2, a2, b2), image2, what + ", 2D lattice", nullptr, slack);
+      compare_with_oracle<2>(affine_image<2>(random2, a2, b2), image2, what + ", 2D random", nullptr, slack);
+      compare_with_oracle<3>(affine_image<3>(lattice3, a3, b3), image3, what + ", 3D lattice", nullptr, slack);
+      compare_with_oracle<3>(affine_image<3>(random3, a3, b3), image3, what + ", 3D random", nullptr, slack);
+      // The same sites in a box around the image: cells that the image's own
+      // boundary does not bound.
+      compare_with_oracle<2>(affine_image<2>(random2, a2, b2), Domain2::box(image2.bounding_box().lo, image2.bounding_box().hi),
+                             what + ", 2D random in a box", nullptr, slack);
+      compare_with_oracle<3>(affine_image<3>(random3, a3, b3), Domain3::box(image3.bounding_box().lo, image3.bounding_box().hi),
+                             what + ", 3D random in a box", nullptr, slack);
+    }
+  }
+  // The closed form on an axis-aligned lattice: every cell is the lattice
+  // square stretched, area factor / 14^2, though its site lies far away.
+  const Config<2> squashed = affine_image<2>(lattice<2>(14, 1.0 / 14, Vec2(0.5 / 14, 0.5 / 14)), stretch<2>(200, 0), Vec2(0, 0));
+  PowerDiagram2 d;
+  d.compute(squashed.sites, squashed.weights, Domain2::box(Vec2(0, 0), Vec2(1, 200)));
+  int far = 0;
+  for (int i = 0; i < d.size(); ++i) {
+    CHECK(d.cell(i).measure == doctest::Approx(200.0 / 196).epsilon(1e-12));
+    far += std::abs(d.cell(i).centroid.y() - squashed.sites(1, i)) > 1;
+  }
+  CHECK(far > 150);  // most sites lie far outside their cells
+}
+
+TEST_CASE("weights spread over 1e6 h^2 match the oracle") {
+  std::mt19937_64 rng(37);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int trial = 0; trial < 4; ++trial) {
+    const bool log_spread = trial % 2 == 0;
+    Config<2> c2 = random_config<2>(rng, 400, Box<2>{Vec2(0, 0), Vec2(1, 1)}, 0.0);
+    Config<3> c3 = random_config<3>(rng, 200, Box<3>{Vec3(0, 0, 0), Vec3(1, 1, 1)}, 0.0);
+    const double h2_2 = 1.0 / 400, h2_3 = std::pow(1.0 / 200, 2.0 / 3);
+    for (int i = 0; i < 400; ++i) c2.weights[i] = h2_2 * (log_spread ? std::pow(10.0, 6 * u(rng)) : 1e6 * u(rng));
+    for (int i = 0; i < 200; ++i) c3.weights[i] = h2_3 * (log_spread ? std::pow(10.0, 6 * u(rng)) : 1e6 * u(rng));
+    const std::string what = (log_spread ? "log" : "uniform") + std::string(" spread, trial ") + std::to_string(trial);
+    compare_with_oracle<2>(c2, Domain2::box(Vec2(0, 0), Vec2(1, 1)), "2D " + what);
+    compare_with_oracle<2>(c2, disk_domain(Vec2(0.5, 0.5), 0.5, 24), "2D disk " + what);
+    compare_with_oracle<3>(c3, Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)), "3D " + what);
+  }
+}
+
+template <int D>
+void check_threads_identical_far(int n) {
+  std::mt19937_64 rng(13);
+  Box<D> unit{Vec<D>::Zero(), Vec<D>::Ones()};
+  const Config<D> c = affine_image<D>(random_config<D>(rng, n, unit, 0.3), stretch<D>(100, 0.2), Vec<D>::Zero());
+  Vec<D> lo = c.sites.rowwise().minCoeff(), hi = c.sites.rowwise().maxCoeff();
+  const Domain<D> domain = Domain<D>::box(lo - Vec<D>::Constant(1.0), hi + Vec<D>::Constant(1.0));
+  PowerDiagram<D> one, two;
+  one.compute(c.sites, c.weights, domain, DiagramOptions{1, 2.0});
+  two.compute(c.sites, c.weights, domain, DiagramOptions{2, 2.0});
+  for (int i = 0; i < n; ++i) {
+    const CellView<D> a = one.cell(i), b = two.cell(i);
+    REQUIRE(a.vertex_count == b.vertex_count);
+    REQUIRE(a.facet_count == b.facet_count);
+    CHECK(a.measure == b.measure);
+    for (int v = 0; v < a.vertex_count; ++v) CHECK((a.vertex[v] - b.vertex[v]).cwiseAbs().maxCoeff() == 0);
+    for (int f = 0; f < a.facet_count; ++f) CHECK(a.facet[f].neighbor == b.facet[f].neighbor);
+  }
+  CHECK(one.total_measure() == two.total_measure());
+  CHECK(std::abs(one.total_measure() - domain.measure()) <= 1e-11 * domain.measure());
+}
+
+TEST_CASE("1 and 2 threads give identical diagrams on sites far from their cells") {
+  check_threads_identical_far<2>(20000);
+  check_threads_identical_far<3>(3000);
 }
 
 TEST_CASE("bad input is rejected with a message naming the problem") {

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -15,6 +16,7 @@
 
 #include "opd/domain_index.h"
 #include "opd/grid.h"
+#include "opd/lifted_tree.h"
 #include "opd/power_cell_2d.h"
 #include "opd/power_cell_3d.h"
 #include "convex_cell_output.h"
@@ -93,6 +95,33 @@ struct Hints {
   const std::vector<int>* slot_of = nullptr;  // site id -> slot
 };
 
+// The lifted tree over the grid's slots (lifted_tree.h), built the first time a
+// cell needs it: most diagrams never do. Shared by the threads; the tree is a
+// function of the input, so the cells do not depend on which thread built it.
+template <int D>
+struct LazyTree {
+  const Grid<D>& grid;
+  const SlotData& slots;
+  LiftedTree<D> tree;
+  std::once_flag once;
+  LazyTree(const Grid<D>& g, const SlotData& s) : grid(g), slots(s) {}
+  const LiftedTree<D>& get() {
+    std::call_once(once, [this] {
+      tree.build(&grid.point(0), slots.weight.data(), slots.hidden.data(), int(slots.hidden.size()));
+    });
+    return tree;
+  }
+};
+
+// Rings of the grid scanned with the security radius before a cell that is
+// still not proven final goes to the lifted tree: the radius bounds sites by
+// their distance to x_i, which is tight only when the cell is near its site
+// and the weights are close (uniform sites end within rings 0..2).
+constexpr int kRingsBeforeTree = 2;
+// Depth-first stack of the tree walk: two entries per level at most, and a
+// median-split tree of 2^31 sites has fewer than 32 levels.
+constexpr int kTreeStack = 128;
+
 // 2D only: a 3D cell's vertex and facet order (its quadrature fans) follow its
 // clips, and the energy of given sites must not depend on the diagram's past.
 // (A layout made canonical cost more than the hints saved: on 1000 random
@@ -139,13 +168,14 @@ std::size_t order_nearest_first(std::vector<std::pair<double, int>>& candidates)
 // wrong or stale hints cost time, never correctness.
 template <int D>
 void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid, const SlotData& slots,
-                   double w_max, const Hints& hints, Scratch<D>& s) {
+                   double w_max, const Hints& hints, LazyTree<D>& lazy_tree, Scratch<D>& s) {
   auto& cell = s.cell;
   // No site farther than `reach` can cut the cell: a site j cuts at vertex v
   // only if |v-x_j|^2 - w_j < |v-x_i|^2 - w_i; with R = max |v - x_i| and
   // |v - x_j| >= |x_j - x_i| - R this needs |x_j - x_i| < R + sqrt(R^2 + w_max - w_i).
   // A relative margin keeps rounding on the safe side (extra clips are no-ops).
   double reach = 0, reach2 = 0, radius = 0;
+  int changes = 0;  // clips that changed the cell
   // The hints' clips need only the radius; the reach is updated once after them.
   bool track_reach = true;
   bool scanning = false;  // set after the hints, which nearly all cut
@@ -179,6 +209,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     const Vec<D> e = point[slot] - x;
     if (cell.clip(e / length, offset, grid.point_index(slot))) {
       if (cell.empty()) return false;
+      ++changes;
       update_reach();
     }
     return true;
@@ -235,6 +266,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     scan(0, 1 << 28, clip_by);
     return;
   }
+  bool ring_done = false;  // the security radius proved the cell final
   for (int ring = 0;; ++ring) {
     s.candidates.clear();
     const int first = ring;
@@ -253,7 +285,50 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       if (!clip_by(slot, d2)) return;
     }
     const double clearance = grid.ring_clearance(x, center, ring);
-    if (clearance == std::numeric_limits<double>::infinity() || clearance * clearance > reach2) break;
+    if (clearance == std::numeric_limits<double>::infinity() || clearance * clearance > reach2) {
+      ring_done = true;
+      break;
+    }
+    if (ring >= kRingsBeforeTree) break;
+  }
+  if (ring_done) return;
+  // The termination test that does not assume the cell is near its site: a
+  // depth-first walk of the lifted tree, nearest bound first, that skips every
+  // node whose bound (lifted_tree.h) proves, at each vertex of the cell as it
+  // stands, that none of its sites has a lower power there than site i. The
+  // cell only shrinks, so a node skipped stays skippable; the sites of the
+  // nodes left are clipped (those of the rings again, cheaply rejected).
+  const LiftedTree<D>& tree = lazy_tree.get();
+  const auto& nodes = tree.nodes();
+  if (nodes.empty()) return;
+  const auto margin = [&](int at) {
+    const typename LiftedTree<D>::Node& node = nodes[at];
+    return LiftedTree<D>::margin(node, x - node.origin, w_i, &cell.vertex(0), cell.vertex_count(), radius);
+  };
+  struct Pending {
+    int node, changes;  // the cell's clip count when `margin` was computed
+    double margin;
+  };
+  Pending stack[kTreeStack];
+  int top = 0;
+  stack[top++] = {0, changes, margin(0)};
+  while (top > 0) {
+    const Pending p = stack[--top];
+    if ((p.changes == changes ? p.margin : margin(p.node)) > 0) continue;
+    const typename LiftedTree<D>::Node& node = nodes[p.node];
+    if (node.child < 0) {
+      for (int e = node.begin; e < node.end; ++e) {
+        const int slot = tree.id(e);
+        if (done[slot] == stamp) continue;
+        if (!clip_by(slot, (point[slot] - x).squaredNorm())) return;
+      }
+      continue;
+    }
+    const double m0 = margin(node.child), m1 = margin(node.child + 1);
+    const int near = m0 <= m1 ? node.child : node.child + 1;
+    const double near_margin = std::min(m0, m1), far_margin = std::max(m0, m1);
+    if (far_margin <= 0) stack[top++] = {near == node.child ? node.child + 1 : node.child, changes, far_margin};
+    if (near_margin <= 0) stack[top++] = {near, changes, near_margin};
   }
 }
 
@@ -286,7 +361,8 @@ void clip_by_piece(const Vec<D>& x, const ConvexPiece<D>& piece, bool with_box, 
 // Builds the cell of the site in grid slot `slot_i` in `s.cell` (local coordinates, origin at the site).
 template <int D>
 void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w_max,
-                const ConvexPiece<D>& piece, const InnerBall<D>& ball, const Hints& hints, Scratch<D>& s) {
+                const ConvexPiece<D>& piece, const InnerBall<D>& ball, const Hints& hints,
+                LazyTree<D>& lazy_tree, Scratch<D>& s) {
   auto& cell = s.cell;
   if (slots.hidden[slot_i]) {
     cell.make_empty();
@@ -313,7 +389,7 @@ void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
     std::fill(face_tag, face_tag + 2 * D, kDomainBoundary);
   }
   cell.reset(lo, hi, face_tag);
-  clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, s);
+  clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, lazy_tree, s);
   // The piece before the test: a cell on the domain's boundary then loses the
   // trial faces outside the domain (T ∩ P ∩ Ω with no face on T is P ∩ Ω, all
   // three convex). Tested after the sites only, the disk's boundary cells all
@@ -332,7 +408,7 @@ void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
     // diagonals).
     cell.reset(piece.box.lo - x, piece.box.hi - x, nullptr);
     if (piece.halfspaces.size() <= kAllPlanesFirst) clip_by_piece<D>(x, piece, false, cell);
-    if (!cell.empty()) clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, s);
+    if (!cell.empty()) clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, lazy_tree, s);
     clip_by_piece<D>(x, piece, false, cell, ball);
   }
   // The quadrature's fan (and its sums) starts at vertex 0: make it a function
@@ -478,6 +554,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
     for (int k = 0; k < n; ++k) slot_of_[grid.point_index(k)] = k;
   }
   const int hinted_cells = int(hint_start_.size()) - 1;
+  LazyTree<D> lazy_tree(grid, slots);
 
   info_.resize(n);
   order_ = grid.bucket_order();
@@ -507,7 +584,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
           hints.count = hint_start_[i + 1] - hint_start_[i];
           hints.slot_of = &slot_of_;
         }
-        build_cell<D>(at, grid, slots, w_max, shell, ball, hints, s);
+        build_cell<D>(at, grid, slots, w_max, shell, ball, hints, lazy_tree, s);
         Info& info = info_[i];
         info.block = b;
         info.first_vertex = int(block.vertex.size());
