@@ -113,11 +113,15 @@ struct LazyTree {
   }
 };
 
-// Rings of the grid scanned with the security radius before a cell that is
-// still not proven final goes to the lifted tree: the radius bounds sites by
-// their distance to x_i, which is tight only when the cell is near its site
-// and the weights are close (uniform sites end within rings 0..2).
-constexpr int kRingsBeforeTree = 2;
+// Rings of the grid scanned with the security radius at most, before a cell
+// that is still not proven final goes to the lifted tree: the radius bounds
+// sites by their distance to x_i, which is tight only when the cell is near
+// its site and the weights are close (uniform sites end within rings 0..3).
+template <int D>
+constexpr int kMaxRings = D == 2 ? 8 : 5;
+// Rings 0..kFreeRings are scanned whatever the reach (the clips of ring 2
+// still shrink it a lot); the later ones only if the reach fits in them.
+constexpr int kFreeRings = 2;
 // Depth-first stack of the tree walk: two entries per level at most, and a
 // median-split tree of 2^31 sites has fewer than 32 levels.
 constexpr int kTreeStack = 128;
@@ -289,7 +293,15 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       ring_done = true;
       break;
     }
-    if (ring >= kRingsBeforeTree) break;
+    // Past kFreeRings, rings go on only if the reach as it stands fits in
+    // rings 0..kMaxRings (large cells of uniform sites need ring 3 or 4, and
+    // a tree built for them alone would cost more); otherwise the radius is
+    // not tight (a cell far from its site, a heavy site far away) and the
+    // lifted tree takes over.
+    const double next = grid.ring_clearance(x, center, kMaxRings<D>);
+    if (ring >= kMaxRings<D> ||
+        (ring >= kFreeRings && !(next == std::numeric_limits<double>::infinity() || next * next > reach2)))
+      break;
   }
   if (ring_done) return;
   // The termination test that does not assume the cell is near its site: a
