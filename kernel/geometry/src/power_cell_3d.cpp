@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace opd {
 namespace {
@@ -87,6 +88,18 @@ bool PowerCell3::clip(const Vec3& normal, double offset, int tag) {
   // that the zone is no longer a disk; then vertices within a wider band of the
   // plane are kept, which restores a disk at a cost of at most that band.
   double band = kOnPlane * std::sqrt(radius2_);
+  // Most planes tested cut nothing (43.9 tests for 16.2 cuts per random
+  // cell): a plain maximum of the dot products, a loop without stores, tells
+  // so first. The same comparison as the scan's (x - offset is monotone in x).
+  {
+    const Vec3* p = point_.data();
+    double highest = -std::numeric_limits<double>::infinity();
+    for (int t = 0; t < n; ++t) {
+      const double d = normal.dot(p[t]);
+      highest = d > highest ? d : highest;
+    }
+    if (!(highest - offset > band)) return false;
+  }
   for (int attempt = 0;; ++attempt) {
     // Branch-free scan into a buffer sized for the worst case.
     if (int(conflict_buffer_.size()) < n) conflict_buffer_.resize(2 * n);

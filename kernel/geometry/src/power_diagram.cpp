@@ -70,6 +70,13 @@ struct Scratch : FacetScratch {
   }
 };
 
+// Typical vertex and facet counts of a cell, with a margin (uniform random
+// sites: 6 and 6 in 2D, 27 and 15.5 in 3D; a 3D vertex is in 3 facet loops).
+template <int D>
+constexpr int kVerticesPerCell = D == 2 ? 8 : 32;
+template <int D>
+constexpr int kFacetsPerCell = D == 2 ? 8 : 18;
+
 // Tag of the trial box's faces (never a site id, never kDomainBoundary), and
 // the trial box's half-size in bucket widths.
 constexpr int kTrialFace = -2;
@@ -588,6 +595,11 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
       block.facet.clear();
       block.loop.clear();
       block.part.clear();
+      // A fresh block sized for its cells up front: grown push by push, its
+      // reallocations and copies were 6% of a fresh 3D diagram's time.
+      block.vertex.reserve(kBlock * kVerticesPerCell<D>);
+      block.facet.reserve(kBlock * kFacetsPerCell<D>);
+      if constexpr (D == 3) block.loop.reserve(kBlock * 3 * kVerticesPerCell<D>);
       for (int at = b * kBlock, end = std::min(n, (b + 1) * kBlock); at < end; ++at) {
         const int i = order[at];
         Hints hints;
