@@ -5,7 +5,7 @@
 // weighted points (radical tessellation) and prints our speed over its speed.
 //
 // Then the inputs where the old security radius was quadratic (2D, 20,000
-// sites, 1 thread, seconds per diagram): sites far from their cells (the
+// sites, 1 thread, CPU seconds per diagram): sites far from their cells (the
 // squashed generators of a 10:1 stretched random diagram on [-1,1]^2, as an
 // anisotropic `opd mesh` result: sites within |y| < 0.01, cells spanning
 // [-1,1]; and, with --sites FILE, an x,y,w file such as `opd mesh`'s
@@ -47,16 +47,17 @@ std::vector<double> measure_opd(long n, bool weighted, int threads, int runs) {
   return {median(rates), diagram.total_measure(), double(diagram.empty_count())};
 }
 
-// Seconds per diagram (median of `runs`, 1 thread, a fresh diagram each run).
+// CPU seconds per diagram (median of `runs`, 1 thread, a fresh diagram each
+// run; CPU time, not wall: the host is shared).
 double time_2d(const Points<2>& sites, const Eigen::VectorXd& weights, const Domain<2>& domain, int runs,
                double* total = nullptr) {
   std::vector<double> seconds;
   PowerDiagram<2> diagram;
   for (int r = 0; r < runs; ++r) {
     diagram = PowerDiagram<2>();
-    const double start = now();
+    const double start = cpu_now();
     diagram.compute(sites, weights, domain, DiagramOptions{1, 2.0});
-    seconds.push_back(seconds_since(start));
+    seconds.push_back(cpu_now() - start);
   }
   if (total) *total = diagram.total_measure();
   return median(seconds);
@@ -86,7 +87,7 @@ void far_and_spread(int runs, const std::string& sites_file) {
   const Points<2> base = uniform.positions;
   double total = 0;
   const double reference = time_2d(base, Eigen::VectorXd(), square, runs, &total);
-  std::printf("\n| 2D input, N = %ld, 1 thread | seconds (median of %d) | vs uniform | sum of measures |\n", n, runs);
+  std::printf("\n| 2D input, N = %ld, 1 thread | CPU seconds (median of %d) | vs uniform | sum of measures |\n", n, runs);
   std::printf("|---|---|---|---|\n");
   std::printf("| uniform, unweighted | %.4f | 1 | %.15g |\n", reference, total);
   // Squashed generators: p uniform in A^-1 [-1,1]^2, A = diag(1, 10); the

@@ -10,8 +10,9 @@
 // cells that leave the box are clipped to it (Sutherland–Hodgman), and each
 // cell's measure is summed (a check: both sums must be 1). opd's side:
 // PowerDiagram::compute on the unit box (cells, facets, measures, centroids).
-// Prints cells/s for both (median of R runs, a fresh structure each run) and
-// opd/CGAL.
+// Prints cells/s for both (median of R runs, a fresh structure each run,
+// process CPU time: the host is shared, and the wall clock would also count
+// the time other processes hold the core) and opd/CGAL.
 //
 // usage: bench_cgal [--runs R] [--max-n N] [--min-n N]
 #include <algorithm>
@@ -76,7 +77,7 @@ std::vector<double> measure_cgal_2d(const SiteSet& s, int runs) {
   double total = 0, cells = 0;
   std::vector<Eigen::Vector2d> polygon, scratch;
   for (int r = 0; r < runs; ++r) {
-    const double start = now();
+    const double start = cpu_now();
     RT2 rt;
     rt.insert(points.begin(), points.end());
     total = 0;
@@ -102,7 +103,7 @@ std::vector<double> measure_cgal_2d(const SiteSet& s, int runs) {
       total += polygon_area(polygon);
       ++cells;
     }
-    rates.push_back(n / seconds_since(start));
+    rates.push_back(n / (cpu_now() - start));
   }
   return {median(rates), total, cells};
 }
@@ -170,7 +171,7 @@ std::vector<double> measure_cgal_3d(const SiteSet& s, int runs) {
   std::vector<RT3::Edge> edges;
   Polyhedron cell;
   for (int r = 0; r < runs; ++r) {
-    const double start = now();
+    const double start = cpu_now();
     RT3 rt;
     rt.insert(points.begin(), points.end());
     total = 0;
@@ -215,7 +216,7 @@ std::vector<double> measure_cgal_3d(const SiteSet& s, int runs) {
       total += volume;
       ++cells;
     }
-    rates.push_back(n / seconds_since(start));
+    rates.push_back(n / (cpu_now() - start));
   }
   return {median(rates), total, cells};
 }
@@ -229,9 +230,9 @@ std::vector<double> measure_opd(const SiteSet& s, int runs) {
   PowerDiagram<D> diagram;
   for (int r = 0; r < runs; ++r) {
     diagram = PowerDiagram<D>();  // fresh: no hints from the previous run
-    const double start = now();
+    const double start = cpu_now();
     diagram.compute(sites, s.weights, domain, DiagramOptions{1, 2.0});
-    rates.push_back(n / seconds_since(start));
+    rates.push_back(n / (cpu_now() - start));
   }
   return {median(rates), diagram.total_measure(), double(n - diagram.empty_count())};
 }

@@ -31,5 +31,8 @@ ChildResult run_in_child(const std::function<std::vector<double>()>& work);
 
 double seconds_since(double start);
 double now();
+// Process CPU time in seconds (all threads): for one-thread timings on a
+// shared host, where the wall clock also counts the time other processes hold the core.
+double cpu_now();
 
 }  // namespace opd::bench

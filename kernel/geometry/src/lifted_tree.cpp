@@ -8,9 +8,10 @@
 
 namespace opd {
 namespace {
-// Sites per leaf: a leaf's sites are clipped one by one, a node costs one
-// bound per cell vertex.
-constexpr int kLeafSize = 8;
+// Sites per leaf: a leaf's sites are tested one by one, a node costs one
+// bound per cell vertex (bench_cells' far-sites table, CPU seconds for 20,000
+// squashed generators: leaves of 4: 0.142, 8: 0.129, 16: 0.131, 32: 0.125).
+constexpr int kLeafSize = 16;
 }  // namespace
 
 template <int D>
