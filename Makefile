@@ -95,7 +95,8 @@ build: deps
 deps:
 	@$(call install_missing,$(PACKAGES))
 
-# Bench targets print their tables; voro++ (Debian package) is compared when present.
+# Bench targets print their tables; voro++ (Debian package) is compared when present,
+# and build/bench/bench_cgal (opd against CGAL) exists when libcgal-dev is installed.
 bench: build
 	$(BUILD)/bench/bench_cells
 
