@@ -10,7 +10,8 @@
 // anisotropic `opd mesh` result: sites within |y| < 0.01, cells spanning
 // [-1,1]; and, with --sites FILE, an x,y,w file such as `opd mesh`'s
 // sites.csv, domain [-1,1]^2), and weights spread over 1e6 h^2, each with the
-// ratio to 20,000 uniform unweighted sites in the same run.
+// ratio to 20,000 uniform unweighted sites in the same run; and the squashed
+// generators in 3D (10:1:1 cells on [-1,1]^3) against 20,000 uniform 3D sites.
 //
 // usage: bench_cells [--quick] [--runs R] [--max-n N] [--sites FILE] [--far-only]
 #include <cmath>
@@ -49,12 +50,13 @@ std::vector<double> measure_opd(long n, bool weighted, int threads, int runs) {
 
 // CPU seconds per diagram (median of `runs`, 1 thread, a fresh diagram each
 // run; CPU time, not wall: the host is shared).
-double time_2d(const Points<2>& sites, const Eigen::VectorXd& weights, const Domain<2>& domain, int runs,
-               double* total = nullptr) {
+template <int D>
+double time_diagram(const Points<D>& sites, const Eigen::VectorXd& weights, const Domain<D>& domain, int runs,
+                    double* total = nullptr) {
   std::vector<double> seconds;
-  PowerDiagram<2> diagram;
+  PowerDiagram<D> diagram;
   for (int r = 0; r < runs; ++r) {
-    diagram = PowerDiagram<2>();
+    diagram = PowerDiagram<D>();
     const double start = cpu_now();
     diagram.compute(sites, weights, domain, DiagramOptions{1, 2.0});
     seconds.push_back(cpu_now() - start);
@@ -86,8 +88,8 @@ void far_and_spread(int runs, const std::string& sites_file) {
   const SiteSet uniform = random_sites(2, n, -1, 1, false, 777);
   const Points<2> base = uniform.positions;
   double total = 0;
-  const double reference = time_2d(base, Eigen::VectorXd(), square, runs, &total);
-  std::printf("\n| 2D input, N = %ld, 1 thread | CPU seconds (median of %d) | vs uniform | sum of measures |\n", n, runs);
+  const double reference = time_diagram<2>(base, Eigen::VectorXd(), square, runs, &total);
+  std::printf("\n| input (2D unless 3D), N = %ld, 1 thread | CPU seconds (median of %d) | vs uniform | sum of measures |\n", n, runs);
   std::printf("|---|---|---|---|\n");
   std::printf("| uniform, unweighted | %.4f | 1 | %.15g |\n", reference, total);
   // Squashed generators: p uniform in A^-1 [-1,1]^2, A = diag(1, 10); the
@@ -100,7 +102,7 @@ void far_and_spread(int runs, const std::string& sites_file) {
       x.col(i) = Vec2(p.x(), p.y() / 10);
       w[i] = x.col(i).squaredNorm() - p.squaredNorm();
     }
-    const double t = time_2d(x, w, square, runs, &total);
+    const double t = time_diagram<2>(x, w, square, runs, &total);
     std::printf("| squashed generators of a 10:1 stretched diagram (|y| < 0.01) | %.4f | %.2f | %.15g |\n", t,
                 t / reference, total);
   }
@@ -112,11 +114,29 @@ void far_and_spread(int runs, const std::string& sites_file) {
     } else {
       const SiteSet u = random_sites(2, x.cols(), -1, 1, false, 778);
       const Points<2> ux = u.positions;
-      const double ref = time_2d(ux, Eigen::VectorXd(), square, runs);
-      const double t = time_2d(x, w, square, runs, &total);
+      const double ref = time_diagram<2>(ux, Eigen::VectorXd(), square, runs);
+      const double t = time_diagram<2>(x, w, square, runs, &total);
       std::printf("| %s (%ld sites; uniform: %.4f s) | %.4f | %.2f | %.15g |\n", sites_file.c_str(), long(x.cols()),
                   ref, t, t / ref, total);
     }
+  }
+  // 3D: the same construction with A = diag(1, 1, 10) on [-1,1]^3.
+  {
+    const SiteSet u3 = random_sites(3, n, -1, 1, false, 780);
+    const Domain<3> cube = Domain<3>::box(Vec3(-1, -1, -1), Vec3(1, 1, 1));
+    Points<3> x(3, n);
+    Eigen::VectorXd w(n);
+    for (long i = 0; i < n; ++i) {
+      const Vec3 p(u3.positions(0, i), u3.positions(1, i), u3.positions(2, i) / 10);
+      x.col(i) = Vec3(p.x(), p.y(), p.z() / 10);
+      w[i] = x.col(i).squaredNorm() - p.squaredNorm();
+    }
+    const Points<3> ux = u3.positions;
+    double total3 = 0;
+    const double ref = time_diagram<3>(ux, Eigen::VectorXd(), cube, runs);
+    const double t = time_diagram<3>(x, w, cube, runs, &total3);
+    std::printf("| 3D: squashed generators of a 10:1 stretched diagram (|z| < 0.01; uniform: %.4f s) | %.4f | %.2f | %.15g |\n",
+                ref, t, t / ref, total3);
   }
   const double h2 = 4.0 / n;
   std::mt19937_64 rng(779);
@@ -124,7 +144,7 @@ void far_and_spread(int runs, const std::string& sites_file) {
   for (bool log_spread : {false, true}) {
     Eigen::VectorXd w(n);
     for (long i = 0; i < n; ++i) w[i] = h2 * (log_spread ? std::pow(10.0, 6 * u(rng)) : 1e6 * u(rng));
-    const double t = time_2d(base, w, square, runs, &total);
+    const double t = time_diagram<2>(base, w, square, runs, &total);
     std::printf("| uniform, weights %s over 1e6 h^2 | %.4f | %.2f | %.15g |\n",
                 log_spread ? "log-uniform" : "uniform", t, t / reference, total);
   }
