@@ -4,7 +4,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 # python3-meshio and python3-vtk9: the CLI tests read the mesh files back with them.
 PACKAGES = cmake make g++ libeigen3-dev liblbfgspp-dev doctest-dev libmuparser-dev \
-           libcli11-dev nlohmann-json3-dev python3 python3-meshio python3-vtk9
+           libcli11-dev nlohmann-json3-dev libpng-dev python3 python3-meshio python3-vtk9
 SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 OPD = $(BUILD)/apps/opd
 EXAMPLE = $(BUILD)/example

@@ -3,7 +3,7 @@ add_executable(opd
   cells_command.cpp energy_command.cpp mesh_command.cpp metrics_command.cpp presets_command.cpp
   presets.cpp progress.cpp interrupt.cpp mesh_analysis.cpp mesh_files.cpp
   vtu_writer.cpp obj_off_writer.cpp polytope_faces.cpp colormap.cpp svg_canvas.cpp svg_mesh.cpp svg_cutaway.cpp svg_histograms.cpp
-  sites_csv.cpp atomic_file.cpp)
+  sites_csv.cpp atomic_file.cpp data_field_outputs.cpp)
 target_link_libraries(opd PRIVATE opd::kernel opd::optimizer CLI11::CLI11 nlohmann_json::nlohmann_json opd_warnings opd_kernel_internal)
 # CLI11 (2.1, header-only) is compiled again, at -O3, in every file that
 # includes it: 20 s of a trivial app, most of it code generation, which a

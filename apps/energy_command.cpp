@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "atomic_file.h"
+#include "data_field_outputs.h"
 #include "commands.h"
 #include "opd/energy.h"
 #include "opd/field_factory.h"
@@ -24,8 +25,8 @@ struct EnergyCommandOptions {
 
 template <int D>
 void run_energy(const EnergyCommandOptions& o, const SitesFile& file, const Domain<D>& domain) {
-  const std::unique_ptr<ScalarField> f = make_field(o.input.f);
-  const std::unique_ptr<ScalarField> rho = o.input.rho.empty() ? nullptr : make_field(o.input.rho);
+  const std::unique_ptr<ScalarField> f = load_field<D>(o.input.f, domain);
+  const std::unique_ptr<ScalarField> rho = o.input.rho.empty() ? nullptr : load_field<D>(o.input.rho, domain);
   EnergyOptions options;
   options.quadrature_degree = o.quadrature;
   options.threads = o.threads;
@@ -41,6 +42,7 @@ void run_energy(const EnergyCommandOptions& o, const SitesFile& file, const Doma
   out["reference_energy"] = reference.cells.energy;
   out["reference_error"] = reference.error;
   out["reference_quadrature"] = reference.degree;
+  out["reference_subdivision"] = reference.subdivision;
   out["n_cells"] = r.n_cells;
   out["n_empty"] = r.n_empty;
   out["gradient_norm"] = r.gradient_norm();

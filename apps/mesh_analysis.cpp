@@ -20,6 +20,7 @@ MeshAnalysis<D> analyze_mesh(const Points<D>& sites, const Eigen::VectorXd& weig
   a.energy = std::move(reference.cells);
   a.reference_degree = reference.degree;
   a.energy_error = reference.error;
+  a.reference_subdivision = reference.subdivision;
   a.metrics = cell_metrics<D>(a.diagram, f, rho, quadrature);
   a.errors = opd_errors<D>(a.diagram, a.energy.fit, f, rho, a.reference_degree);
   a.summaries = {{"hessian_variation", summarize(a.metrics.hessian_variation, bins)},
@@ -47,6 +48,7 @@ nlohmann::ordered_json MeshAnalysis<D>::json() const {
   out["energy"] = energy.energy;
   out["energy_quadrature_error"] = energy_error;
   out["reference_quadrature"] = reference_degree;
+  out["reference_subdivision"] = reference_subdivision;
   out["objective_energy"] = objective_energy;
   out["n_cells"] = energy.n_cells;
   out["n_empty"] = energy.n_empty;

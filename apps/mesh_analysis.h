@@ -23,6 +23,7 @@ struct MeshAnalysis {
   EnergyResult<D> energy;
   int reference_degree = 0;
   double energy_error = 0;      // estimate of energy.energy's quadrature error
+  int reference_subdivision = 0;  // refinement level of the reference rule (data fields)
   double objective_energy = 0;  // with the working rule: what the optimizer minimized
   CellMetrics metrics;
   ApproximationErrors errors;

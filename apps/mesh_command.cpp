@@ -15,10 +15,14 @@
 
 #include "atomic_file.h"
 #include "commands.h"
+#include "data_field_outputs.h"
 #include "interrupt.h"
 #include "mesh_analysis.h"
 #include "mesh_files.h"
 #include "opd/builtin_fields.h"
+#include "opd/data_field.h"
+#include "opd/image_field.h"
+#include "opd/mesh_field.h"
 #include "opd/energy.h"
 #include "opd/field_factory.h"
 #include "opd/formula_field.h"
@@ -60,13 +64,15 @@ std::string readable(const std::string& field) {
   return builtin ? builtin_formula(field) : field;
 }
 
-// How a field is evaluated: "built-in", "program" (a formula compiled to a batch
+// How a field is evaluated: "built-in", "image", "mesh data", "program" (a formula compiled to a batch
 // program, kernel/fields/internal/opd/batch_formula.h) or "muparser" (a formula point by point).
 std::string evaluation_of(const ScalarField& field) {
 #ifdef OPD_WITH_MUPARSER
   if (const auto* formula = dynamic_cast<const FormulaField*>(&field))
     return formula->evaluates_batches() ? "program" : "muparser";
 #endif
+  if (dynamic_cast<const ImageField*>(&field)) return "image";
+  if (dynamic_cast<const MeshField<2>*>(&field) || dynamic_cast<const MeshField<3>*>(&field)) return "mesh data";
   return "built-in";
 }
 
@@ -127,8 +133,8 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   MeshCommandOptions o = o_in;
   const SitesFile given = o.sites.empty() ? SitesFile{} : start_sites<D>(o, domain);
   if (!o.sites.empty()) o.n = int(given.positions.cols());
-  const std::unique_ptr<ScalarField> f = make_field(o.f);
-  const std::unique_ptr<ScalarField> rho = o.rho.empty() ? nullptr : make_field(o.rho);
+  const std::unique_ptr<ScalarField> f = load_field<D>(o.f, domain);
+  const std::unique_ptr<ScalarField> rho = o.rho.empty() ? nullptr : load_field<D>(o.rho, domain);
   MesherOptions m = o.mesher;
   m.n_sites = o.n;
   m.seed = o.seed;
@@ -170,6 +176,7 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   for (const std::string& name :
        write_mesh_files<D>(o.output, mesh, r.sites, domain, MeshFilesOptions{caption.str(), o.svg_sites}))
     files.push_back(name);
+  const nlohmann::ordered_json data_outputs = write_data_field_outputs<D>(o.output, *f, mesh, r.sites, r.weights, files);
   files.push_back("report.json");
 
   report["dim"] = D;
@@ -193,6 +200,8 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   }
   report["quadrature"] = o.quadrature;
   report["reference_quadrature"] = mesh.reference_degree;
+  report["reference_subdivision"] = mesh.reference_subdivision;
+  if (!data_outputs.is_null()) report[is_image_spec(o.f) ? "image" : "data_mesh"] = data_outputs;
   report["cancelled"] = r.cancelled;
   nlohmann::ordered_json stages = nlohmann::json::array();
   for (const MeshStage& s : r.stages)
@@ -203,7 +212,7 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   report["threads"] = o.threads;
   report["version"] = OPD_VERSION;
   nlohmann::ordered_json metrics = mesh.json();
-  for (const char* key : {"energy", "energy_quadrature_error", "reference_quadrature", "objective_energy", "n_cells",
+  for (const char* key : {"energy", "energy_quadrature_error", "reference_quadrature", "reference_subdivision", "objective_energy", "n_cells",
                           "n_empty"})
     metrics.erase(key);
   report["metrics"] = metrics;
@@ -234,8 +243,8 @@ Action add_mesh_command(CLI::App& app) {
   for (const Preset& p : presets()) preset_names.push_back(p.name);
   cmd->add_option("--preset", o->preset, "One of the paper's figures (see `opd presets`); other options override it")
       ->check(CLI::IsMember(preset_names));
-  cmd->add_option("--f", o->f, "Target function: formula in x, y, z or a built-in name")->capture_default_str();
-  cmd->add_option("--rho", o->rho, "Density (formula or built-in); default 1");
+  cmd->add_option("--f", o->f, "Target function: formula in x, y, z, a built-in name, image:FILE[,channel=C] (PNG / PGM / PPM; domain default box:0,W/H,0,1) or field:FILE[:NAME] (nodal data of a .msh / .vtu mesh)")->capture_default_str();
+  cmd->add_option("--rho", o->rho, "Density (as --f: formula, built-in, image: or field:); default 1");
   cmd->add_option("--domain", o->domain, kDomainHelp)->capture_default_str();
   CLI::Option* n_option = cmd->add_option("-n", o->n, "Number of sites")->check(at_least(1))->capture_default_str();
   cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
@@ -298,6 +307,8 @@ Action add_mesh_command(CLI::App& app) {
       if (!cmd->count("-n")) o->n = p.n;
       if (!cmd->count("--output")) o->output = "opd-" + p.name;
     }
+    // An image without --domain: its own aspect ratio, box:0,W/H,0,1.
+    if (!cmd->count("--domain") && o->preset.empty() && is_image_spec(o->f)) o->domain = implied_domain(o->f);
     if (!o->sites.empty() && o->method != "opd")
       throw std::runtime_error("--sites starts the opd method only, not --method " + o->method);
     int status = 0;

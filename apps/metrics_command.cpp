@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "atomic_file.h"
+#include "data_field_outputs.h"
 #include "commands.h"
 #include "mesh_analysis.h"
 #include "opd/field_factory.h"
@@ -23,8 +24,8 @@ struct MetricsCommandOptions {
 
 template <int D>
 void run_metrics(const MetricsCommandOptions& o, const SitesFile& file, const Domain<D>& domain) {
-  const std::unique_ptr<ScalarField> f = make_field(o.input.f);
-  const std::unique_ptr<ScalarField> rho = o.input.rho.empty() ? nullptr : make_field(o.input.rho);
+  const std::unique_ptr<ScalarField> f = load_field<D>(o.input.f, domain);
+  const std::unique_ptr<ScalarField> rho = o.input.rho.empty() ? nullptr : load_field<D>(o.input.rho, domain);
   const Points<D> sites = file.positions;
   const MeshAnalysis<D> mesh =
       analyze_mesh<D>(sites, file.weights, domain, *f, rho.get(), o.quadrature, o.threads, o.bins);

@@ -25,6 +25,12 @@ if(OPD_WITH_MUPARSER)
   endif()
 endif()
 
+# PNG images as fields (opd::io, private: image_reader.h).
+find_package(PNG QUIET)
+if(NOT TARGET PNG::PNG)
+  opd_missing("libpng" libpng-dev)
+endif()
+
 if(OPD_WITH_OPENMP)
   find_package(OpenMP QUIET)
   if(NOT OpenMP_CXX_FOUND)

@@ -55,7 +55,7 @@ opd_kernel_library(integration SOURCES ${OPD_INTEGRATION_SOURCES} PUBLIC_DEPS op
 
 file(GLOB OPD_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/src/*.cpp)
 opd_kernel_library(io SOURCES ${OPD_IO_SOURCES} PUBLIC_DEPS opd::geometry opd::fields
-                   PRIVATE_DEPS $<BUILD_INTERFACE:opd_geometry_internal>)
+                   PRIVATE_DEPS $<BUILD_INTERFACE:opd_geometry_internal> PNG::PNG)
 
 # Later libraries, tests and benches that need internal headers link this.
 add_library(opd_kernel_internal INTERFACE)

@@ -22,6 +22,9 @@ void EnergyOptions::check() const {
     throw std::invalid_argument("quadrature degree must be in [1, " +
                                 std::to_string(std::min(max_triangle_degree(), max_tetrahedron_degree()) - 1) +
                                 "], got " + std::to_string(quadrature_degree));
+  if (subdivision < 0 || subdivision > kMaxSubdivision)
+    throw std::invalid_argument("quadrature subdivision must be in [0, " + std::to_string(kMaxSubdivision) + "], got " +
+                                std::to_string(subdivision));
   if (threads < 0) throw std::invalid_argument("threads must be >= 0, got " + std::to_string(threads));
 }
 
@@ -239,8 +242,9 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
   if (map) mapped_fit_.resize(n);
   const std::vector<LinearFit<D>>& fits = map ? mapped_fit_ : result.fit;
 
-  const SimplexRule& cell_rule =
-      D == 2 ? triangle_rule(options.quadrature_degree) : tetrahedron_rule(options.quadrature_degree);
+  const SimplexRule& cell_rule = subdivided_rule(
+      D == 2 ? triangle_rule(options.quadrature_degree) : tetrahedron_rule(options.quadrature_degree), D,
+      options.subdivision);
   const SimplexRule& facet_rule = triangle_rule(options.facet_degree());
   const SegmentRule& segment_rule = gauss_legendre((options.facet_degree() + 2) / 2);  // degree 2n - 1
 

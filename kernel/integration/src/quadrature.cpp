@@ -57,6 +57,8 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <map>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -586,6 +588,82 @@ const SegmentRule& gauss_legendre(int points) {
   static std::array<std::once_flag, kMaxGaussLegendrePoints> built;
   std::call_once(built[points - 1], [points] { rules[points - 1] = gauss_jacobi(points, 0); });
   return rules[points - 1];
+}
+
+}  // namespace opd
+
+namespace opd {
+
+namespace {
+
+using Vertex = std::array<double, 3>;
+using Simplex = std::array<Vertex, 4>;
+
+Vertex midpoint(const Vertex& a, const Vertex& b) { return {0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])}; }
+
+void refine(const Simplex& s, int dimension, std::vector<Simplex>& out) {
+  if (dimension == 2) {
+    const Vertex m01 = midpoint(s[0], s[1]), m12 = midpoint(s[1], s[2]), m02 = midpoint(s[0], s[2]);
+    out.push_back({s[0], m01, m02, {}});
+    out.push_back({m01, s[1], m12, {}});
+    out.push_back({m02, m12, s[2], {}});
+    out.push_back({m01, m12, m02, {}});
+    return;
+  }
+  const Vertex m01 = midpoint(s[0], s[1]), m02 = midpoint(s[0], s[2]), m03 = midpoint(s[0], s[3]);
+  const Vertex m12 = midpoint(s[1], s[2]), m13 = midpoint(s[1], s[3]), m23 = midpoint(s[2], s[3]);
+  out.push_back({s[0], m01, m02, m03});
+  out.push_back({m01, s[1], m12, m13});
+  out.push_back({m02, m12, s[2], m23});
+  out.push_back({m03, m13, m23, s[3]});
+  // The octahedron, cut along the diagonal m02 - m13.
+  out.push_back({m01, m02, m03, m13});
+  out.push_back({m01, m02, m12, m13});
+  out.push_back({m02, m03, m13, m23});
+  out.push_back({m02, m12, m13, m23});
+}
+
+}  // namespace
+
+const SimplexRule& subdivided_rule(const SimplexRule& base, int dimension, int levels) {
+  if (dimension != 2 && dimension != 3)
+    throw std::invalid_argument("subdivided_rule: dimension must be 2 or 3, got " + std::to_string(dimension));
+  if (levels < 0 || levels > kMaxSubdivision)
+    throw std::invalid_argument("subdivided_rule: levels must be in [0, " + std::to_string(kMaxSubdivision) + "], got " +
+                                std::to_string(levels));
+  if (levels == 0) return base;
+  static std::mutex mutex;
+  static std::map<std::pair<const SimplexRule*, int>, std::unique_ptr<SimplexRule>> cache;
+  const std::lock_guard<std::mutex> lock(mutex);
+  std::unique_ptr<SimplexRule>& slot = cache[{&base, levels}];
+  if (slot) return *slot;
+  std::vector<Simplex> simplices = {
+      Simplex{Vertex{0, 0, 0}, Vertex{1, 0, 0}, Vertex{0, 1, 0}, Vertex{0, 0, dimension == 3 ? 0.0 : 0.0}}};
+  if (dimension == 3) simplices[0][3] = Vertex{0, 0, 1};
+  for (int l = 0; l < levels; ++l) {
+    std::vector<Simplex> next;
+    next.reserve(simplices.size() * (dimension == 2 ? 4 : 8));
+    for (const Simplex& s : simplices) refine(s, dimension, next);
+    simplices.swap(next);
+  }
+  auto rule = std::make_unique<SimplexRule>();
+  rule->degree = base.degree;
+  const double share = 1.0 / double(simplices.size());
+  for (const Simplex& s : simplices) {
+    for (int q = 0; q < base.size(); ++q) {
+      const double a = base.a[q], b = base.b[q], c = dimension == 3 ? base.c[q] : 0.0;
+      Vertex p;
+      for (int k = 0; k < 3; ++k)
+        p[k] = s[0][k] + a * (s[1][k] - s[0][k]) + b * (s[2][k] - s[0][k]) +
+               (dimension == 3 ? c * (s[3][k] - s[0][k]) : 0.0);
+      rule->a.push_back(p[0]);
+      rule->b.push_back(p[1]);
+      if (dimension == 3) rule->c.push_back(p[2]);
+      rule->weight.push_back(base.weight[q] * share);
+    }
+  }
+  slot = std::move(rule);
+  return *slot;
 }
 
 }  // namespace opd

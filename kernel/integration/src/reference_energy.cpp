@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "opd/quadrature.h"
+
 namespace opd {
 
 template <int D>
@@ -20,6 +22,30 @@ ReferenceEnergy<D> reference_energy(const PowerDiagram<D>& diagram, const Points
   options.quadrature_degree = out.degree;
   evaluator.evaluate(diagram, sites, f, rho, options, out.cells);
   out.error = std::abs(out.cells.energy - lower.energy);
+  double feature = 0;
+  for (const ScalarField* field : {&f, rho})
+    if (field && field->feature_size() > 0)
+      feature = feature > 0 ? std::min(feature, field->feature_size()) : field->feature_size();
+  if (!(feature > 0) || out.cells.n_cells == out.cells.n_empty) return out;
+  // The typical cell size, and the levels that bring its simplices down to
+  // about one feature, within the point budget (fans of about 6 simplices).
+  const int cells = out.cells.n_cells - out.cells.n_empty;
+  const double size = std::pow(diagram.total_measure() / cells, 1.0 / D);
+  const double rule_points = (D == 2 ? triangle_rule(out.degree) : tetrahedron_rule(out.degree)).size();
+  int levels = std::max(1, int(std::ceil(std::log2(size / feature))));
+  while (levels > 1 && 6.0 * cells * rule_points * std::pow(D == 2 ? 4.0 : 8.0, levels) > kReferencePointBudget) --levels;
+  levels = std::min(levels, kMaxSubdivision);
+  const double degree_error = out.error;
+  for (int s = 1; s <= levels; ++s) {
+    options.subdivision = s;
+    EnergyResult<D> finer;
+    evaluator.evaluate(diagram, sites, f, rho, options, finer);
+    const double change = std::abs(finer.energy - out.cells.energy);
+    out.cells = std::move(finer);
+    out.subdivision = s;
+    out.error = std::max(change, degree_error);
+    if (change <= kReferenceRelativeTolerance * std::abs(out.cells.energy)) break;
+  }
   return out;
 }
 

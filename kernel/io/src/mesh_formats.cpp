@@ -160,6 +160,7 @@ SimplexMesh read_gmsh(const std::string& path) {
             t.fail("node " + std::to_string(tags[k]) + " is defined twice", line);
           mesh.points.push_back(p);
           mesh.point_line.push_back(line);
+          mesh.point_id.push_back(tags[k]);
         }
       }
       if (long(mesh.points.size()) != count)

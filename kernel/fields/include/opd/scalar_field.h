@@ -67,6 +67,13 @@ class ScalarField {
   // True when gradients() and hessians() are exact closed forms, not finite differences.
   virtual bool has_analytic_derivatives() const { return false; }
 
+  // The length below which the field is not smooth: the pixel of an image,
+  // the element of data on a mesh (image_field.h, mesh_field.h). 0 (the
+  // default): smooth at every scale. The reference energy subdivides its
+  // simplices towards this size when its error estimate asks for it
+  // (reference_energy.h).
+  virtual double feature_size() const { return 0; }
+
   // If this field is g(B y) for a field g and a linear map B, returns g and
   // sets `map` to B (in 2D its leading 2 x 2 block; the rest is ignored), else
   // nullptr. The integrator then builds its quadrature points at B y from the

@@ -38,6 +38,11 @@ struct EnergyOptions {
   // degree is that of f plus 2, at most the cell rule's wherever that is exact
   // for f (degree <= quadrature_degree / 2).
   int quadrature_degree = 4;
+  // Cell rule refinements (subdivided_rule in quadrature.h): each simplex of
+  // a cell's fan is split into 4^s triangles (8^s tetrahedra), the rule
+  // applied on each. For fields smooth only below a scale (feature_size():
+  // images, data on a mesh). Facet rules (the gradient) are not refined.
+  int subdivision = 0;
   int threads = 0;        // 0: OpenMP's default, at most one per kCellsPerThread cells (thread_count.h)
   bool gradient = true;   // also compute dE/dx and dE/dw
   void check() const;     // throws std::invalid_argument

@@ -42,6 +42,18 @@ const SimplexRule& tetrahedron_rule(int degree);
 // Throws std::invalid_argument outside 1..max_gauss_legendre_points().
 const SegmentRule& gauss_legendre(int points);
 
+// `base` (a rule on the triangle, dimension 2, or tetrahedron, 3) applied on
+// each simplex of `levels` regular refinements of the reference simplex (4 /
+// 8 children per level: edge midpoints; a tetrahedron's octahedron split
+// along one diagonal): base.size() * 4^levels (8^levels) points, weights
+// scaled by the children's measures. Same degree (exact on each child), but
+// for a function that is smooth only piecewise (an image, P1 data) the error
+// falls with the children's size. levels = 0 returns base. Throws
+// std::invalid_argument for a dimension other than 2 or 3 or levels outside
+// 0..kMaxSubdivision. Built once per (base, levels), thread-safely.
+constexpr int kMaxSubdivision = 6;
+const SimplexRule& subdivided_rule(const SimplexRule& base, int dimension, int levels);
+
 int max_triangle_degree();
 int max_tetrahedron_degree();
 int max_gauss_legendre_points();

@@ -10,6 +10,18 @@
 // low rule: a final polish with degree 10 moved the reference energy by
 // -0.1%..+0.1% (1b, 8), runs with degree 6 ended 0.5-0.6% lower (9b, 8; 3
 // seeds), within the seed-to-seed spread.
+//
+// Fields smooth only below a scale (ScalarField::feature_size() > 0: an
+// image's pixels, data on a mesh) are not polynomials on a cell many pixels
+// wide, and the two degrees can agree by chance while both alias. For them
+// the rule is also refined (EnergyOptions::subdivision): level s + 1 is
+// always computed after level s, and refinement goes on while the change
+// |E_(s+1) - E_s| exceeds kReferenceRelativeTolerance |E|, until the
+// sub-simplices are about one feature wide (typical cell size / 2^s <=
+// feature size), kMaxSubdivision, or the point budget
+// (kReferencePointBudget evaluations) is reached. The energy is the finest
+// level's, the error estimate the larger of the last change and the degree
+// comparison at level 0. Smooth fields are not refined.
 #pragma once
 
 #include "opd/energy.h"
@@ -17,6 +29,8 @@
 namespace opd {
 
 constexpr int kReferenceQuadratureDegree = 10;
+constexpr double kReferenceRelativeTolerance = 1e-3;
+constexpr double kReferencePointBudget = 4e7;
 
 template <int D>
 struct ReferenceEnergy {
@@ -25,6 +39,7 @@ struct ReferenceEnergy {
   // |E - E with the rule two degrees lower|: an estimate of E's quadrature
   // error (conservative where the rules converge fast).
   double error = 0;
+  int subdivision = 0;  // refinement level of the rule that gave `cells` (0: none)
 };
 
 // Throws FieldError as EnergyEvaluator does (the rule's points differ from the

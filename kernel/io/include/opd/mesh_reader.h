@@ -38,6 +38,7 @@ struct SimplexMesh {
   std::vector<std::string> cell_file;       // source file of each cell (.ele for TetGen)
   std::vector<int> point_line;              // source line of each point (may be empty: no lines known)
   std::string point_file;                   // source file of the points (.node for TetGen)
+  std::vector<long> point_id;               // Gmsh: the node tag of each point (empty for other formats)
 };
 
 // Reads a mesh; elements are returned as in the file (orientation unchecked).
