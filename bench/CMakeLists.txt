@@ -13,3 +13,6 @@ target_compile_definitions(bench_paper PRIVATE OPD_DATA_DIR="${CMAKE_CURRENT_SOU
 # Soak: the optimizer on a few hundred random problems, each result checked (README "Robustness").
 add_executable(bench_soak bench_soak.cpp)
 target_link_libraries(bench_soak PRIVATE opd::optimizer opd_warnings opd_kernel_internal)
+# Images as target functions: OPD against CVT in PSNR (docs/fields-from-data.md).
+add_executable(bench_image bench_image.cpp)
+target_link_libraries(bench_image PRIVATE opd::optimizer opd_warnings opd_kernel_internal)

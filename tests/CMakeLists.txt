@@ -11,6 +11,8 @@ target_include_directories(opd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Small meshes and polygons for the domain readers and restricted cells.
 target_compile_definitions(opd_tests PRIVATE OPD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(opd_tests PRIVATE opd::kernel opd::optimizer opd_kernel_internal opd_optimizer_internal doctest::doctest opd_warnings)
+# The image suites write their PNG files through libpng directly, not through opd.
+target_link_libraries(opd_tests PRIVATE PNG::PNG)
 # The suites compile as two unity files, the kernel's and the others' (main.cpp,
 # doctest's runner, on its own): each suite file spent seconds parsing the same
 # headers, and Release took 225 s of CPU for them, 92 s as two unity files (one

@@ -286,5 +286,57 @@ grep -q '"frame_stretch": 9.99999' "$work/framed/report.json" && pass || fail "f
 expect 0 "" -- "$opd" mesh --f aniso100 -n 40 --position-iterations 1 --weight-iterations 1 --no-frame --quiet -o "$work/unframed"
 grep -q '"frame_stretch": 1.0' "$work/unframed/report.json" && pass || fail "--no-frame"
 
+# --- Fields from data: an image (PGM written here) and nodal data on a Gmsh mesh.
+# The image, 64 x 32, a ramp in x: the default domain is its aspect, box:0,2,0,1.
+awk 'BEGIN { print "P2"; print "64 32"; print "255"; for (j = 0; j < 32; j++) for (i = 0; i < 64; i++) print int(255 * (i + 0.5) / 64 + 0.5) }' > "$work/ramp.pgm"
+expect 0 "" -- "$opd" mesh --f "image:$work/ramp.pgm" -n 20 --position-iterations 1 --weight-iterations 1 --quiet -o "$work/image"
+grep -q '"domain": "box:0,2,0,1"' "$work/image/report.json" && pass || fail "image: default domain of its aspect"
+grep -q '"f_evaluation": "image"' "$work/image/report.json" && pass || fail "image: f_evaluation"
+# A ramp is affine: the fit is the image up to 8-bit rounding (PSNR above 45 dB).
+/usr/bin/python3 -c "
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r['image']['width'] == 64 and r['image']['height'] == 32, r['image']
+assert r['image']['psnr_db'] > 45, r['image']
+assert 'fitted.png' in r['files'] and 'side_by_side.png' in r['files']
+" "$work/image/report.json" && pass || fail "image: report $(grep -A4 '"image"' "$work/image/report.json")"
+head -c 8 "$work/image/fitted.png" | od -An -c | grep -q "P   N   G" && pass || fail "image: fitted.png is a PNG"
+
+head -c 20 "$work/ramp.pgm" > "$work/short.pgm"
+expect 1 "short.pgm: truncated file" -- "$opd" mesh --f "image:$work/short.pgm" -n 5 --quiet -o "$work/bad"
+expect 1 "an image is a 2D field" -- "$opd" mesh --f "image:$work/ramp.pgm" -n 5 --domain box:0,1,0,1,0,1 --quiet -o "$work/bad"
+# Nodal data on a 10 x 10 grid of triangles, u = x^2 + y; data_fit.vtu read back by meshio.
+/usr/bin/python3 -c "
+import sys
+n = 10
+out = ['\$MeshFormat', '4.1 0 8', '\$EndMeshFormat', '\$Nodes', '1 %d 1 %d' % ((n+1)**2, (n+1)**2), '2 1 0 %d' % ((n+1)**2)]
+out += [str(k + 1) for k in range((n+1)**2)]
+out += ['%r %r 0' % (i / n, j / n) for j in range(n+1) for i in range(n+1)]
+out += ['\$EndNodes', '\$Elements', '1 %d 1 %d' % (2*n*n, 2*n*n), '2 1 2 %d' % (2*n*n)]
+t = lambda i, j: j * (n + 1) + i + 1
+e = 1
+for j in range(n):
+    for i in range(n):
+        out.append('%d %d %d %d' % (e, t(i, j), t(i+1, j), t(i+1, j+1))); e += 1
+        out.append('%d %d %d %d' % (e, t(i, j), t(i+1, j+1), t(i, j+1))); e += 1
+out += ['\$EndElements', '\$NodeData', '1', '\"u\"', '1', '0.0', '3', '0', '1', str((n+1)**2)]
+out += ['%d %r' % (t(i, j), (i/n)**2 + j/n) for j in range(n+1) for i in range(n+1)]
+out += ['\$EndNodeData']
+open(sys.argv[1], 'w').write('\n'.join(out) + '\n')
+" "$work/u.msh"
+expect 0 "" -- "$opd" mesh --f "field:$work/u.msh:u" --domain box:0,1,0,1 -n 12 --position-iterations 1 --weight-iterations 1 --quiet -o "$work/data"
+/usr/bin/python3 -c "
+import sys, meshio, numpy as np
+m = meshio.read(sys.argv[1])
+d, fit = m.point_data['data'], m.point_data['fit']
+x, y = m.points[:, 0], m.points[:, 1]
+assert np.allclose(d, x**2 + y), 'data'
+# 12 affine pieces of x^2 + y on the unit square: within 0.1 of the data everywhere.
+assert np.abs(fit - d).max() < 0.1, np.abs(fit - d).max()
+assert np.allclose(m.point_data['fit_error'], fit - d)
+" "$work/data/data_fit.vtu" && pass || fail "data_fit.vtu: $(ls "$work/data")"
+expect 1 'no $NodeData named "v" (the file has: "u")' -- "$opd" mesh --f "field:$work/u.msh:v" --domain box:0,1,0,1 -n 5 --quiet -o "$work/bad"
+expect 1 "f = nan at (" -- "$opd" mesh --f "field:$work/u.msh:u" --domain box:0,2,0,1 -n 5 --quiet -o "$work/bad"
+
 echo "$passes passed, $failures failed"
 [ "$failures" = 0 ]

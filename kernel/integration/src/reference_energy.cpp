@@ -35,7 +35,6 @@ ReferenceEnergy<D> reference_energy(const PowerDiagram<D>& diagram, const Points
   int levels = std::max(1, int(std::ceil(std::log2(size / feature))));
   while (levels > 1 && 6.0 * cells * rule_points * std::pow(D == 2 ? 4.0 : 8.0, levels) > kReferencePointBudget) --levels;
   levels = std::min(levels, kMaxSubdivision);
-  const double degree_error = out.error;
   for (int s = 1; s <= levels; ++s) {
     options.subdivision = s;
     EnergyResult<D> finer;
@@ -43,7 +42,7 @@ ReferenceEnergy<D> reference_energy(const PowerDiagram<D>& diagram, const Points
     const double change = std::abs(finer.energy - out.cells.energy);
     out.cells = std::move(finer);
     out.subdivision = s;
-    out.error = std::max(change, degree_error);
+    out.error = change;  // E_(s-1)'s error, an upper estimate of E_s's where the levels converge
     if (change <= kReferenceRelativeTolerance * std::abs(out.cells.energy)) break;
   }
   return out;

@@ -20,8 +20,9 @@
 // sub-simplices are about one feature wide (typical cell size / 2^s <=
 // feature size), kMaxSubdivision, or the point budget
 // (kReferencePointBudget evaluations) is reached. The energy is the finest
-// level's, the error estimate the larger of the last change and the degree
-// comparison at level 0. Smooth fields are not refined.
+// level's, the error estimate the last change |E_s - E_(s-1)| (the coarser
+// level's error, an upper estimate of the finer's where the levels
+// converge). Smooth fields are not refined.
 #pragma once
 
 #include "opd/energy.h"
