@@ -32,7 +32,22 @@ namespace {
 // The picture: a smooth shading, a disk with a sharp (8-pixel) rim, a curved
 // thin ridge and a ramp of stripes: edges in every direction, flat parts, and
 // fine anisotropic detail. 8-bit, as a photograph's grey would be.
+struct Blob {
+  double x, y, r, height;
+};
+
 GrayImage make_picture(int size) {
+  // 40 disks at fixed pseudo-random places (a linear congruential sequence, the same everywhere).
+  std::vector<Blob> blobs;
+  unsigned long long state = 12345;
+  auto next = [&state] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return double(state >> 11) / double(1ULL << 53);
+  };
+  for (int k = 0; k < 40; ++k) {
+    const double bx = next(), by = next(), br = 0.01 + 0.03 * next(), bh = 0.3 * (next() - 0.4);
+    blobs.push_back({bx, by, br, bh});
+  }
   GrayImage im;
   im.width = im.height = size;
   im.value.resize(std::size_t(size) * size);
@@ -45,6 +60,9 @@ GrayImage make_picture(int size) {
       const double ridge = y - 0.2 - 0.08 * std::sin(7 * x);
       v += 0.3 * std::exp(-ridge * ridge / (2 * 0.012 * 0.012));
       if (x > 0.7 && y > 0.45) v += 0.12 * (1 + std::tanh(12 * std::sin(40 * (y - 0.45)) )) * (x - 0.7) / 0.3;
+      // Scattered small disks (2-pixel rims) and a patch of diagonal waves: detail that needs many cells.
+      for (const Blob& b : blobs) v += b.height / (1 + std::exp((std::hypot(x - b.x, y - b.y) - b.r) / 0.002));
+      if (x < 0.3 && y < 0.35) v += 0.1 * std::sin(60 * (x + y)) * std::exp(-((x - 0.15) * (x - 0.15) + (y - 0.12) * (y - 0.12)) / 0.01);
       v = std::clamp(v, 0.0, 1.0);
       im.value[std::size_t(j) * size + i] = std::round(v * 255) / 255;
     }
@@ -54,13 +72,15 @@ GrayImage make_picture(int size) {
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 struct Row {
-  int n;
-  double opd_seconds, opd_psnr, cvt_seconds, cvt_psnr;
+  int n = 0;
+  double opd_seconds = 0, opd_psnr = 0, cvt_seconds = 0, cvt_psnr = 0, opd_energy_db = 0, cvt_energy_db = 0;
   std::vector<double> opd_fit, cvt_fit;
 };
 
+// Also sets `energy_db`: 10 log10(area / E), the PSNR the continuous L2 error
+// of the fit (the OPD energy) implies: a cross-check of the pixel PSNR.
 std::vector<double> fitted(const Domain2& domain, const Points<2>& sites, const Eigen::VectorXd& weights,
-                           const ImageField& f, int threads) {
+                           const ImageField& f, int threads, double& energy_db) {
   PowerDiagram<2> diagram;
   diagram.compute(sites, weights, domain, DiagramOptions{threads, 2.0});
   EnergyOptions e;
@@ -70,11 +90,13 @@ std::vector<double> fitted(const Domain2& domain, const Points<2>& sites, const 
   e.subdivision = 2;  // the fits of cells 10-50 pixels wide: sub-simplices of a few pixels
   EnergyResult<2> r;
   EnergyEvaluator<2>().evaluate(diagram, sites, f, nullptr, e, r);
+  energy_db = 10 * std::log10(domain.measure() / r.energy);
   return sample_fits<2>(diagram, sites, weights, r.fit, pixel_centres(f.box(), f.image().width, f.image().height));
 }
 
 Row run(int n, const ImageField& f, const Domain2& domain, int threads) {
-  Row row{n, 0, 0, 0, 0, {}, {}};
+  Row row;
+  row.n = n;
   MesherOptions m;
   m.n_sites = n;
   m.seed = 1;
@@ -83,7 +105,7 @@ Row run(int n, const ImageField& f, const Domain2& domain, int threads) {
   double t = now();
   const MeshResult<2> opd = optimal_power_diagram<2>(domain, f, nullptr, m);
   row.opd_seconds = now() - t;
-  row.opd_fit = fitted(domain, opd.sites, opd.weights, f, threads);
+  row.opd_fit = fitted(domain, opd.sites, opd.weights, f, threads, row.opd_energy_db);
   row.opd_psnr = image_difference(row.opd_fit, f.image().value).psnr;
   // CVT as `opd mesh --method cvt` runs it: random start, Lloyd of |x|^2.
   t = now();
@@ -96,7 +118,7 @@ Row run(int n, const ImageField& f, const Domain2& domain, int threads) {
   lloyd.threads = threads;
   ovt_lloyd<2>(x, domain, *paraboloid, lloyd);
   row.cvt_seconds = now() - t;
-  row.cvt_fit = fitted(domain, x, Eigen::VectorXd::Zero(n), f, threads);
+  row.cvt_fit = fitted(domain, x, Eigen::VectorXd::Zero(n), f, threads, row.cvt_energy_db);
   row.cvt_psnr = image_difference(row.cvt_fit, f.image().value).psnr;
   return row;
 }
@@ -140,12 +162,14 @@ int main(int argc, char** argv) {
   const Domain2 domain = Domain2::box(box.lo, box.hi);
   std::printf("image %d x %d (made by the program, 8-bit), box [0,1]^2; PSNR of the cells' fits at the pixel centres\n",
               size, size);
-  std::printf("%6s %10s %10s %10s %10s %10s\n", "n", "OPD s", "OPD dB", "CVT s", "CVT dB", "OPD-CVT");
+  std::printf("(dB from E: 10 log10(area / E), the continuous L2 error's PSNR, a cross-check)\n");
+  std::printf("%6s %8s %8s %10s %8s %8s %10s %8s\n", "n", "OPD s", "OPD dB", "dB from E", "CVT s", "CVT dB",
+              "dB from E", "OPD-CVT");
   std::vector<double> picture_opd, picture_cvt;
   for (int n : sizes) {
     const Row r = run(n, f, domain, threads);
-    std::printf("%6d %10.1f %10.2f %10.1f %10.2f %+10.2f\n", n, r.opd_seconds, r.opd_psnr, r.cvt_seconds, r.cvt_psnr,
-                r.opd_psnr - r.cvt_psnr);
+    std::printf("%6d %8.1f %8.2f %10.2f %8.1f %8.2f %10.2f %+8.2f\n", n, r.opd_seconds, r.opd_psnr, r.opd_energy_db,
+                r.cvt_seconds, r.cvt_psnr, r.cvt_energy_db, r.opd_psnr - r.cvt_psnr);
     std::fflush(stdout);
     if (n == 2000 || picture_opd.empty()) {
       picture_opd = r.opd_fit;

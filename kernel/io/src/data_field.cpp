@@ -14,7 +14,7 @@ namespace opd {
 
 namespace {
 
-bool starts_with(const std::string& s, const std::string& prefix) { return s.compare(0, prefix.size(), prefix) == 0; }
+bool spec_starts_with(const std::string& s, const std::string& prefix) { return s.compare(0, prefix.size(), prefix) == 0; }
 
 struct ImageSpec {
   std::string file, channel = "luma";
@@ -65,7 +65,7 @@ DataSpec parse_data_spec(const std::string& spec) {
   return out;
 }
 
-std::string number(double v) {
+std::string spec_number(double v) {
   std::ostringstream s;
   s.precision(17);
   s << v;
@@ -74,13 +74,13 @@ std::string number(double v) {
 
 }  // namespace
 
-bool is_image_spec(const std::string& spec) { return starts_with(spec, "image:"); }
-bool is_data_field_spec(const std::string& spec) { return is_image_spec(spec) || starts_with(spec, "field:"); }
+bool is_image_spec(const std::string& spec) { return spec_starts_with(spec, "image:"); }
+bool is_data_field_spec(const std::string& spec) { return is_image_spec(spec) || spec_starts_with(spec, "field:"); }
 
 std::string image_domain_spec(const std::string& spec) {
   const ImageSpec s = parse_image_spec(spec);
   const auto [w, h] = image_size(s.file);
-  return "box:0," + number(double(w) / h) + ",0,1";
+  return "box:0," + spec_number(double(w) / h) + ",0,1";
 }
 
 std::unique_ptr<ScalarField> make_field(const std::string& spec, const FieldContext& context) {
@@ -94,7 +94,7 @@ std::unique_ptr<ScalarField> make_field(const std::string& spec, const FieldCont
                                          : Box<2>{Vec2(0, 0), Vec2(double(image.width) / image.height, 1)};
     return std::make_unique<ImageField>(std::move(image), box, spec);
   }
-  if (starts_with(spec, "field:")) {
+  if (spec_starts_with(spec, "field:")) {
     const DataSpec s = parse_data_spec(spec);
     NodalData data = read_nodal_data(s.file, s.name);
     if (data.mesh.dimension != context.dimension)

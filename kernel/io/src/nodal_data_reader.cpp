@@ -15,7 +15,7 @@ namespace opd {
 
 namespace {
 
-bool ends_with(const std::string& s, const std::string& suffix) {
+bool data_file_has_suffix(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
@@ -353,8 +353,8 @@ NodalData read_vtu_data(const std::string& path, const std::string& wanted) {
 }  // namespace
 
 NodalData read_nodal_data(const std::string& path, const std::string& name) {
-  if (ends_with(path, ".msh")) return read_gmsh_data(path, name);
-  if (ends_with(path, ".vtu")) return read_vtu_data(path, name);
+  if (data_file_has_suffix(path, ".msh")) return read_gmsh_data(path, name);
+  if (data_file_has_suffix(path, ".vtu")) return read_vtu_data(path, name);
   throw std::invalid_argument(path + ": unknown data file format (expected .msh or .vtu)");
 }
 
