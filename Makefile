@@ -50,7 +50,7 @@ test-sanitize: deps deps-sanitize
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
 	cd $(SANITIZE_BUILD) && ctest --output-on-failure -j $(JOBS)
 
-# libFuzzer harnesses (tests/fuzz) for the parsers a user reaches: formulas, sites CSV,
+# libFuzzer harnesses (tests/fuzz) for the parsers a user reaches: formulas, sites CSV, data-field files,
 # domain specs. clang with ASan+UBSan, in its own tree; each harness runs FUZZ_SECONDS
 # on the committed seeds (tests/fuzz/corpus/NAME, never written to). New inputs go to
 # build-fuzz/corpus/NAME, crashes to build-fuzz/artifacts/. Any finding fails.
@@ -65,7 +65,7 @@ FUZZ_SECONDS ?= 30
 FUZZ_RUNS ?= 20000
 FUZZ_SEED ?= 1
 FUZZ_NO_ASLR := $(shell setarch -R true 2>/dev/null && echo setarch -R)
-FUZZ_HARNESSES = formula sites_csv domain_spec polygon_reader mesh_reader
+FUZZ_HARNESSES = formula sites_csv domain_spec polygon_reader mesh_reader data_field
 FUZZ_PACKAGES = clang libclang-rt-14-dev
 deps-fuzz:
 	@$(call install_missing,$(FUZZ_PACKAGES))

@@ -271,7 +271,7 @@ TEST_CASE("mesh data files: P1 data of a function on a fine mesh give its energi
   const FormulaField analytic(formula);
   auto g = [&](double x, double y) { return analytic.value(x, y); };
   const std::string msh = dff_temp_path("data.msh");
-  dff_write_text(msh, dff_gmsh_grid(150, {{"temperature", g}, {"other field", [](double x, double) { return x; }}}));
+  dff_write_text(msh, dff_gmsh_grid(opd::test::kSanitized ? 100 : 150, {{"temperature", g}, {"other field", [](double x, double) { return x; }}}));
   const auto f = make_field("field:" + msh + ":temperature", FieldContext{});
   REQUIRE(dynamic_cast<const MeshField2*>(f.get()));
   const Domain2 domain = Domain2::box(Vec2(0, 0), Vec2(1, 1));

@@ -18,7 +18,7 @@ namespace opd {
 
 namespace {
 
-constexpr long kMaxPixels = 1L << 28;
+constexpr long kMaxPixels = 1L << 26;
 constexpr long kMaxSide = 65536;
 
 [[noreturn]] void fail(const std::string& path, const std::string& reason) {
@@ -38,7 +38,7 @@ void check_size(const std::string& path, long width, long height) {
     fail(path, "bad dimensions " + std::to_string(width) + " x " + std::to_string(height) + " (must be at least 1 x 1)");
   if (width > kMaxSide || height > kMaxSide || width * height > kMaxPixels)
     fail(path, "image too large: " + std::to_string(width) + " x " + std::to_string(height) +
-                   " (at most 65536 per side and 2^28 pixels)");
+                   " (at most 65536 per side and 2^26 pixels)");
 }
 
 // Samples of one decoded image: `channels` (1 grey, 2 grey+alpha, 3 RGB, 4 RGBA)
@@ -128,11 +128,20 @@ bool decode_png_into(PngSource& src, Samples& s, std::vector<unsigned char>& pix
   const png_uint_32 width = png_get_image_width(png, info), height = png_get_image_height(png, info);
   const int depth = png_get_bit_depth(png, info), channels = png_get_channels(png, info);
   if (long(width) * long(height) > kMaxPixels) {
-    size_error = "image too large: " + std::to_string(width) + " x " + std::to_string(height) + " (at most 2^28 pixels)";
+    size_error = "image too large: " + std::to_string(width) + " x " + std::to_string(height) + " (at most 2^26 pixels)";
     png_destroy_read_struct(&png, &info, nullptr);
     return true;
   }
   const std::size_t rowbytes = png_get_rowbytes(png, info);
+  // Deflate expands at most 1032:1: more pixel bytes than the file can hold is
+  // a lie of the header, found before the allocation (a 100-byte file may not
+  // claim 8192 x 8192 pixels).
+  if (double(rowbytes) * height > 1032.0 * double(src.bytes->size()) + 65536) {
+    size_error = "truncated file: " + std::to_string(width) + " x " + std::to_string(height) +
+                 " pixels cannot be in " + std::to_string(src.bytes->size()) + " bytes";
+    png_destroy_read_struct(&png, &info, nullptr);
+    return true;
+  }
   pixels.resize(rowbytes * height);
   rows.resize(height);
   for (png_uint_32 j = 0; j < height; ++j) rows[j] = pixels.data() + j * rowbytes;

@@ -15,8 +15,9 @@
 // "b" pick a colour channel (a grey image's grey for each), "a" the alpha
 // (1 where the file has none). Alpha is otherwise ignored.
 // Errors (std::invalid_argument, "FILE: reason"): missing or unreadable file,
-// unknown magic, truncated data, bad or zero dimensions, more than 2^28
-// pixels or a side above 65536, maxval outside 1..65535, a sample above
+// unknown magic, truncated data (also a PNG header claiming more pixels
+// than its bytes can deflate to), bad or zero dimensions, more than 2^26
+// pixels (8192 x 8192) or a side above 65536, maxval outside 1..65535, a sample above
 // maxval, an unknown channel, libpng's own errors (CRC, bad chunks...).
 #pragma once
 
