@@ -28,6 +28,7 @@
 #include "opd/formula_field.h"
 #include "opd/mesher.h"
 #include "opd/ovt.h"
+#include "opd/quadrature.h"
 #include "opd/site_operations.h"
 #include "presets.h"
 #include "progress.h"
@@ -39,7 +40,7 @@ struct MeshCommandOptions {
   std::string f = "aniso100", rho, domain = "box:-1,1,-1,1", method = "opd", init = "paper", output = "opd-out";
   std::string preset;
   std::string sites;  // start from these sites instead of an initialization
-  int n = 1000, threads = 0, quadrature = EnergyOptions{}.quadrature_degree;
+  int n = 1000, threads = 0, quadrature = EnergyOptions{}.quadrature_degree, subdivision = 0;
   unsigned long long seed = 1;
   bool quiet = false, svg_sites = false;
   std::string split = "long";
@@ -143,6 +144,7 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   m.local.solver = o.solver == "lbfgsb" ? Solver::lbfgsb : o.solver == "projected" ? Solver::projected : Solver::automatic;
   m.local.energy.threads = o.threads;
   m.local.energy.quadrature_degree = o.quadrature;
+  m.local.energy.subdivision = o.subdivision;
   m = m.resolved(D);  // the caps, for the progress estimate
   m.check();
   make_directory(o.output);
@@ -199,6 +201,7 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
     report["frame_stretch"] = r.frame_stretch;
   }
   report["quadrature"] = o.quadrature;
+  if (o.subdivision) report["subdivision"] = o.subdivision;
   report["reference_quadrature"] = mesh.reference_degree;
   report["reference_subdivision"] = mesh.reference_subdivision;
   if (!data_outputs.is_null()) report[is_image_spec(o.f) ? "image" : "data_mesh"] = data_outputs;
@@ -256,6 +259,9 @@ Action add_mesh_command(CLI::App& app) {
       ->excludes(init_option);
   cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(at_least(0));
   cmd->add_option("--quadrature", o->quadrature, "Quadrature degree")->check(at_least(1))->capture_default_str();
+  cmd->add_option("--subdivision", o->subdivision,
+                  "The optimizer's cell rule on 4^S sub-triangles (8^S sub-tetrahedra) of each fan simplex: for image: / field: data on cells many pixels wide")
+      ->check(CLI::Range(0, kMaxSubdivision))->capture_default_str();
   cmd->add_option("--batches", o->mesher.batches, "Initialization batches m")->check(at_least(1))->capture_default_str();
   cmd->add_option("--split", o->split, "Site insertion axis: long | short (the paper's) | metric (the long axis in f's metric)")
       ->check(CLI::IsMember({"metric", "long", "short"}))->capture_default_str();
