@@ -20,3 +20,6 @@ if(CGAL_FOUND)
   add_executable(bench_cgal bench_cgal.cpp)
   target_link_libraries(bench_cgal PRIVATE opd_bench_common opd::kernel opd_warnings CGAL::CGAL)
 endif()
+# Images as target functions: OPD against CVT in PSNR (docs/fields-from-data.md).
+add_executable(bench_image bench_image.cpp)
+target_link_libraries(bench_image PRIVATE opd::optimizer opd_warnings opd_kernel_internal)

@@ -45,6 +45,7 @@ struct SimplexMesh {
   // element's entity ($Entities), -1 if none. Empty for the other formats.
   std::vector<std::array<int, 3>> facets;
   std::vector<int> facet_group;
+  std::vector<long> point_id;               // Gmsh: the node tag of each point (empty for other formats)
 };
 
 // Reads a mesh; elements are returned as in the file (orientation unchecked).
