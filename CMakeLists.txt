@@ -30,6 +30,37 @@ option(OPD_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang only; see `m
 option(OPD_INSTALL "Install rules: libraries, headers and the opd package config" ${OPD_TOP_LEVEL})
 option(OPD_UNITY_BUILD "Compile the command line's CLI11 files, and the test suites, as a few unity files (faster full builds, slower rebuilds of one file)" ON)
 
+# The Python module `opd` (python/, pybind11): on when pybind11 and the Python
+# headers are found. The interpreter is Debian's /usr/bin/python3 unless
+# Python_EXECUTABLE says otherwise (a pyenv python3 on PATH has no numpy).
+if(OPD_TOP_LEVEL)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python of the opd module")
+  endif()
+  find_package(Python 3.8 COMPONENTS Interpreter Development.Module QUIET)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.6 CONFIG QUIET)
+endif()
+# Not in the sanitizer and fuzz trees (an instrumented module needs its
+# runtime preloaded into Python); save() needs the apps' writers.
+if(Python_FOUND AND pybind11_FOUND AND OPD_BUILD_APPS AND NOT OPD_SANITIZE AND NOT OPD_FUZZ)
+  set(OPD_PYTHON_DEFAULT ON)
+else()
+  set(OPD_PYTHON_DEFAULT OFF)
+endif()
+option(OPD_BUILD_PYTHON "Build the Python module opd (needs pybind11-dev, python3-dev)" ${OPD_PYTHON_DEFAULT})
+if(OPD_BUILD_PYTHON)
+  if(NOT (Python_FOUND AND pybind11_FOUND))
+    message(FATAL_ERROR "opd: OPD_BUILD_PYTHON needs pybind11 and the Python headers: "
+                        "sudo apt-get install pybind11-dev python3-dev python3-numpy")
+  endif()
+  if(NOT OPD_BUILD_APPS)
+    message(FATAL_ERROR "opd: OPD_BUILD_PYTHON needs OPD_BUILD_APPS (MeshResult.save uses the apps' file writers)")
+  endif()
+  # The static libraries end up in a shared module.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -76,6 +107,9 @@ endif()
 if(OPD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(OPD_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(OPD_BUILD_BENCH)
   add_subdirectory(bench)

@@ -3,8 +3,14 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 # python3-meshio and python3-vtk9: the CLI tests read the mesh files back with them.
+# The Python module (python/, docs/python.md): python3-dev and pybind11-dev build it,
+# python3-numpy is its array type, python3-pytest runs its tests, python3-setuptools,
+# python3-pip and python3-venv install it (pip install --no-build-isolation ./python);
+# python3-tqdm draws its progress bar, python3-matplotlib its opd.plot (both optional).
 PACKAGES = cmake make g++ libeigen3-dev liblbfgspp-dev doctest-dev libmuparser-dev \
-           libcli11-dev nlohmann-json3-dev python3 python3-meshio python3-vtk9
+           libcli11-dev nlohmann-json3-dev python3 python3-meshio python3-vtk9 \
+           python3-dev pybind11-dev python3-numpy python3-pytest python3-setuptools python3-pip \
+           python3-venv python3-tqdm python3-matplotlib
 SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 OPD = $(BUILD)/apps/opd
 EXAMPLE = $(BUILD)/example

@@ -3,6 +3,7 @@
 #include "opd/thread_count.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -40,6 +41,15 @@ struct EnergyEvaluator<D>::Scratch {
   int bad_cell = std::numeric_limits<int>::max();
   std::string bad_what;
   Vec3 bad_point = Vec3::Zero();
+};
+
+// Every cell's points of one pass, one after the other (cell i's from
+// start[i], count[i] of them), and f and rho at all of them.
+template <int D>
+struct EnergyEvaluator<D>::WholePass {
+  std::vector<QuadraturePoints> cell;  // per cell, storage reused
+  std::vector<long> start;
+  SampleBuffer x, y, z, f, rho;
 };
 
 template <int D>
@@ -85,20 +95,35 @@ Vec3 pad3(const Vec<D>& v) {
 // there is no rho). Returns false and describes the first bad sample
 // (non-finite f or rho, negative rho).
 template <int D>
+bool checked_samples(bool has_rho, QuadraturePoints& p, const SampleBuffer& fv, const SampleBuffer& rv,
+                     std::string& what, Vec3& where);
+
+template <int D>
 bool sample(const ScalarField& f, const ScalarField* rho, QuadraturePoints& p, SampleBuffer& fv,
             SampleBuffer& rv, std::string& what, Vec3& where) {
   const int n = p.size();
   if (fv.size() < std::size_t(n)) fv.resize(n);  // storage: entries from n on are stale
   const PointBatch batch{p.x.data(), p.y.data(), D == 3 ? p.z.data() : nullptr, n};
   f.values(batch, fv.data());
+  if (rho) {
+    if (rv.size() < std::size_t(n)) rv.resize(n);
+    rho->values(batch, rv.data());
+  }
+  return checked_samples<D>(rho != nullptr, p, fv, rv, what, where);
+}
+
+// The check and the rho weighting of sample(), on values already taken.
+template <int D>
+bool checked_samples(bool has_rho, QuadraturePoints& p, const SampleBuffer& fv, const SampleBuffer& rv,
+                     std::string& what, Vec3& where) {
+  const int n = p.size();
+  const bool rho = has_rho;
   // One vectorized scan (v * 0 is NaN exactly when v is not finite); the
   // per-point search below runs only when something is wrong. (A branch per
   // point was 6% of a 3D evaluation.)
   const double* fp = fv.data();
   double poison = 0, lowest_rho = 0;
   if (rho) {
-    if (rv.size() < std::size_t(n)) rv.resize(n);
-    rho->values(batch, rv.data());
     const double* rp = rv.data();
     OPD_SIMD(reduction(+ : poison) reduction(min : lowest_rho))
     for (int q = 0; q < n; ++q) {
@@ -200,6 +225,51 @@ void EnergyEvaluator<D>::for_each_cell(const std::vector<int>& order, int thread
 #endif
 }
 
+// Gathers the points cell_points(scratch, i) puts in scratch.points for every
+// cell i (in parallel), then evaluates f and rho once over all of them.
+template <int D>
+template <class CellPoints>
+void EnergyEvaluator<D>::sample_whole_pass(int n, const std::vector<int>& order, int threads,
+                                           CellPoints&& cell_points, const ScalarField& f,
+                                           const ScalarField* rho) {
+  if (!whole_) whole_ = std::make_unique<WholePass>();
+  WholePass& w = *whole_;
+  if (int(w.cell.size()) < n) w.cell.resize(n);
+  for_each_cell(order, threads, [&](Scratch& s, int i) {
+    s.points.clear();
+    cell_points(s, i);
+    QuadraturePoints& mine = w.cell[i];
+    mine.clear();
+    const int count = s.points.size();
+    mine.extend(count);
+    std::copy_n(s.points.x.data(), count, mine.x.data());
+    std::copy_n(s.points.y.data(), count, mine.y.data());
+    std::copy_n(s.points.z.data(), count, mine.z.data());
+  });
+  w.start.resize(n + 1);
+  w.start[0] = 0;
+  for (int i = 0; i < n; ++i) w.start[i + 1] = w.start[i] + w.cell[i].size();
+  const long total = w.start[n];
+  if (total > std::numeric_limits<int>::max())
+    throw std::invalid_argument("energy: " + std::to_string(total) + " quadrature points in one pass, more than a batch holds");
+  w.x.resize(total);
+  w.y.resize(total);
+  w.z.resize(total);
+  for (int i = 0; i < n; ++i) {
+    const QuadraturePoints& c = w.cell[i];
+    std::copy_n(c.x.data(), c.size(), w.x.data() + w.start[i]);
+    std::copy_n(c.y.data(), c.size(), w.y.data() + w.start[i]);
+    std::copy_n(c.z.data(), c.size(), w.z.data() + w.start[i]);
+  }
+  w.f.resize(total);
+  const PointBatch batch{w.x.data(), w.y.data(), D == 3 ? w.z.data() : nullptr, int(total)};
+  if (total > 0) f.values(batch, w.f.data());
+  if (rho) {
+    w.rho.resize(total);
+    if (total > 0) rho->values(batch, w.rho.data());
+  }
+}
+
 // 2D: a facet is a few points, and finding the neighbour's side of it cost
 // more than sampling it twice (4% slower per evaluation, 800 cells); 3D: a
 // facet is ~20 points (5% faster). See pass 2.
@@ -257,15 +327,37 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
   while (int(scratch_.size()) < threads) scratch_.push_back(std::make_unique<Scratch>());
   for (auto& s : scratch_) s->bad_cell = std::numeric_limits<int>::max();
 
+  // A field that prefers whole passes (ScalarField::prefers_whole_passes) is
+  // evaluated once per pass over the points of every cell, gathered by the
+  // same code that places them; each cell then takes its share.
+  const bool whole = field->prefers_whole_passes() || (density && density->prefers_whole_passes());
+  const auto sample_cell = [&](Scratch& s, int i) {
+    if (!whole) return sample<D>(*field, density, s.points, s.f, s.rho, s.bad_what, s.bad_point);
+    const int count = s.points.size();  // as gathered: the same code placed them
+    assert(whole_->start[i + 1] - whole_->start[i] == count);
+    if (s.f.size() < std::size_t(count)) s.f.resize(count);
+    std::copy_n(whole_->f.data() + whole_->start[i], count, s.f.data());
+    if (density) {
+      if (s.rho.size() < std::size_t(count)) s.rho.resize(count);
+      std::copy_n(whole_->rho.data() + whole_->start[i], count, s.rho.data());
+    }
+    return checked_samples<D>(density != nullptr, s.points, s.f, s.rho, s.bad_what, s.bad_point);
+  };
+
   // Pass 1: best fits and cell energies.
+  const auto cell_points = [&](Scratch& s, int i) {
+    const CellView<D> cell = diagram.cell(i);
+    s.points.clear();
+    if (!cell.empty) append_cell_points<D>(cell, cell_rule, s.points, map);
+  };
+  if (whole) sample_whole_pass(n, order, threads, cell_points, *field, density);
   for_each_cell(order, threads, [&](Scratch& s, int i) {
     const CellView<D> cell = diagram.cell(i);
     result.cell_energy[i] = 0;
     result.fit[i] = LinearFit<D>{cell.centroid, 0.0, Vec<D>::Zero()};
     if (cell.empty || i > s.bad_cell) return;
-    s.points.clear();
-    append_cell_points<D>(cell, cell_rule, s.points, map);
-    if (!sample<D>(*field, density, s.points, s.f, s.rho, s.bad_what, s.bad_point)) {
+    cell_points(s, i);
+    if (!sample_cell(s, i)) {
       unmapped(s.bad_point);
       s.bad_cell = std::min(s.bad_cell, i);
       return;
@@ -306,14 +398,15 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
   for (int i = 0; i < n; ++i) facet_start_[i + 1] = facet_start_[i] + diagram.facet_count(i);
   facet_dx_.assign(facet_start_[n], Vec<D>::Zero());
   facet_dw_.assign(facet_start_[n], 0.0);
-  for_each_cell(order, threads, [&](Scratch& s, int i) {
+  // The facet points of cell i in s.points, with s.partner and s.facet_end.
+  const auto facet_points = [&](Scratch& s, int i) {
     const CellView<D> cell = diagram.cell(i);
-    if (cell.empty || i > s.bad_cell) return;
+    s.points.clear();
+    s.facet_end.clear();
+    if (cell.empty) return;
     // partner[k]: the slot of j's first facet on i, -1 if j has none, -2 if
     // the facet is not sampled here (boundary, empty neighbour, or sampled by j).
     s.partner.resize(cell.facet_count);
-    s.points.clear();
-    s.facet_end.clear();
     for (int k = 0; k < cell.facet_count; ++k) {
       const int j = cell.facet[k].neighbor;
       int partner = -2;
@@ -332,8 +425,14 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
       if (partner != -2) append_facet_points<D>(cell, k, segment_rule, facet_rule, s.points, map);
       s.facet_end.push_back(s.points.size());
     }
+  };
+  if (whole) sample_whole_pass(n, order, threads, facet_points, *field, density);
+  for_each_cell(order, threads, [&](Scratch& s, int i) {
+    const CellView<D> cell = diagram.cell(i);
+    if (cell.empty || i > s.bad_cell) return;
+    facet_points(s, i);
     if (s.points.size() == 0) return;
-    if (!sample<D>(*field, density, s.points, s.f, s.rho, s.bad_what, s.bad_point)) {
+    if (!sample_cell(s, i)) {
       unmapped(s.bad_point);
       s.bad_cell = std::min(s.bad_cell, i);
       return;

@@ -66,6 +66,7 @@ class FieldInFrame final : public ScalarField {
   void gradients(const PointBatch& batch, double* out) const override;
   void hessians(const PointBatch& batch, double* out) const override;
   bool has_analytic_derivatives() const override { return field_.has_analytic_derivatives(); }
+  bool prefers_whole_passes() const override { return field_.prefers_whole_passes(); }
   const ScalarField* linear_preimage(Eigen::Matrix3d& map) const override;
   std::string description() const override { return field_.description(); }
 

@@ -67,6 +67,14 @@ class ScalarField {
   // True when gradients() and hessians() are exact closed forms, not finite differences.
   virtual bool has_analytic_derivatives() const { return false; }
 
+  // True when each values() call costs far more than its points: a function
+  // in another language behind a lock (a Python callable and its GIL). The
+  // energy (energy.h) then gathers the points of every cell of a pass and
+  // calls values() once for all of them, from the thread that asked for the
+  // energy, instead of once per cell from its worker threads. The results are
+  // the same; only the batching differs.
+  virtual bool prefers_whole_passes() const { return false; }
+
   // If this field is g(B y) for a field g and a linear map B, returns g and
   // sets `map` to B (in 2D its leading 2 x 2 block; the rest is ignored), else
   // nullptr. The integrator then builds its quadrature points at B y from the

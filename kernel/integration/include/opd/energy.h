@@ -88,7 +88,14 @@ class EnergyEvaluator {
   void throw_first_bad(const char* where) const;
   template <class Body>
   void for_each_cell(const std::vector<int>& order, int threads, Body&& body);
+  struct WholePass;
+  template <class CellPoints>
+  void sample_whole_pass(int n, const std::vector<int>& order, int threads, CellPoints&& cell_points,
+                         const ScalarField& f, const ScalarField* rho);
   std::vector<std::unique_ptr<Scratch>> scratch_;  // one per thread, reused
+  // The samples of a whole pass, for fields that prefer them
+  // (ScalarField::prefers_whole_passes).
+  std::unique_ptr<WholePass> whole_;
   // Gradient terms per facet, facet_start_[i] + k for facet k of cell i (see evaluate).
   std::vector<int> facet_start_;
   std::vector<Vec<D>> facet_dx_;
