@@ -3,10 +3,12 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <optional>
 #include <random>
 #include <string>
+#include <thread>
 
 #include <Eigen/LU>
 
@@ -544,4 +546,72 @@ TEST_CASE("the facet rule of degree 4 is exact for quadratic f: the gradient equ
   CHECK(o.facet_degree() == 4);
   o.quadrature_degree = 2;
   CHECK(o.facet_degree() == 3);  // linear f: (P_j - P_i)(2f - ...) (x - x_i) is of degree 3
+}
+
+namespace {
+
+// Another field's values, asking for whole passes
+// (ScalarField::prefers_whole_passes), counting its calls and the threads
+// they come from.
+class WholePassField final : public ScalarField {
+ public:
+  explicit WholePassField(const ScalarField& field) : field_(field) {}
+  void values(const PointBatch& b, double* out) const override {
+    ++calls_;
+    if (std::this_thread::get_id() != caller_) ++foreign_calls_;
+    field_.values(b, out);
+  }
+  bool prefers_whole_passes() const override { return true; }
+  std::string description() const override { return "whole passes of " + field_.description(); }
+  mutable std::atomic<int> calls_{0}, foreign_calls_{0};
+  std::thread::id caller_ = std::this_thread::get_id();
+
+ private:
+  const ScalarField& field_;
+};
+
+template <int D>
+void check_whole_passes(const WeightedSites<D>& c, const Domain<D>& domain, const ScalarField& f,
+                        const ScalarField* rho) {
+  const WholePassField whole_f(f);
+  const std::optional<WholePassField> whole_rho = rho ? std::optional<WholePassField>(std::in_place, *rho) : std::nullopt;
+  const auto per_cell = energy_of<D>(c, domain, f, rho, 4, 2);
+  const auto whole = energy_of<D>(c, domain, whole_f, whole_rho ? &*whole_rho : nullptr, 4, 2);
+  // Cells then facets: one call each, from the calling thread.
+  CHECK(whole_f.calls_ == 2);
+  CHECK(whole_f.foreign_calls_ == 0);
+  if (whole_rho) CHECK(whole_rho->calls_ == 2);
+  // The same samples in the same order per cell: the same numbers, bit for bit.
+  CHECK(whole.energy == per_cell.energy);
+  CHECK((whole.cell_energy - per_cell.cell_energy).cwiseAbs().maxCoeff() == 0);
+  CHECK((whole.position_gradient - per_cell.position_gradient).cwiseAbs().maxCoeff() == 0);
+  CHECK((whole.weight_gradient - per_cell.weight_gradient).cwiseAbs().maxCoeff() == 0);
+}
+
+}  // namespace
+
+TEST_CASE("a field that prefers whole passes is evaluated once per pass, to the same energy and gradient") {
+  const auto sincos = make_builtin_field("sincos");
+  const FormulaField density("1 + x^2");
+  check_whole_passes<2>(jittered<2>(15, -1, 1, 50), cube<2>(-1, 1), *sincos, nullptr);
+  check_whole_passes<2>(jittered<2>(15, -1, 1, 51), cube<2>(-1, 1), *sincos, &density);
+  const auto cubic = make_builtin_field("cubic3");
+  check_whole_passes<3>(jittered<3>(4, -1, 1, 52), cube<3>(-1, 1), *cubic, &density);
+  // Its bad samples are reported as a per-cell field's: the lowest cell's first point.
+  const FormulaField log_field("log(x + 0.5)");
+  const WholePassField whole_log(log_field);
+  const WeightedSites<2> c = jittered<2>(7, -1, 1, 53);
+  std::string per_cell, whole;
+  try {
+    energy_of<2>(c, cube<2>(-1, 1), log_field, nullptr, 4, 2);
+  } catch (const FieldError& e) {
+    per_cell = e.what();
+  }
+  try {
+    energy_of<2>(c, cube<2>(-1, 1), whole_log, nullptr, 4, 2);
+  } catch (const FieldError& e) {
+    whole = e.what();
+  }
+  CHECK(!per_cell.empty());
+  CHECK(whole == per_cell);
 }
