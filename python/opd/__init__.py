@@ -56,13 +56,16 @@ class Field:
 
 class _Progress:
     """The progress callback of mesh(progress=True): a tqdm bar when tqdm is
-    installed, else one line per stage on stderr."""
+    installed and stderr is a terminal (or a notebook's), else one line per
+    stage on stderr."""
 
     def __init__(self):
-        try:
-            from tqdm.auto import tqdm
-        except ImportError:  # pragma: no cover - depends on the machine
-            tqdm = None
+        tqdm = None
+        if _sys.stderr is not None and (_sys.stderr.isatty() or "ipykernel" in _sys.modules):
+            try:
+                from tqdm.auto import tqdm
+            except ImportError:  # pragma: no cover - depends on the machine
+                tqdm = None
         self.bar = tqdm(unit=" searches", leave=True) if tqdm else None
         self.stage = None
 

@@ -43,11 +43,10 @@ struct EnergyEvaluator<D>::Scratch {
   Vec3 bad_point = Vec3::Zero();
 };
 
-// Every cell's points of one pass, one after the other (cell i's from
-// start[i], count[i] of them), and f and rho at all of them.
+// Every cell's points of one pass, one after the other (cell i's are
+// [start[i], start[i + 1])), and f and rho at all of them.
 template <int D>
 struct EnergyEvaluator<D>::WholePass {
-  std::vector<QuadraturePoints> cell;  // per cell, storage reused
   std::vector<long> start;
   SampleBuffer x, y, z, f, rho;
 };
@@ -226,7 +225,9 @@ void EnergyEvaluator<D>::for_each_cell(const std::vector<int>& order, int thread
 }
 
 // Gathers the points cell_points(scratch, i) puts in scratch.points for every
-// cell i (in parallel), then evaluates f and rho once over all of them.
+// cell i, then evaluates f and rho once over all of them. The points are
+// placed twice (counted, then written at their cell's offset), which keeps
+// only the concatenation in memory.
 template <int D>
 template <class CellPoints>
 void EnergyEvaluator<D>::sample_whole_pass(int n, const std::vector<int>& order, int threads,
@@ -234,33 +235,25 @@ void EnergyEvaluator<D>::sample_whole_pass(int n, const std::vector<int>& order,
                                            const ScalarField* rho) {
   if (!whole_) whole_ = std::make_unique<WholePass>();
   WholePass& w = *whole_;
-  if (int(w.cell.size()) < n) w.cell.resize(n);
+  w.start.assign(n + 1, 0);
   for_each_cell(order, threads, [&](Scratch& s, int i) {
-    s.points.clear();
     cell_points(s, i);
-    QuadraturePoints& mine = w.cell[i];
-    mine.clear();
-    const int count = s.points.size();
-    mine.extend(count);
-    std::copy_n(s.points.x.data(), count, mine.x.data());
-    std::copy_n(s.points.y.data(), count, mine.y.data());
-    std::copy_n(s.points.z.data(), count, mine.z.data());
+    w.start[i + 1] = s.points.size();
   });
-  w.start.resize(n + 1);
-  w.start[0] = 0;
-  for (int i = 0; i < n; ++i) w.start[i + 1] = w.start[i] + w.cell[i].size();
+  for (int i = 0; i < n; ++i) w.start[i + 1] += w.start[i];
   const long total = w.start[n];
   if (total > std::numeric_limits<int>::max())
     throw std::invalid_argument("energy: " + std::to_string(total) + " quadrature points in one pass, more than a batch holds");
   w.x.resize(total);
   w.y.resize(total);
   w.z.resize(total);
-  for (int i = 0; i < n; ++i) {
-    const QuadraturePoints& c = w.cell[i];
-    std::copy_n(c.x.data(), c.size(), w.x.data() + w.start[i]);
-    std::copy_n(c.y.data(), c.size(), w.y.data() + w.start[i]);
-    std::copy_n(c.z.data(), c.size(), w.z.data() + w.start[i]);
-  }
+  for_each_cell(order, threads, [&](Scratch& s, int i) {
+    cell_points(s, i);
+    const int count = s.points.size();
+    std::copy_n(s.points.x.data(), count, w.x.data() + w.start[i]);
+    std::copy_n(s.points.y.data(), count, w.y.data() + w.start[i]);
+    std::copy_n(s.points.z.data(), count, w.z.data() + w.start[i]);
+  });
   w.f.resize(total);
   const PointBatch batch{w.x.data(), w.y.data(), D == 3 ? w.z.data() : nullptr, int(total)};
   if (total > 0) f.values(batch, w.f.data());
