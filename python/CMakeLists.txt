@@ -11,13 +11,18 @@ set_target_properties(opd_python PROPERTIES
 target_link_libraries(opd_python PRIVATE opd::kernel opd::optimizer opd_app_outputs opd_warnings)
 target_compile_definitions(opd_python PRIVATE OPD_VERSION="${PROJECT_VERSION}")
 
-# The package's Python files next to the extension (copied at build time).
+# The package's Python files next to the extension, copied again whenever
+# one changes.
 file(GLOB OPD_PYTHON_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/opd/*.py)
+set(OPD_PYTHON_COPIES)
 foreach(file ${OPD_PYTHON_FILES})
   get_filename_component(name ${file} NAME)
-  add_custom_command(TARGET opd_python POST_BUILD
-    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${file} ${CMAKE_CURRENT_BINARY_DIR}/opd/${name})
+  set(copy ${CMAKE_CURRENT_BINARY_DIR}/opd/${name})
+  add_custom_command(OUTPUT ${copy} COMMAND ${CMAKE_COMMAND} -E copy ${file} ${copy} DEPENDS ${file})
+  list(APPEND OPD_PYTHON_COPIES ${copy})
 endforeach()
+add_custom_target(opd_python_files ALL DEPENDS ${OPD_PYTHON_COPIES})
+add_dependencies(opd_python opd_python_files)
 
 if(OPD_BUILD_TESTS AND OPD_BUILD_APPS)
   # One ctest test per pytest file (ctest -j runs them side by side); each

@@ -142,14 +142,15 @@ def plot(result, ax=None, color="error", edgecolor="k", linewidth=0.3, cmap="vir
     """Draws a 2D power diagram with matplotlib (an optional dependency).
 
     result: an opd.MeshResult or opd.PowerDiagram. color: "error" (each
-    cell's energy per unit area, like mesh.svg; a MeshResult's f, or the f
-    given here, is integrated), "area", None (outlines only), or an (n,)
-    array. Returns the matplotlib PolyCollection.
+    cell's error E_i on a log scale, as in mesh.svg; a MeshResult's f and
+    rho, or those given here, are integrated), "area", None (outlines only),
+    or an (n,) array. Returns the matplotlib PolyCollection.
     """
     import numpy as np
     try:
         import matplotlib.pyplot as plt
         from matplotlib.collections import PolyCollection
+        from matplotlib.colors import LogNorm
     except ImportError as e:  # pragma: no cover - depends on the machine
         raise ImportError("opd.plot needs matplotlib (Debian: apt-get install python3-matplotlib)") from e
     diagram = result.diagram if isinstance(result, MeshResult) else result
@@ -163,15 +164,19 @@ def plot(result, ax=None, color="error", edgecolor="k", linewidth=0.3, cmap="vir
                 polygons.append(part)
                 owner.append(i)
     owner = np.asarray(owner, dtype=int)
-    values = None
+    values, norm = None, None
     if isinstance(color, str) and color == "error":
         field = f if f is not None else (result.f if isinstance(result, MeshResult) else None)
         if field is None:
             raise ValueError('opd.plot: color="error" needs f (a MeshResult has it)')
         density = rho if rho is not None else (result.rho if isinstance(result, MeshResult) else None)
         e = energy(diagram.sites, diagram.weights, diagram.domain, field, density)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            values = np.where(diagram.measures > 0, e.errors / diagram.measures, 0.0)[owner]
+        values = e.errors[owner]
+        # As mesh.svg: a log scale spanning at most 8 decades below the largest error.
+        top = values.max() if len(values) else 1.0
+        if top > 0:
+            floor = max(values[values > 0].min(), top * 1e-8)
+            norm = LogNorm(vmin=floor, vmax=top, clip=True)
     elif isinstance(color, str) and color == "area":
         values = diagram.measures[owner]
     elif color is not None and not isinstance(color, str):
@@ -179,7 +184,7 @@ def plot(result, ax=None, color="error", edgecolor="k", linewidth=0.3, cmap="vir
     if ax is None:
         ax = plt.gca()
     collection = PolyCollection(polygons, edgecolors=edgecolor, linewidths=linewidth,
-                                facecolors="none" if values is None else None, cmap=cmap)
+                                facecolors="none" if values is None else None, cmap=cmap, norm=norm)
     if values is not None:
         collection.set_array(values)
     ax.add_collection(collection)
