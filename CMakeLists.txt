@@ -57,8 +57,11 @@ if(OPD_BUILD_PYTHON)
   if(NOT OPD_BUILD_APPS)
     message(FATAL_ERROR "opd: OPD_BUILD_PYTHON needs OPD_BUILD_APPS (MeshResult.save uses the apps' file writers)")
   endif()
-  # The static libraries end up in a shared module.
+  # The static libraries end up in a shared module. Without interposition
+  # (nothing here is meant to be replaced at load time) -fPIC keeps the
+  # inlining of the non-PIC build, for the command line's speed.
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
 endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
