@@ -80,36 +80,6 @@ std::string evaluation_of(const ScalarField& field) {
   return "built-in";
 }
 
-// report.json "mesh": the conforming mesh's construction and validity checks.
-nlohmann::ordered_json mesh_json(const MeshBuildReport& b, const MeshChecks& c) {
-  nlohmann::ordered_json j;
-  j["ok"] = c.ok();
-  j["cells"] = c.cells;
-  j["nodes"] = c.nodes;
-  j["faces"] = c.faces;
-  j["boundary_faces"] = c.boundary_faces;
-  j["bad_interior_faces"] = c.bad_interior_faces;
-  j["bad_boundary_faces"] = c.bad_boundary_faces;
-  j["open_cells"] = c.open_cells;
-  j["hanging_nodes"] = c.hanging_nodes;
-  j["duplicated_nodes"] = c.duplicated_nodes;
-  j["euler_characteristic"] = c.euler_characteristic;
-  j["measure"] = c.measure;
-  j["domain_measure"] = c.domain_measure;
-  j["boundary_measure"] = c.boundary_measure;
-  j["domain_boundary_measure"] = c.domain_boundary_measure;
-  j["min_edge_ratio"] = c.min_edge_ratio;
-  j["merged_sites"] = b.merged_sites;
-  j["disconnected_sites"] = b.disconnected;
-  j["cells_with_holes"] = b.cells_with_holes;
-  j["degenerate_vertices"] = b.degenerate_vertices;
-  j["welded_nodes"] = b.welded_nodes;
-  j["interface_junctions"] = b.interface_junctions;
-  j["inserted_nodes"] = b.inserted_nodes;
-  j["unmatched_names"] = b.unmatched_names;
-  j["dropped_faces"] = b.dropped_faces;
-  return j;
-}
 
 template <int D>
 void write_sites(const std::string& path, const Points<D>& sites, const Eigen::VectorXd& weights) {

@@ -26,4 +26,7 @@ std::vector<std::string> write_mesh_files(const std::string& dir, const MeshAnal
                                           const PolytopalMesh<D>& polytopes, const Points<D>& sites,
                                           const Domain<D>& domain, const MeshFilesOptions& options);
 
+// report.json "mesh": the conforming mesh's construction and validity checks.
+nlohmann::ordered_json mesh_json(const MeshBuildReport& b, const MeshChecks& c);
+
 }  // namespace opd::app
