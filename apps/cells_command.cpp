@@ -4,10 +4,12 @@
 #include <iostream>
 #include <memory>
 #include <set>
+#include <string>
 #include <stdexcept>
 
 #include "atomic_file.h"
 #include "commands.h"
+#include "opd/mesher.h"
 #include "opd/power_diagram.h"
 #include "sites_csv.h"
 
@@ -50,6 +52,14 @@ template <int D>
 void run_cells(const CellsOptions& o, const SitesFile& sites, const Domain<D>& domain) {
   PowerDiagram<D> diagram;
   const Points<D> positions = sites.positions;
+  // As opd mesh --sites: a site outside the domain is an error, not an empty cell.
+  try {
+    check_start<D>(domain, WeightedSites<D>(positions, sites.weights));
+  } catch (const std::invalid_argument& e) {
+    std::string what = e.what();
+    if (what.rfind("start ", 0) == 0) what = what.substr(6);  // "start site 3 of 9 ..." -> "site 3 of 9 ..."
+    throw std::runtime_error(o.input.sites + ": " + what);
+  }
   const auto start = std::chrono::steady_clock::now();
   diagram.compute(positions, sites.weights, domain, DiagramOptions{o.threads, 2.0});
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -73,10 +83,15 @@ Action add_cells_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("cells", "Power diagram of given weighted sites");
   add_sites_input_options(cmd, o->input, false);
   cmd->add_option("-o,--output", o->output,
-                  "Output CSV (site,empty,measure,cx,cy[,cz],neighbors); default standard output");
-  cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(at_least(0));
+                  "output CSV (site,empty,measure,cx,cy[,cz],neighbors); default standard output")->option_text("FILE.csv");
+  cmd->add_option("--threads", o->threads, "threads; default: all cores")->option_text("T")->check(at_least(0));
   return [cmd, o] {
     if (!*cmd) return 0;
+    // The output is CSV: a name that says otherwise (cells.vtu) would mislead.
+    const std::size_t dot = o->output.rfind('.'), slash = o->output.rfind('/');
+    if (dot != std::string::npos && (slash == std::string::npos || dot > slash) && o->output.substr(dot) != ".csv")
+      throw std::runtime_error("-o " + o->output + ": opd cells writes CSV; name the file .csv (the cells as VTU, OBJ "
+                               "or OFF files: opd mesh --sites FILE --f EXPR, which writes cells.vtu)");
     with_sites_on_domain(o->input, [&](const SitesFile& sites, const auto& domain) {
       run_cells<std::decay_t<decltype(domain)>::dimension>(*o, sites, domain);
     });

@@ -1,6 +1,7 @@
 // Helpers shared by the subcommands (commands.h).
 #include "commands.h"
 
+#include <cmath>
 #include <functional>
 #include <optional>
 #include <sstream>
@@ -34,6 +35,11 @@ CLI::Validator at_least(double minimum) {
   return number_check([minimum](double v) { return v >= minimum; }, "is less than " + bound.str(), ">= " + bound.str());
 }
 
+CLI::Validator count_check() {
+  return number_check([](double v) { return v >= 1 && v <= 2147483647.0 && v == std::floor(v); },
+                      "is not a whole number >= 1 (1e6 is fine)", "count");
+}
+
 CLI::Validator positive() {
   return number_check([](double v) { return v > 0; }, "is not > 0", "> 0");
 }
@@ -46,12 +52,12 @@ const char* const kDomainHelp =
     "box:x0,x1,y0,y1[,z0,z1] | disk:cx,cy,r[,segments] | ball:cx,cy,cz,r[,level] | polygon:FILE | mesh:FILE";
 
 void add_sites_input_options(CLI::App* cmd, SitesInput& input, bool field) {
-  cmd->add_option("--sites", input.sites, "Sites CSV, header x,y[,w] or x,y,z[,w]")->required();
+  cmd->add_option("--sites", input.sites, "sites CSV, header x,y[,w] or x,y,z[,w] (required)")->required()->option_text("FILE");
   if (field) {
-    cmd->add_option("--f", input.f, "Target function: a formula in x, y, z or a built-in name")->required();
-    cmd->add_option("--rho", input.rho, "Density (formula or built-in); default 1");
+    cmd->add_option("--f", input.f, "target function: a formula in x, y, z or a built-in name (opd fields; required)")->required()->option_text("EXPR");
+    cmd->add_option("--rho", input.rho, "density, a formula or a built-in; default 1")->option_text("EXPR");
   }
-  cmd->add_option("--domain", input.domain, kDomainHelp)->required();
+  cmd->add_option("--domain", input.domain, std::string("domain (required): ") + kDomainHelp)->required()->option_text("SPEC");
 }
 
 void require_same_dimension(const SitesFile& sites, const std::string& spec) {

@@ -11,6 +11,7 @@
 
 #include "opd/domain_spec.h"
 #include "opd/domain.h"
+#include "run_checks.h"
 #include "sites_csv.h"
 
 namespace opd::app {
@@ -23,6 +24,7 @@ Action add_energy_command(CLI::App& app);
 Action add_mesh_command(CLI::App& app);
 Action add_metrics_command(CLI::App& app);
 Action add_presets_command(CLI::App& app);
+Action add_fields_command(CLI::App& app);
 
 // Parses a domain spec and calls run(domain) with a Domain2 or a Domain3;
 // the body gets D as std::decay_t<decltype(domain)>::dimension.
@@ -50,11 +52,13 @@ extern const char* const kDomainHelp;
 void add_sites_input_options(CLI::App* cmd, SitesInput& input, bool field);
 
 // Reads the sites, checks their dimension against the domain's and calls
-// run(sites, domain) as with_domain does.
+// run(sites, domain) as with_domain does; a formula naming z on a 2D domain is an error.
 template <class Run>
 void with_sites_on_domain(const SitesInput& input, Run&& run) {
   const SitesFile sites = read_sites_csv(input.sites);
   require_same_dimension(sites, input.domain);
+  if (!input.f.empty()) require_formula_in_dimension("--f", input.f, sites.dim);
+  if (!input.rho.empty()) require_formula_in_dimension("--rho", input.rho, sites.dim);
   with_domain(input.domain, [&](const auto& domain) { run(sites, domain); });
 }
 
@@ -64,6 +68,8 @@ void with_sites_on_domain(const SitesInput& input, Run&& run) {
 CLI::Validator at_least(double minimum);
 // The same for a number > 0 (inf allowed), and for a factor in (0, 1].
 CLI::Validator positive();
+// A count: a whole number >= 1 in any number notation ("20000", "1e6").
+CLI::Validator count_check();
 CLI::Validator positive_fraction();
 
 

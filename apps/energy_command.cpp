@@ -69,10 +69,10 @@ Action add_energy_command(CLI::App& app) {
   auto o = std::make_shared<EnergyCommandOptions>();
   CLI::App* cmd = app.add_subcommand("energy", "OPD energy and gradient of given weighted sites (JSON)");
   add_sites_input_options(cmd, o->input, true);
-  cmd->add_option("--quadrature", o->quadrature, "Quadrature degree of the cell rule")
+  cmd->add_option("--quadrature", o->quadrature, "quadrature degree of the cell rule; default 4")->option_text("DEG")
       ->check(at_least(1));
-  cmd->add_option("--gradient", o->gradient, "Write dE/dx, dE/dw to this CSV (site,gx,gy[,gz],gw)");
-  cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(at_least(0));
+  cmd->add_option("--gradient", o->gradient, "write dE/dx, dE/dw to this CSV (site,gx,gy[,gz],gw)")->option_text("FILE");
+  cmd->add_option("--threads", o->threads, "threads; default: all cores")->option_text("T")->check(at_least(0));
   return [cmd, o] {
     if (!*cmd) return 0;
     with_sites_on_domain(o->input, [&](const SitesFile& sites, const auto& domain) {

@@ -9,6 +9,9 @@
 #include <memory>
 #include <sstream>
 #include <stdexcept>
+#include <cstdio>
+#include <fstream>
+#include <set>
 #include <sys/stat.h>
 
 #include <nlohmann/json.hpp>
@@ -27,6 +30,8 @@
 #include "opd/site_operations.h"
 #include "presets.h"
 #include "progress.h"
+#include "run_checks.h"
+#include "threads.h"
 
 namespace opd::app {
 namespace {
@@ -35,7 +40,11 @@ struct MeshCommandOptions {
   std::string f = "aniso100", rho, domain = "box:-1,1,-1,1", method = "opd", init = "paper", output = "opd-out";
   std::string preset;
   std::string sites;  // start from these sites instead of an initialization
-  int n = 1000, threads = 0, quadrature = EnergyOptions{}.quadrature_degree;
+  std::string resume;  // a previous output directory: its settings and sites
+  double n = 1000;     // a whole number (checked); double so that -n 1e6 reads
+  bool n_given = false;
+  int threads = 0, quadrature = EnergyOptions{}.quadrature_degree;
+  nlohmann::ordered_json given;  // the options given on the command line (or resumed), for report.json
   unsigned long long seed = 1;
   bool quiet = false, svg_sites = false;
   std::string split = "long";
@@ -86,12 +95,14 @@ void write_sites(const std::string& path, const Points<D>& sites, const Eigen::V
 // rewritten as the equivalent power diagram.
 template <int D>
 void run_baseline(const MeshCommandOptions& o, const Domain<D>& domain, const ScalarField& f, MeshResult<D>& r,
-                  nlohmann::ordered_json& report, double seconds) {
+                  nlohmann::ordered_json& report) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int n = int(o.n);
   const std::unique_ptr<ScalarField> paraboloid = make_builtin_field(D == 2 ? "x2y2" : "aniso:1,1,1");
   const ScalarField& g = o.method == "ovt" ? f : *paraboloid;
   Random random(o.seed);
-  Points<D> x(D, o.n);
-  for (int i = 0; i < o.n; ++i) x.col(i) = random_point<D>(domain, random);
+  Points<D> x(D, n);
+  for (int i = 0; i < n; ++i) x.col(i) = random_point<D>(domain, random);
   PowerDiagram<D> probe;
   probe.compute(x, Eigen::VectorXd(), domain);
   if (o.method == "ovt" && !is_convex_on<D>(probe, g))
@@ -106,7 +117,9 @@ void run_baseline(const MeshCommandOptions& o, const Domain<D>& domain, const Sc
   report["ovt_energy"] = ovt_energy<D>(diagram, x, g);
   report["lloyd_iterations"] = iterations;
   fit_power_diagram_in_box<D>(r.sites.positions, r.sites.weights, domain.bounding_box());
-  r.stages.push_back(MeshStage{"lloyd", seconds, 0, 0, 0});
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Diagrams: the probe, one per Lloyd iteration, the final one.
+  r.stages.push_back(MeshStage{"lloyd", seconds, 0, 0, 0, 0, iterations + 2});
 }
 
 // The sites of --sites, checked against the domain (dimension, bounding box).
@@ -122,24 +135,60 @@ SitesFile start_sites(const MeshCommandOptions& o, const Domain<D>& domain) {
   return start;
 }
 
+// The files `opd mesh` may write: what a later run in the same directory
+// removes if it does not write them again (with those the old report listed).
+const std::vector<std::string>& owned_files() {
+  static const std::vector<std::string> names = {"sites.csv", "report.json", "cells.vtu", "cells.obj", "cells.off",
+                                                 "mesh.svg", "fitted.svg", "fitted.png", "cutaway.svg", "exterior.svg",
+                                                 "histograms.svg"};
+  return names;
+}
+
+// The names an earlier run's report.json in `dir` lists (none if unreadable).
+std::vector<std::string> previous_files(const std::string& dir) {
+  std::vector<std::string> names;
+  std::ifstream in(dir + "/report.json");
+  if (!in) return names;
+  const nlohmann::json old = nlohmann::json::parse(in, nullptr, false);
+  if (old.is_discarded() || !old.is_object() || !old.contains("files") || !old["files"].is_array()) return names;
+  for (const auto& name : old["files"])
+    if (name.is_string()) {
+      const std::string text = name.get<std::string>();
+      if (!text.empty() && text.find('/') == std::string::npos && text != "." && text != "..") names.push_back(text);
+    }
+  return names;
+}
+
 template <int D>
 int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   MeshCommandOptions o = o_in;
+  require_formula_in_dimension("--f", o.f, D);
+  if (!o.rho.empty()) require_formula_in_dimension("--rho", o.rho, D);
   const SitesFile given = o.sites.empty() ? SitesFile{} : start_sites<D>(o, domain);
-  if (!o.sites.empty()) o.n = int(given.positions.cols());
+  const int n_requested = !o.sites.empty() && !o.n_given ? int(given.positions.cols()) : int(o.n);
   const std::unique_ptr<ScalarField> f = make_field(o.f);
   const std::unique_ptr<ScalarField> rho = o.rho.empty() ? nullptr : make_field(o.rho);
+  if (rho) require_nonzero_density<D>(*rho, o.rho, domain);
+  WeightedSites<D> start_sites_value(Points<D>(D, 0), Eigen::VectorXd());
+  if (!o.sites.empty()) {
+    start_sites_value = WeightedSites<D>(Points<D>(given.positions), given.weights);
+    if (start_sites_value.size() != n_requested)
+      resize_sites<D>(start_sites_value, n_requested, domain, *f, rho.get(), o.quadrature);
+  }
+  const int threads = choose_threads(o.threads);
   MesherOptions m = o.mesher;
-  m.n_sites = o.n;
+  m.n_sites = n_requested;
   m.seed = o.seed;
   m.init = parse_init(o.init);
   m.split_axis = o.split == "short" ? SplitAxis::short_axis : o.split == "long" ? SplitAxis::long_axis : SplitAxis::metric_axis;
   m.local.solver = o.solver == "lbfgsb" ? Solver::lbfgsb : o.solver == "projected" ? Solver::projected : Solver::automatic;
+  // 0: OpenMP's default, which choose_threads set, with the libraries' per-size caps.
   m.threads = o.threads;
   m.local.energy.quadrature_degree = o.quadrature;
   m = m.resolved(D);  // the caps, for the progress estimate
   m.check();
   make_directory(o.output);
+  const std::vector<std::string> earlier = previous_files(o.output);
   const auto start = std::chrono::steady_clock::now();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
 
@@ -150,16 +199,18 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   nlohmann::ordered_json report;
   MeshResult<D> r;
   if (o.method == "opd") {
-    r = o.sites.empty()
-            ? optimal_power_diagram<D>(domain, *f, rho.get(), m, report_progress)
-            : optimal_power_diagram<D>(domain, *f, rho.get(), m,
-                                       WeightedSites<D>(Points<D>(given.positions), given.weights), report_progress);
+    r = o.sites.empty() ? optimal_power_diagram<D>(domain, *f, rho.get(), m, report_progress)
+                        : optimal_power_diagram<D>(domain, *f, rho.get(), m, start_sites_value, report_progress);
     progress.finish();
   } else {
-    run_baseline<D>(o, domain, *f, r, report, seconds());
+    run_baseline<D>(o, domain, *f, r, report);
   }
   // Everything reported is a fresh evaluation of the written sites.
+  if (r.sites.size() == 0) throw std::runtime_error("interrupted before the first sites existed: nothing written");
   const MeshAnalysis<D> mesh = analyze_mesh<D>(r.sites.positions, r.sites.weights, domain, *f, rho.get(), o.quadrature, o.threads);
+  std::vector<std::string> warnings;
+  if (const std::string w = quadrature_warning(mesh.energy.energy, mesh.energy_error, o.quadrature); !w.empty())
+    warnings.push_back(w);
   if (!r.stages.empty() && o.method != "opd") r.stages.back().energy = mesh.objective_energy;
 
   write_sites<D>(o.output + "/sites.csv", r.sites.positions, r.sites.weights);
@@ -167,15 +218,22 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   caption.precision(4);
   caption << (o.preset.empty() ? "" : o.preset + ": ") << "f = " << readable(o.f)
           << (o.rho.empty() ? "" : ", rho = " + readable(o.rho))
-          << ", " << o.n << " sites, " << o.method << ", E = " << mesh.energy.energy;
+          << ", " << r.sites.size() << " sites, " << o.method << ", E = " << mesh.energy.energy;
   std::vector<std::string> files = {"sites.csv"};
   for (const std::string& name :
        write_mesh_files<D>(o.output, mesh, r.sites.positions, domain, MeshFilesOptions{caption.str(), o.svg_sites}))
     files.push_back(name);
   files.push_back("report.json");
+  // What an earlier run here wrote and this one does not: gone, so that the
+  // directory holds one run (never a file opd does not own).
+  std::set<std::string> stale(owned_files().begin(), owned_files().end());
+  stale.insert(earlier.begin(), earlier.end());
+  for (const std::string& name : files) stale.erase(name);
+  for (const std::string& name : stale) std::remove((o.output + "/" + name).c_str());
 
   report["dim"] = D;
   report["n_sites"] = r.sites.size();  // fewer than n if cancelled early
+  report["n_requested"] = n_requested;
   report["n_empty"] = mesh.energy.n_empty;
   report["energy"] = mesh.energy.energy;  // reference rule; stages: the working rule's
   report["energy_quadrature_error"] = mesh.energy_error;
@@ -191,18 +249,25 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   if (o.method == "opd") {
     report["init"] = r.from_start ? "sites" : init_name(r.init_used);
     if (r.from_start) report["start"] = o.sites;
+    if (r.from_start && given.positions.cols() != n_requested)
+      report["start_resized"] = std::to_string(given.positions.cols()) + " -> " + std::to_string(n_requested);
+    if (!o.resume.empty()) report["resumed_from"] = o.resume;
     report["frame_stretch"] = r.frame_stretch;
   }
   report["quadrature"] = o.quadrature;
   report["reference_quadrature"] = mesh.reference_degree;
   report["cancelled"] = r.cancelled;
+  if (r.cancelled)
+    report["cancelled_at"] = std::to_string(r.sites.size()) + " of " + std::to_string(n_requested) + " requested sites";
   nlohmann::ordered_json stages = nlohmann::json::array();
   for (const MeshStage& s : r.stages)
     stages.push_back({{"name", s.name}, {"seconds", s.seconds}, {"energy", s.energy},
                       {"accepted", s.accepted}, {"rejected", s.rejected}, {"cut", s.cut}, {"evaluations", s.evaluations}});
   report["stages"] = stages;
   report["total_seconds"] = seconds();
-  report["threads"] = o.threads;
+  report["threads"] = threads;
+  report["options"] = o.given;
+  report["warnings"] = warnings;
   report["version"] = OPD_VERSION;
   nlohmann::ordered_json metrics = mesh.json();
   for (const char* key : {"energy", "energy_quadrature_error", "reference_quadrature", "objective_energy", "n_cells",
@@ -214,10 +279,14 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   json.stream() << report.dump(2) << '\n';
   json.commit();
 
+  for (const std::string& w : warnings) std::cerr << "opd mesh: warning: " << w << '\n';
   if (!o.quiet) {
     std::cerr << "opd mesh: E = " << mesh.energy.energy << " (degree " << mesh.reference_degree << "; the optimizer's degree "
               << o.quadrature << ": " << mesh.objective_energy << "), " << mesh.energy.n_empty << " empty cells, "
-              << seconds() << " s" << (r.cancelled ? " (cancelled: the best result so far)" : "") << '\n';
+              << seconds() << " s, " << threads << (threads == 1 ? " thread" : " threads") << '\n';
+    if (r.cancelled)
+      std::cerr << "opd mesh: cancelled: the best result so far, " << r.sites.size() << " of " << n_requested
+                << " requested sites; continue with: opd mesh --resume " << o.output << " -o DIR\n";
     std::cout << "wrote " << o.output << "/: " << (D == 2 ? "mesh.svg (cells by error), fitted.svg (the fit)"
                                                        : "cutaway.svg, exterior.svg (cells by error)")
               << ", histograms.svg, cells.vtu / cells.obj / cells.off (the cells), sites.csv, report.json\n";
@@ -227,71 +296,152 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   return r.cancelled && signal ? 128 + signal : 0;
 }
 
+
+// Reads DIR/report.json of an earlier `opd mesh`. Throws naming the file.
+nlohmann::json read_report(const std::string& dir) {
+  const std::string path = dir + "/report.json";
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read \"" + path + "\": " + std::strerror(errno));
+  const nlohmann::json report = nlohmann::json::parse(in, nullptr, false);
+  if (report.is_discarded() || !report.is_object())
+    throw std::runtime_error("\"" + path + "\" is not a JSON object (a report.json of opd mesh)");
+  for (const char* key : {"f", "rho", "domain"})
+    if (!report.contains(key) || !report[key].is_string())
+      throw std::runtime_error("\"" + path + "\" has no \"" + key + "\": not a report.json of opd mesh");
+  return report;
+}
+
+// The directory part of a path ("." for a bare name).
+std::string directory_of(const std::string& path) {
+  const std::size_t slash = path.rfind('/');
+  return slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+}
+
+bool exists(const std::string& path) {
+  struct stat st {};
+  return stat(path.c_str(), &st) == 0;
+}
+
 }  // namespace
 
 Action add_mesh_command(CLI::App& app) {
   auto o = std::make_shared<MeshCommandOptions>();
   CLI::App* cmd = app.add_subcommand("mesh", "Optimal power diagram of n sites for a target function f");
+  cmd->footer("Files written to DIR: sites.csv, report.json, cells.vtu/.obj/.off, and pictures (mesh.svg, fitted.svg "
+              "in 2D; cutaway.svg, exterior.svg in 3D; histograms.svg). Built-in functions: opd fields. "
+              "Presets: opd presets.");
   std::vector<std::string> preset_names;
   for (const Preset& p : presets()) preset_names.push_back(p.name);
-  cmd->add_option("--preset", o->preset, "One of the paper's figures (see `opd presets`); other options override it")
+  const std::string problem = "Problem", sites = "Sites", schedule = "Schedule", output = "Output",
+                    performance = "Performance";
+  auto option = [&](const std::string& group, const std::string& names, auto& value, const std::string& text,
+                    const std::string& metavar) {
+    return cmd->add_option(names, value, text)->group(group)->option_text(metavar);
+  };
+  // Problem
+  option(problem, "--preset", o->preset, "one of the paper's figures (list: opd presets); other options override it", "NAME")
       ->check(CLI::IsMember(preset_names));
-  cmd->add_option("--f", o->f, "Target function: formula in x, y, z or a built-in name")->capture_default_str();
-  cmd->add_option("--rho", o->rho, "Density (formula or built-in); default 1");
-  cmd->add_option("--domain", o->domain, kDomainHelp)->capture_default_str();
-  CLI::Option* n_option = cmd->add_option("-n", o->n, "Number of sites")->check(at_least(1))->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
-  cmd->add_option("--method", o->method, "opd | ovt | cvt")->check(CLI::IsMember({"opd", "ovt", "cvt"}))->capture_default_str();
-  CLI::Option* init_option = cmd->add_option("--init", o->init, "paper | metric | random")->check(CLI::IsMember({"paper", "metric", "random"}))->capture_default_str();
-  cmd->add_option("--sites", o->sites,
-                  "Start from these sites (CSV x,y[,w] or x,y,z[,w], e.g. a previous sites.csv) instead of an initialization; n is their count")
-      ->excludes(n_option)
+  option(problem, "--f", o->f, "target function: a formula in x, y (and z in 3D) or a built-in (opd fields); default aniso100", "EXPR");
+  option(problem, "--rho", o->rho, "density, a formula or a built-in; default 1", "EXPR");
+  option(problem, "--domain", o->domain, std::string("domain; default box:-1,1,-1,1. ") + kDomainHelp, "SPEC");
+  option(problem, "--method", o->method, "opd (default), or the baselines ovt | cvt", "NAME")
+      ->check(CLI::IsMember({"opd", "ovt", "cvt"}));
+  option(problem, "--quadrature", o->quadrature, "quadrature degree of the optimizer's energy; default 4", "DEG")->check(at_least(1));
+  // Sites
+  CLI::Option* n_option = option(sites, "-n", o->n, "number of sites (1e6 reads); default 1000; with --sites or --resume the start grows or shrinks to n", "N")
+      ->check(count_check());
+  option(sites, "--seed", o->seed, "random seed; default 1", "S");
+  CLI::Option* init_option = option(sites, "--init", o->init, "initialization: paper (default, batches with insertion) | metric | random", "NAME")
+      ->check(CLI::IsMember({"paper", "metric", "random"}));
+  CLI::Option* sites_option = option(sites, "--sites", o->sites,
+         "start from these sites (CSV x,y[,w] or x,y,z[,w], e.g. a sites.csv); needs --f unless a report.json lies beside it", "FILE")
       ->excludes(init_option);
-  cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(at_least(0));
-  cmd->add_option("--quadrature", o->quadrature, "Quadrature degree")->check(at_least(1))->capture_default_str();
-  cmd->add_option("--batches", o->mesher.batches, "Initialization batches m")->check(at_least(1))->capture_default_str();
-  cmd->add_option("--split", o->split, "Site insertion axis: long | short (the paper's) | metric (the long axis in f's metric)")
-      ->check(CLI::IsMember({"metric", "long", "short"}))->capture_default_str();
-  cmd->add_option("--lambda", o->mesher.lambda, "Local perturbation factor")->check(at_least(0))->capture_default_str();
-  cmd->add_option("--beta", o->mesher.beta, "Weight perturbation factor")->check(at_least(0))->capture_default_str();
-  cmd->add_option("--position-iterations", o->mesher.mcm.position_iterations, "MCM cap, positions (default: 10 in 2D, 0 in 3D)")->check(at_least(0));
-  cmd->add_option("--weight-iterations", o->mesher.mcm.weight_iterations, "MCM cap, positions+weights (default: 10 in 2D, the paper's 5 in 3D)")->check(at_least(0));
-  cmd->add_option("--mcm-trials", o->mesher.mcm.trials, "Perturbations each MCM iteration searches side by side (1: the paper's chain)")
-      ->check(at_least(1))->capture_default_str();
-  cmd->add_flag("--cut-losers,!--no-cut-losers", o->mesher.mcm.cut_losers,
-                "Stop an MCM trial at another's end if it is higher there (default)");
-  cmd->add_option("--mcm-rejection-shrink", o->mesher.mcm.rejection_shrink,
-                  "After a rejected MCM iteration the next perturbation is this much smaller (1: the paper's)")
-      ->check(positive_fraction())->capture_default_str();
-  cmd->add_option("--max-rejections", o->mesher.mcm.max_rejections, "MCM stops after this many rejected perturbations in a row")->check(at_least(1))->capture_default_str();
-  cmd->add_option("--lbfgs-iterations", o->mesher.local.max_iterations, "L-BFGS iterations per local search")->check(at_least(1))->capture_default_str();
-  cmd->add_option("--solver", o->solver, "Local search: projected (L-BFGS projected onto the box) | lbfgsb (LBFGSpp's L-BFGS-B) | auto (projected in 2D, lbfgsb in 3D)")
-      ->check(CLI::IsMember({"auto", "projected", "lbfgsb"}))->capture_default_str();
-  cmd->add_option("--lbfgs-max-move", o->mesher.local.max_move,
-                  "Projected L-BFGS: no step moves a site by more than this many mean site spacings")
-      ->check(positive())->capture_default_str();
-  cmd->add_option("--lbfgs-history", o->mesher.local.history, "L-BFGS memory (correction pairs)")->check(at_least(1))->capture_default_str();
-  cmd->add_option("--batch-lbfgs-iterations", o->mesher.batch_lbfgs_iterations,
-                  "L-BFGS iterations after intermediate batches (0: as --lbfgs-iterations)")->check(at_least(0))->capture_default_str();
-  cmd->add_option("--mcm-relative-decrease", o->mesher.mcm.relative_decrease,
-                  "MCM trials stop when E fell by less than this fraction over the last --mcm-decrease-window L-BFGS iterations (0: converge)")
-      ->check(at_least(0))->capture_default_str();
-  cmd->add_option("--mcm-remaining-decrease", o->mesher.mcm.remaining_fraction,
-                  "MCM trials also stop when the decrease still to come, extrapolated from the last two windows, is below this fraction of E (0: off; default: 3e-4 in 2D, 1e-3 in 3D)")
-      ->check(at_least(0));
-  cmd->add_option("--mcm-decrease-window", o->mesher.mcm.decrease_window, "L-BFGS iterations the MCM trials' decrease is measured over")
-      ->check(at_least(1))->capture_default_str();
-  cmd->add_flag("--polish,!--no-polish", o->mesher.polish, "Converge the result after the MCM stages (default)");
-  cmd->add_option("--mcm-lbfgs-iterations", o->mesher.mcm.lbfgs_iterations,
-                  "L-BFGS iterations after MCM perturbations (0: as --lbfgs-iterations)")->check(at_least(0))->capture_default_str();
-  cmd->add_flag("--frame,!--no-frame", o->mesher.metric_frame,
-                "Optimize in the mean metric frame of f (default) or in the domain's coordinates");
-  cmd->add_option("-o,--output", o->output, "Output directory (default opd-out, or opd-PRESET)");
-  cmd->add_flag("--svg-sites", o->svg_sites, "Draw the sites in mesh.svg");
-  cmd->add_flag("--quiet", o->quiet, "No progress on stderr, no summary");
+  option(sites, "--resume", o->resume,
+         "continue the run in DIR: its f, rho, domain, options and sites (DIR/report.json, DIR/sites.csv); given options win", "DIR")
+      ->excludes(init_option);
+  option(sites, "--batches", o->mesher.batches, "initialization batches (the paper's m); default 20", "M")->check(at_least(1));
+  option(sites, "--split", o->split, "axis a new site splits its cell across: long (default) | short (the paper's) | metric", "AXIS")
+      ->check(CLI::IsMember({"metric", "long", "short"}));
+  // Schedule
+  option(schedule, "--position-iterations", o->mesher.mcm.position_iterations, "Monte-Carlo iterations moving positions; default 10 in 2D, 0 in 3D", "N")->check(at_least(0));
+  option(schedule, "--weight-iterations", o->mesher.mcm.weight_iterations, "Monte-Carlo iterations moving positions and weights; default 10 in 2D, 5 in 3D", "N")->check(at_least(0));
+  option(schedule, "--mcm-trials", o->mesher.mcm.trials, "perturbations tried side by side per iteration; default 2 (the paper's: 1)", "N")->check(at_least(1));
+  option(schedule, "--max-rejections", o->mesher.mcm.max_rejections, "a Monte-Carlo stage stops after this many rejections in a row; default 3", "N")->check(at_least(1));
+  option(schedule, "--mcm-rejection-shrink", o->mesher.mcm.rejection_shrink, "after a rejection the next perturbation is this much smaller; default 0.5 (the paper's: 1)", "X")
+      ->check(positive_fraction());
+  cmd->add_flag("--cut-losers,!--no-cut-losers", o->mesher.mcm.cut_losers, "stop a trial once another stopped lower (default on)")->group(schedule);
+  option(schedule, "--lambda", o->mesher.lambda, "position perturbation, times the cell's short axis; default 0.2", "X")->check(at_least(0));
+  option(schedule, "--beta", o->mesher.beta, "weight perturbation, times the short axis squared; default 0.1", "X")->check(at_least(0));
+  option(schedule, "--lbfgs-iterations", o->mesher.local.max_iterations, "L-BFGS iterations of a full local search; default 150", "N")->check(at_least(1));
+  option(schedule, "--batch-lbfgs-iterations", o->mesher.batch_lbfgs_iterations, "L-BFGS iterations after an intermediate batch; default 30 (0: as --lbfgs-iterations)", "N")->check(at_least(0));
+  option(schedule, "--mcm-lbfgs-iterations", o->mesher.mcm.lbfgs_iterations, "L-BFGS iterations of a Monte-Carlo trial; default as --lbfgs-iterations", "N")->check(at_least(0));
+  option(schedule, "--mcm-relative-decrease", o->mesher.mcm.relative_decrease, "a trial stops when E fell by less than this fraction over the window; default 3e-4 (0: converge)", "X")->check(at_least(0));
+  option(schedule, "--mcm-remaining-decrease", o->mesher.mcm.remaining_fraction, "a trial also stops when the decrease still to come is below this fraction; default 3e-4 in 2D, 1e-3 in 3D (0: off)", "X")->check(at_least(0));
+  option(schedule, "--mcm-decrease-window", o->mesher.mcm.decrease_window, "L-BFGS iterations the trials' decrease is measured over; default 10", "N")->check(at_least(1));
+  option(schedule, "--solver", o->solver, "local search: auto (default: projected in 2D, lbfgsb in 3D) | projected | lbfgsb", "NAME")
+      ->check(CLI::IsMember({"auto", "projected", "lbfgsb"}));
+  option(schedule, "--lbfgs-max-move", o->mesher.local.max_move, "projected L-BFGS: a step moves a site at most this many mean spacings; default 1", "X")->check(positive());
+  option(schedule, "--lbfgs-history", o->mesher.local.history, "L-BFGS memory (correction pairs); default 10", "N")->check(at_least(1));
+  cmd->add_flag("--polish,!--no-polish", o->mesher.polish, "converge the result after the Monte-Carlo stages (default on)")->group(schedule);
+  cmd->add_flag("--frame,!--no-frame", o->mesher.metric_frame, "optimize in f's mean metric frame (default on) or in the domain's coordinates")->group(schedule);
+  // Output
+  option(output, "-o,--output", o->output, "output directory; default opd-out, or opd-PRESET with --preset", "DIR");
+  cmd->add_flag("--svg-sites", o->svg_sites, "draw the sites in mesh.svg")->group(output);
+  cmd->add_flag("--quiet", o->quiet, "no progress on stderr, no summary")->group(output);
+  // Performance
+  option(performance, "--threads", o->threads, "threads; default: the cores idle at the start (the result does not depend on it)", "T")->check(at_least(0));
+  (void)sites_option;
+  (void)n_option;
   return [cmd, o]() -> int {
     if (!*cmd) return 0;
-    if (!o->preset.empty()) {
+    // The options given, by their long name (or -n): what report.json records and --resume replays.
+    for (const CLI::Option* opt : cmd->get_options()) {
+      if (opt->count() == 0) continue;
+      std::string name = opt->get_name();
+      if (name == "--help" || name == "--resume" || name == "--output" || name == "--quiet" || name == "--sites") continue;
+      o->given[name] = opt->results();
+    }
+    o->n_given = cmd->count("-n") > 0;
+    nlohmann::json report;
+    std::string report_dir = o->resume;
+    if (o->resume.empty() && !o->sites.empty() && !cmd->count("--f")) {
+      report_dir = directory_of(o->sites);
+      if (!exists(report_dir + "/report.json"))
+        throw std::runtime_error("--sites " + o->sites + " without --f: say what the sites were optimized for (--f, "
+                                 "--rho, --domain), or continue a run with --resume DIR (no report.json beside the file)");
+    }
+    if (!report_dir.empty()) {
+      report = read_report(report_dir);
+      if (o->sites.empty()) o->sites = report_dir + "/sites.csv";
+      if (!cmd->count("--f")) o->f = report["f"].get<std::string>();
+      if (!cmd->count("--rho")) o->rho = report["rho"].get<std::string>() == "1" ? "" : report["rho"].get<std::string>();
+      if (!cmd->count("--domain")) o->domain = report["domain"].get<std::string>();
+      if (!o->n_given && report.contains("n_requested") && report["n_requested"].is_number_integer() && !o->resume.empty()) {
+        o->n = report["n_requested"].get<int>();
+        o->n_given = true;
+      }
+      if (report.contains("method") && report["method"] != "opd")
+        throw std::runtime_error(report_dir + "/report.json is of --method " + report["method"].get<std::string>() +
+                                 ": only opd runs continue");
+      // The earlier run's options, unless given again.
+      if (report.contains("options") && report["options"].is_object())
+        for (const auto& [name, values] : report["options"].items()) {
+          if (name == "-n" || name == "--f" || name == "--rho" || name == "--domain" || name == "--preset" ||
+              name == "--init" || name == "--method" || !values.is_array())
+            continue;
+          CLI::Option* opt = nullptr;
+          try {
+            opt = cmd->get_option(name);
+          } catch (const CLI::OptionNotFound&) {
+            continue;  // an option of another version
+          }
+          if (opt->count() > 0) continue;
+          for (const auto& v : values)
+            if (v.is_string()) opt->add_result(v.get<std::string>());
+          opt->run_callback();
+          o->given[name] = values;
+        }
+    } else if (!o->preset.empty()) {
       const Preset& p = find_preset(o->preset);
       // A preset fills in what the command line left out.
       if (!cmd->count("--f")) o->f = p.f;
@@ -301,7 +451,7 @@ Action add_mesh_command(CLI::App& app) {
       if (!cmd->count("--output")) o->output = "opd-" + p.name;
     }
     if (!o->sites.empty() && o->method != "opd")
-      throw std::runtime_error("--sites starts the opd method only, not --method " + o->method);
+      throw std::runtime_error("--sites and --resume start the opd method only, not --method " + o->method);
     int status = 0;
     with_domain(o->domain, [&](const auto& domain) {
       status = run_mesh<std::decay_t<decltype(domain)>::dimension>(*o, domain);

@@ -51,10 +51,10 @@ Action add_metrics_command(CLI::App& app) {
   auto o = std::make_shared<MetricsCommandOptions>();
   CLI::App* cmd = app.add_subcommand("metrics", "Quality measures and histograms of given weighted sites (JSON)");
   add_sites_input_options(cmd, o->input, true);
-  cmd->add_option("--quadrature", o->quadrature, "Quadrature degree of the cell rule")->check(at_least(1));
-  cmd->add_option("--bins", o->bins, "Histogram bins")->check(at_least(1))->capture_default_str();
-  cmd->add_option("-o,--output", o->output, "Write the JSON to this file (default: standard output)");
-  cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->check(at_least(0));
+  cmd->add_option("--quadrature", o->quadrature, "quadrature degree of the cell rule; default 4")->option_text("DEG")->check(at_least(1));
+  cmd->add_option("--bins", o->bins, "histogram bins; default 20")->check(at_least(1))->option_text("B");
+  cmd->add_option("-o,--output", o->output, "write the JSON to this file; default standard output")->option_text("FILE");
+  cmd->add_option("--threads", o->threads, "threads; default: all cores")->option_text("T")->check(at_least(0));
   return [cmd, o]() -> int {
     if (!*cmd) return 0;
     with_sites_on_domain(o->input, [&](const SitesFile& sites, const auto& domain) {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <ostream>
+#include <sstream>
+#include <string>
 
 #include "atomic_file.h"
 #include "colormap.h"
@@ -58,6 +60,23 @@ void frame_end(std::ostream& s, const Frame& frame, const ColourScale& scale, co
   svg_end(s);
 }
 
+// Cell edges for `cells` non-empty cells in the frame: at 900 px, 10,000
+// cells (6.4 px apart in the 640 px frame) with 0.35 px dark edges and
+// antialiasing were a moire. Edges thin in proportion below a mean spacing
+// of 16 px and vanish below 8 px (about 6,400 cells in a square), where each cell is stroked in its own fill colour instead (no
+// seams between cells). Returns the group's stroke attributes; `own_colour`
+// says whether each polygon must set stroke to its fill.
+std::string edge_stroke(const Frame& frame, int cells, double width, bool& own_colour) {
+  const double spacing = std::sqrt(frame.width * frame.height / std::max(1, cells));
+  own_colour = spacing < 8;
+  if (own_colour) return "stroke-width=\"0.5\"";
+  std::ostringstream text;
+  text << "stroke=\"#1a1a1a\" stroke-width=\"" << (spacing < 16 ? width * spacing / 16 : width) << "\"";
+  return text.str();
+}
+
+int non_empty(const PowerDiagram<2>& diagram) { return diagram.size() - diagram.n_empty(); }
+
 }  // namespace
 
 void write_error_svg(const std::string& path, const PowerDiagram<2>& diagram, const Points<2>& sites,
@@ -78,12 +97,14 @@ void write_error_svg(const std::string& path, const PowerDiagram<2>& diagram, co
   AtomicFile file(path);
   std::ostream& s = file.stream();
   svg_begin(s, frame.svg_width(), frame.svg_height());
-  s << "<g stroke=\"#1a1a1a\" stroke-width=\"0.35\" stroke-linejoin=\"round\">\n";
+  bool own_colour = false;
+  s << "<g " << edge_stroke(frame, non_empty(diagram), 0.35, own_colour) << " stroke-linejoin=\"round\">\n";
   for (int i = 0; i < diagram.size(); ++i) {
     const CellView<2> c = diagram.cell(i);
     if (c.empty) continue;
     polygon_points(s, frame, c);
-    s << " fill=\"" << hex(viridis(scale(cell_error[i]))) << "\"/>\n";
+    const std::string colour = hex(viridis(scale(cell_error[i])));
+    s << " fill=\"" << colour << "\"" << (own_colour ? " stroke=\"" + colour + "\"" : "") << "/>\n";
   }
   s << "</g>\n";
   if (picture.sites) {
@@ -117,7 +138,8 @@ void write_fitted_svg(const std::string& path, const PowerDiagram<2>& diagram, c
   AtomicFile file(path);
   std::ostream& s = file.stream();
   svg_begin(s, frame.svg_width(), frame.svg_height());
-  s << "<g stroke=\"#1a1a1a\" stroke-width=\"0.25\" stroke-linejoin=\"round\">\n";
+  bool own_colour = false;
+  s << "<g " << edge_stroke(frame, non_empty(diagram), 0.25, own_colour) << " stroke-linejoin=\"round\">\n";
   for (int i = 0; i < diagram.size(); ++i) {
     const CellView<2> c = diagram.cell(i);
     if (c.empty) continue;
@@ -137,7 +159,8 @@ void write_fitted_svg(const std::string& path, const PowerDiagram<2>& diagram, c
     const double ua = scale(fa), ub = scale(fb);
     if (slope * (t1 - t0) < 1e-6 * (scale.hi - scale.lo)) {  // flat on this cell: one colour
       polygon_points(s, frame, c);
-      s << " fill=\"" << hex(viridis(0.5 * (ua + ub))) << "\"/>\n";
+      const std::string colour = hex(viridis(0.5 * (ua + ub)));
+      s << " fill=\"" << colour << "\"" << (own_colour ? " stroke=\"" + colour + "\"" : "") << "/>\n";
       continue;
     }
     // Stops where the colour map has its control points between ua and ub.
@@ -152,7 +175,9 @@ void write_fitted_svg(const std::string& path, const PowerDiagram<2>& diagram, c
     }
     s << "<stop offset=\"1\" stop-color=\"" << hex(viridis(ub)) << "\"/></linearGradient>";
     polygon_points(s, frame, c);
-    s << " fill=\"url(#g" << i << ")\"/>\n";
+    s << " fill=\"url(#g" << i << ")\"";
+    if (own_colour) s << " stroke=\"url(#g" << i << ")\"";
+    s << "/>\n";
   }
   s << "</g>\n";
   frame_end(s, frame, scale, "fitted P_i*(x)", caption);

@@ -63,7 +63,8 @@ class Mesher {
   Mesher(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho, const MesherOptions& o,
          const Start<D>* start, const MeshProgressCallback& progress)
       : domain_(domain), f_(f), rho_(rho), o_(o.resolved(D)), threads_(o.threads), random_(o.seed),
-        start_(clock::now()), given_(start), progress_(progress) {}
+        start_(clock::now()), given_(start), progress_(progress), caller_(std::this_thread::get_id()),
+        last_poll_(start_) {}
 
   MeshResult<D> run() {
     MeshResult<D> out;
@@ -128,7 +129,29 @@ class Mesher {
   void report(int iteration) {
     if (!progress_) return;
     MeshProgress p{current_stage_, iteration, energy_value_, elapsed(), int(state_.sites.cols())};
-    if (!progress_(p)) throw Cancelled();
+    last_poll_ = clock::now();
+    last_iteration_ = iteration;
+    if (!progress_(p)) {
+      cancel_.store(true);
+      throw Cancelled();
+    }
+  }
+
+  // Inside a local search, before each evaluation (any thread): false once
+  // the run is cancelled. On the calling thread, at most every kPollSeconds,
+  // it asks the progress callback (the last report's stage and iteration), so
+  // a cancel takes effect within one energy evaluation, not one search.
+  static constexpr double kPollSeconds = 0.05;
+  bool keep_going() const {
+    if (cancel_.load(std::memory_order_relaxed)) return false;
+    if (!progress_ || std::this_thread::get_id() != caller_) return true;
+    const clock::time_point now = clock::now();
+    if (std::chrono::duration<double>(now - last_poll_).count() < kPollSeconds) return true;
+    last_poll_ = now;
+    MeshProgress p{current_stage_, last_iteration_, energy_value_, elapsed(), int(state_.sites.cols())};
+    if (progress_(p)) return true;
+    cancel_.store(true);
+    return false;
   }
 
   // Diagram, per-cell errors and shapes of the state's sites and weights.
@@ -174,8 +197,13 @@ class Mesher {
     local.optimize_weights = with_weights;
     local.energy.threads = threads;
     if (iterations > 0) local.max_iterations = iterations;
+    local.proceed = [this, inner = std::move(local.proceed)](int k, double best) {
+      return keep_going() && (!inner || inner(k, best));
+    };
     const LocalSearchResult r = local_search<D>(s.sites, s.weights, domain_, f_, rho_, local);
     s.evaluations += r.evaluations;
+    // The search stopped at its best point so far: a valid state to return.
+    if (cancel_.load()) throw Cancelled();
     return r;
   }
 
@@ -626,6 +654,11 @@ class Mesher {
   std::vector<State<D>> trials_;   // MCM trials of one round
   long trial_evaluations_ = 0;
   double energy_value_ = 0;
+  // Cancellation (keep_going): set once the callback said no, read by every thread.
+  std::thread::id caller_;
+  mutable std::atomic<bool> cancel_{false};
+  mutable clock::time_point last_poll_;  // touched on the calling thread only
+  int last_iteration_ = 0;
 };
 
 

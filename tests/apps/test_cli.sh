@@ -105,7 +105,7 @@ awk "BEGIN { exit !($again <= $objective * (1 + 1e-9)) }" && pass || fail "--sit
 grep -q '"f_evaluation": "built-in"' "$work/mesh/report.json" && pass || fail "f_evaluation of a built-in"
 expect 0 "" -- "$opd" mesh -n 20 --f "x^2+y^2" --rho "x>0?2:1" --position-iterations 1 --weight-iterations 0 --quiet -o "$work/formulas"
 grep -q '"f_evaluation": "program"' "$work/formulas/report.json" && grep -q '"rho_evaluation": "muparser"' "$work/formulas/report.json" && pass || fail "f_evaluation / rho_evaluation of formulas"
-expect 2 "excludes" -- "$opd" mesh --sites "$work/mesh/sites.csv" -n 10 -o "$work/bad"
+expect 2 "excludes" -- "$opd" mesh --sites "$work/mesh/sites.csv" --init random -o "$work/bad"
 expect 1 "sites.csv: start site 1 of 40 (.*) lies outside the domain's bounding box" -- "$opd" mesh --sites "$work/mesh/sites.csv" --domain box:5,6,5,6 --quiet -o "$work/bad"
 expect 1 "opd method only" -- "$opd" mesh --sites "$work/mesh/sites.csv" --method cvt --quiet -o "$work/bad"
 expect 0 "" -- "$opd" mesh -n 30 --method cvt --quiet -o "$work/cvt"

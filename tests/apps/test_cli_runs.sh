@@ -1,0 +1,197 @@
+#!/usr/bin/env bash
+# The command line as a person meets it (issue 32): meaningless runs refused or
+# warned about, runs continued (--resume, -n with a start), Ctrl-C at several
+# points of a run, and what report.json and the output directory say.
+# Usage: test_cli_runs.sh PATH/TO/opd
+set -u
+opd="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
+here=$(cd "$(dirname "$0")" && pwd)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0 passes=0
+pass() { passes=$((passes + 1)); }
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+python=python3
+[ -x /usr/bin/python3 ] && python=/usr/bin/python3
+
+# expect CODE PATTERN -- command...: exit code and a pattern in stderr.
+expect() {
+  local code="$1" pattern="$2"; shift 3
+  "$@" > "$work/out" 2> "$work/err"
+  local got=$?
+  if [ "$got" != "$code" ]; then fail "$* exited $got, expected $code: $(head -3 "$work/err")"; return; fi
+  if [ -n "$pattern" ] && ! grep -q -- "$pattern" "$work/err"; then
+    fail "$*: stderr lacks '$pattern': $(head -3 "$work/err")"; return
+  fi
+  pass
+}
+# json FILE EXPR: prints the Python expression EXPR of the parsed file r.
+json() { "$python" -c "import json, sys; r = json.load(open(sys.argv[1])); print($2)" "$1"; }
+rows() { echo $(($(wc -l < "$1") - 1)); }
+quick="--position-iterations 1 --weight-iterations 1 --threads 1 --quiet"
+
+# --- 2. Meaningless runs: an error, or a warning that names the cause.
+expect 1 'rho "0" is 0 at all of 1000 sample points' -- "$opd" mesh -n 20 --rho 0 $quick -o "$work/bad"
+[ ! -e "$work/bad/report.json" ] && pass || fail "--rho 0 wrote a report"
+expect 1 'names z, but the domain is 2D' -- "$opd" mesh -n 20 --f "z^2" $quick -o "$work/bad"
+expect 1 'names z' -- "$opd" mesh -n 20 --f "x^2" --rho "1+z" $quick -o "$work/bad"
+# z inside a longer name is not z; the same formula in 3D is fine.
+expect 0 "" -- "$opd" mesh -n 20 --f "x^2+y^2" --rho "1+0*x" $quick -o "$work/ok2"
+expect 0 "" -- "$opd" mesh -n 12 --f "z^2+x^2" --domain box:0,1,0,1,0,1 --position-iterations 0 --weight-iterations 0 --threads 1 --quiet -o "$work/z3"
+printf 'x,y\n0.3,0.6\n0.7,0.2\n' > "$work/two.csv"
+expect 1 'names z' -- "$opd" energy --sites "$work/two.csv" --f "z" --domain box:0,1,0,1
+# 1/x on [-1,1]^2: the integrand is not smooth across x = 0, the error estimate is most of E.
+expect 0 "warning: .*quadrature error estimate.*--quadrature" -- "$opd" mesh -n 50 --f 1/x $quick -o "$work/inv"
+[ "$(json "$work/inv/report.json" 'len(r["warnings"])')" = 1 ] && pass || fail "1/x: report.json warnings"
+[ "$(json "$work/inv/report.json" 'r["energy_quadrature_error"] > 0.01 * r["energy"]')" = True ] && pass || fail "1/x: the warning's premise"
+# A smooth f: no warning.
+expect 0 "" -- "$opd" mesh -n 20 --f x4y4 $quick -o "$work/smooth"
+grep -q warning "$work/err" && fail "x4y4 warned: $(cat "$work/err")" || pass
+[ "$(json "$work/smooth/report.json" 'len(r["warnings"])')" = 0 ] && pass || fail "x4y4: report.json warnings"
+# opd cells: a site outside the domain is refused as opd mesh --sites refuses it.
+printf 'x,y\n0.5,0.5\n1.5,0.5\n' > "$work/outside.csv"
+expect 1 "outside.csv: site 2 of 2 (1.5, 0.5) lies outside the domain's bounding box" -- "$opd" cells --sites "$work/outside.csv" --domain box:0,1,0,1
+expect 1 "outside.csv: start site 2 of 2 (1.5, 0.5) lies outside the domain's bounding box" -- "$opd" mesh --sites "$work/outside.csv" --f x2y2 --domain box:0,1,0,1 $quick -o "$work/bad"
+# opd cells -o c.vtu: refused (it writes CSV), and no such file.
+expect 1 "opd cells writes CSV" -- "$opd" cells --sites "$work/two.csv" --domain box:0,1,0,1 -o "$work/c.vtu"
+[ ! -e "$work/c.vtu" ] && pass || fail "cells -o c.vtu wrote a file"
+expect 0 "" -- "$opd" cells --sites "$work/two.csv" --domain box:0,1,0,1 -o "$work/c.csv"
+[ "$(head -1 "$work/c.csv")" = "site,empty,measure,cx,cy,neighbors" ] && pass || fail "cells -o c.csv"
+
+# --- 3. Continuing a run.
+expect 0 "" -- "$opd" mesh -n 40 --f x4y4 --domain box:0,2,0,1 --lambda 0.3 $quick -o "$work/a"
+# --resume: the report's f, domain and options, its sites; the objective no higher.
+expect 0 "" -- "$opd" mesh --resume "$work/a" $quick -o "$work/b"
+[ "$(json "$work/b/report.json" 'r["f"], r["domain"], r["n_sites"], r["init"], r["options"]["--lambda"]')" = "x4y4 box:0,2,0,1 40 sites ['0.3']" ] \
+  && pass || fail "--resume settings: $(json "$work/b/report.json" 'r["f"], r["domain"], r["n_sites"], r["options"]')"
+[ "$(json "$work/b/report.json" 'r["resumed_from"]')" = "$work/a" ] && pass || fail "resumed_from"
+objective() { json "$1/report.json" 'r["objective_energy"]'; }
+awk "BEGIN { exit !($(objective "$work/b") <= $(objective "$work/a") * (1 + 1e-9)) }" && pass || fail "--resume raised the objective"
+# Given options win over the report's.
+expect 0 "" -- "$opd" mesh --resume "$work/a" --lambda 0.1 $quick -o "$work/b2"
+[ "$(json "$work/b2/report.json" 'r["options"]["--lambda"]')" = "['0.1']" ] && pass || fail "--resume: a given option wins"
+# Grow and shrink a start to n sites: every site of the file, no empty cell.
+expect 0 "" -- "$opd" mesh --resume "$work/a" -n 70 $quick -o "$work/grow"
+[ "$(rows "$work/grow/sites.csv")" = 70 ] && [ "$(json "$work/grow/report.json" 'r["n_sites"], r["n_empty"], r["start_resized"]')" = "70 0 40 -> 70" ] \
+  && pass || fail "grow to 70: $(json "$work/grow/report.json" 'r["n_sites"], r["n_empty"]')"
+"$python" "$here/check_mesh_files.py" "$work/grow" 2 > "$work/check" 2>&1 && pass || fail "grown mesh files: $(cat "$work/check")"
+expect 0 "" -- "$opd" mesh --sites "$work/a/sites.csv" -n 1e1 --f x4y4 --domain box:0,2,0,1 $quick -o "$work/shrink"
+[ "$(rows "$work/shrink/sites.csv")" = 10 ] && [ "$(json "$work/shrink/report.json" 'r["n_sites"], r["n_empty"]')" = "10 0" ] \
+  && pass || fail "shrink to 10"
+"$python" "$here/check_mesh_files.py" "$work/shrink" 2 > "$work/check" 2>&1 && pass || fail "shrunk mesh files: $(cat "$work/check")"
+# --sites without --f: refused, unless a report.json beside the file says what it was.
+cp "$work/a/sites.csv" "$work/lonely.csv"
+expect 1 "without --f" -- "$opd" mesh --sites "$work/lonely.csv" $quick -o "$work/bad"
+[ ! -e "$work/bad/report.json" ] && pass || fail "--sites without --f wrote a report"
+expect 0 "" -- "$opd" mesh --sites "$work/a/sites.csv" $quick -o "$work/beside"
+[ "$(json "$work/beside/report.json" 'r["f"], r["domain"]')" = "x4y4 box:0,2,0,1" ] && pass || fail "--sites with a report beside"
+expect 1 "cannot read" -- "$opd" mesh --resume "$work/nowhere" $quick -o "$work/bad"
+printf '{"x": 1}' > "$work/notreport.json"; mkdir -p "$work/notreport"; cp "$work/notreport.json" "$work/notreport/report.json"
+expect 1 'has no "f"' -- "$opd" mesh --resume "$work/notreport" $quick -o "$work/bad"
+# -n: any number notation of a whole number; not a fraction.
+expect 2 "not a whole number" -- "$opd" mesh -n 2.5 -o "$work/bad"
+expect 2 "not a whole number" -- "$opd" mesh -n 0 -o "$work/bad"
+
+# --- 4. Ctrl-C at several points: exit 130 within the limit, whole files, the best so far.
+# The limit is generous for a loaded machine (the run itself is ~1 s from a cancel).
+limit=${OPD_CANCEL_LIMIT:-6}
+cancel_at() {  # NAME PATTERN_IN_STDERR EXTRA_DELAY DIM_MEASURE ARGS...
+  local name="$1" pattern="$2" delay="$3" measure="$4"; shift 4
+  "$opd" mesh "$@" -o "$work/$name" > /dev/null 2> "$work/$name.err" &
+  local pid=$!
+  if [ "$pattern" != NONE ]; then
+    for _ in $(seq 2400); do grep -q -- "$pattern" "$work/$name.err" 2>/dev/null && break; sleep 0.05; done
+  fi
+  sleep "$delay"
+  local t0 t1
+  t0=$(date +%s.%N)
+  kill -INT "$pid"
+  wait "$pid"; local got=$?
+  t1=$(date +%s.%N)
+  local took
+  took=$(awk "BEGIN { printf \"%.2f\", $t1 - $t0 }")
+  echo "  SIGINT $name: exit $got after $took s"
+  [ "$got" = 130 ] && pass || fail "SIGINT $name: exit $got: $(tail -2 "$work/$name.err")"
+  awk "BEGIN { exit !($took < $limit) }" && pass || fail "SIGINT $name: $took s to exit (limit $limit s)"
+  if [ -f "$work/$name/report.json" ]; then
+    [ "$(json "$work/$name/report.json" 'r["cancelled"]')" = True ] && pass || fail "SIGINT $name: not cancelled"
+    local n requested
+    n=$(json "$work/$name/report.json" 'r["n_sites"]')
+    requested=$(json "$work/$name/report.json" 'r["n_requested"]')
+    [ "$(json "$work/$name/report.json" 'r["cancelled_at"]')" = "$n of $requested requested sites" ] && pass || fail "SIGINT $name: cancelled_at"
+    [ "$(rows "$work/$name/sites.csv")" = "$n" ] && pass || fail "SIGINT $name: sites.csv rows"
+    "$python" "$here/check_mesh_files.py" "$work/$name" "$measure" > "$work/check" 2>&1 && pass || fail "SIGINT $name files: $(cat "$work/check")"
+    grep -q "$n of $requested requested sites" "$work/$name.err" && pass || fail "SIGINT $name: stderr says how many"
+    ls "$work/$name" | grep -q tmp && fail "SIGINT $name left a temporary file" || pass
+  else
+    # Only before the first batch existed: then nothing is written, and it says so.
+    grep -q "nothing written" "$work/$name.err" && pass || fail "SIGINT $name: no report.json: $(tail -2 "$work/$name.err")"
+  fi
+}
+big="-n 2000 --threads 1"
+cancel_at init NONE 0.8 4 $big                             # inside the initialization's searches
+cancel_at positions "init *done" 0.3 4 $big                # inside a Monte-Carlo trial
+cancel_at weights "positions  *done" 0.2 4 $big            # inside a positions+weights trial
+cancel_at threads2 "init *done" 0.3 4 -n 2000 --threads 2  # the trial race on two threads
+cancel_at cube "init *done" 0.2 8 -n 600 --f fig15 --domain box:-1,1,-1,1,-1,1 --threads 1
+# A cancelled run continues to the n it asked for.
+if [ -f "$work/init/report.json" ]; then
+  expect 0 "" -- "$opd" mesh --resume "$work/init" --batches 2 --position-iterations 0 --weight-iterations 0 --no-polish --threads 1 --quiet -o "$work/continued"
+  [ "$(json "$work/continued/report.json" 'r["n_sites"], r["cancelled"]')" = "2000 False" ] && pass || fail "resume of a cancelled run"
+fi
+
+# --- 6. report.json and the output directory.
+expect 0 "" -- "$opd" mesh -n 30 --position-iterations 1 --weight-iterations 1 --quiet -o "$work/t"
+[ "$(json "$work/t/report.json" 'r["threads"] >= 1')" = True ] && pass || fail "threads: $(json "$work/t/report.json" 'r["threads"]')"
+expect 0 "" -- "$opd" mesh -n 30 --position-iterations 1 --weight-iterations 1 --threads 2 --quiet -o "$work/t2"
+[ "$(json "$work/t2/report.json" 'r["threads"]')" = 2 ] && pass || fail "--threads 2 reported"
+# The Lloyd stage of a baseline: its own time (most of the run) and its diagrams.
+for method in cvt ovt; do
+  expect 0 "" -- "$opd" mesh -n 200 --method $method --f x2y2 --threads 1 --quiet -o "$work/$method"
+  [ "$(json "$work/$method/report.json" 'r["stages"][0]["seconds"] > 0.3 * r["total_seconds"] and r["stages"][0]["evaluations"] > r["lloyd_iterations"]')" = True ] \
+    && pass || fail "$method lloyd stage: $(json "$work/$method/report.json" 'r["stages"], r["total_seconds"], r["lloyd_iterations"]')"
+done
+# Reusing a directory: a 3D run's pictures go when a 2D run follows; a file of the user's stays.
+expect 0 "" -- "$opd" mesh -n 12 --f fig15 --domain box:0,1,0,1,0,1 --position-iterations 0 --weight-iterations 0 --threads 1 --quiet -o "$work/reuse"
+[ -f "$work/reuse/cutaway.svg" ] && pass || fail "3D run: cutaway.svg"
+echo "mine" > "$work/reuse/notes.txt"; echo "mine" > "$work/reuse/cells.csv"
+expect 0 "" -- "$opd" mesh -n 20 $quick -o "$work/reuse"
+[ ! -e "$work/reuse/cutaway.svg" ] && [ ! -e "$work/reuse/exterior.svg" ] && [ -f "$work/reuse/mesh.svg" ] && pass || fail "stale 3D pictures: $(ls "$work/reuse")"
+[ "$(cat "$work/reuse/notes.txt")" = mine ] && [ "$(cat "$work/reuse/cells.csv")" = mine ] && pass || fail "a file opd does not own was touched"
+[ "$(ls "$work/reuse" | sort | tr '\n' ' ')" = "$(json "$work/reuse/report.json" '" ".join(sorted(r["files"] + ["notes.txt", "cells.csv"]))') " ] \
+  && pass || fail "directory = report files + the user's: $(ls "$work/reuse")"
+# mesh.svg of many cells: no dark edges (each cell stroked in its own colour); of few: dark edges.
+expect 0 "" -- "$opd" mesh -n 10000 --batches 1 --lbfgs-iterations 2 --position-iterations 0 --weight-iterations 0 --no-polish --quiet -o "$work/dense"
+"$python" - "$work/dense/mesh.svg" "$work/t/mesh.svg" <<'PY' && pass || fail "mesh.svg edges by density"
+import sys, xml.etree.ElementTree as ET
+ns = "{http://www.w3.org/2000/svg}"
+def dark_edges(path):
+    for g in ET.parse(path).getroot().iter(ns + "g"):
+        if g.find(ns + "polygon") is not None:
+            return g.get("stroke") == "#1a1a1a", [p.get("stroke") == p.get("fill") for p in g.iter(ns + "polygon")]
+dense, own = dark_edges(sys.argv[1])
+sparse, _ = dark_edges(sys.argv[2])
+sys.exit(0 if (not dense and all(own) and sparse) else 1)
+PY
+
+# --- 5. Help: groups, plain lines, no CLI11 decorations; opd fields.
+expect 0 "" -- "$opd" mesh --help
+for group in Problem: Sites: Schedule: Output: Performance:; do
+  grep -q "^$group" "$work/out" && pass || fail "mesh --help lacks the group $group"
+done
+grep -E -q "INT|FLOAT|TEXT|Excludes|\{false\}|=1000|:>=" "$work/out" && fail "CLI11 artifacts in --help: $(grep -E "INT|FLOAT|TEXT|Excludes|\{false\}|=1000|:>=" "$work/out" | head -3)" || pass
+grep -q "^  -n N .*default 1000" "$work/out" && pass || fail "-n's line: $(grep -- ' -n ' "$work/out")"
+expect 0 "" -- "$opd" fields
+# Every built-in the header documents, with its formula (typed here from builtin_fields.h).
+while read -r name formula; do
+  grep -q "^$name  *$formula\$" "$work/out" && pass || fail "opd fields: $name $formula"
+done <<'TABLE'
+x2y2 x^2+y^2
+aniso100 100*x^2+y^2
+sincos sin(pi*(x+0.5))*cos(pi*y)
+radial3 sqrt(x^2+y^2+z^2)
+paper_density 1/((x^2+y^2)^2+0.001)
+TABLE
+
+echo "$passes passed, $failures failed"
+[ "$failures" = 0 ]
