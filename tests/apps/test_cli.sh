@@ -263,7 +263,7 @@ expect 2 "usage: opd mesh" -- "$opd" mesh --no-such-option
 [ "$(grep -c "^opd mesh:" "$work/err")" = 1 ] && pass || fail "one-line message: $(cat "$work/err")"
 expect 2 '"ten" is not a number' -- "$opd" mesh -n ten -o "$work/bad"
 grep -q "usage: opd mesh" "$work/err" && pass || fail "bad number: usage of opd mesh"
-expect 2 "0 is less than 1" -- "$opd" mesh -n 0 -o "$work/bad"
+expect 2 "0 is not a whole number >= 1" -- "$opd" mesh -n 0 -o "$work/bad"
 grep -q "usage: opd mesh" "$work/err" && pass || fail "n < 1: usage of opd mesh"
 expect 2 "usage: opd mesh" -- "$opd" mesh --quadrature x -o "$work/bad"
 expect 2 "mcm-rejection-shrink: 0 is not in (0, 1]" -- "$opd" mesh --mcm-rejection-shrink 0 -o "$work/bad"

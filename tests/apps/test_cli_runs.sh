@@ -136,7 +136,7 @@ cancel_at threads2 "init *done" 0.3 4 -n 2000 --threads 2  # the trial race on t
 cancel_at cube "init *done" 0.2 8 -n 600 --f fig15 --domain box:-1,1,-1,1,-1,1 --threads 1
 # A cancelled run continues to the n it asked for.
 if [ -f "$work/init/report.json" ]; then
-  expect 0 "" -- "$opd" mesh --resume "$work/init" --batches 2 --position-iterations 0 --weight-iterations 0 --no-polish --threads 1 --quiet -o "$work/continued"
+  expect 0 "" -- "$opd" mesh --resume "$work/init" --lbfgs-iterations 20 --position-iterations 0 --weight-iterations 0 --no-polish --threads 1 --quiet -o "$work/continued"
   [ "$(json "$work/continued/report.json" 'r["n_sites"], r["cancelled"]')" = "2000 False" ] && pass || fail "resume of a cancelled run"
 fi
 
@@ -184,7 +184,8 @@ grep -q "^  -n N .*default 1000" "$work/out" && pass || fail "-n's line: $(grep 
 expect 0 "" -- "$opd" fields
 # Every built-in the header documents, with its formula (typed here from builtin_fields.h).
 while read -r name formula; do
-  grep -q "^$name  *$formula\$" "$work/out" && pass || fail "opd fields: $name $formula"
+  awk -v name="$name" -v formula="$formula" '$1 == name && $2 == formula { found = 1 } END { exit !found }' "$work/out" \
+    && pass || fail "opd fields: $name $formula"
 done <<'TABLE'
 x2y2 x^2+y^2
 aniso100 100*x^2+y^2

@@ -134,8 +134,11 @@ struct MeshResult {
   double frame_stretch = 1;      // aspect ratio of the metric frame used (1: none)
 };
 
-// rho == nullptr means rho = 1. `progress` (may be empty) is called after
-// every local search, on the calling thread.
+// rho == nullptr means rho = 1. `progress` (may be empty) is called on the
+// calling thread after every local search and, at most every 0.05 s, between
+// the energy evaluations of a search (then with the stage, iteration and
+// energy of the last call after a search): returning false there cancels the
+// run within one energy evaluation, the result being the best state so far.
 template <int D>
 MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
                                     const MesherOptions& options, const MeshProgressCallback& progress = {});
