@@ -140,6 +140,25 @@ if [ -f "$work/init/report.json" ]; then
   [ "$(json "$work/continued/report.json" 'r["n_sites"], r["cancelled"]')" = "2000 False" ] && pass || fail "resume of a cancelled run"
 fi
 
+# --- 1. Waiting threads sleep: without OMP_WAIT_POLICY opd runs itself again with
+# PASSIVE (read back from the running process's environment); a user's value stays.
+environ_of() {  # VALUE_OR_UNSET: prints OMP_WAIT_POLICY as the running opd sees it
+  if [ "$1" = unset ]; then env -u OMP_WAIT_POLICY "$opd" mesh -n 3000 --threads 1 --quiet -o "$work/env" 2> /dev/null & else
+    OMP_WAIT_POLICY="$1" "$opd" mesh -n 3000 --threads 1 --quiet -o "$work/env" 2> /dev/null & fi
+  local pid=$! seen=""
+  for _ in $(seq 100); do
+    seen=$(tr '\0' '\n' < /proc/$pid/environ 2>/dev/null | grep '^OMP_WAIT_POLICY=' || true)
+    [ -n "$seen" ] && [ "$(readlink /proc/$pid/exe 2>/dev/null)" = "$opd" ] && [ "$1" != unset -o "$seen" = OMP_WAIT_POLICY=PASSIVE ] && break
+    sleep 0.05
+  done
+  kill -KILL "$pid" 2> /dev/null; wait "$pid" 2> /dev/null
+  echo "$seen"
+}
+if [ -r /proc/self/environ ]; then
+  [ "$(environ_of unset)" = OMP_WAIT_POLICY=PASSIVE ] && pass || fail "OMP_WAIT_POLICY unset: the run does not see PASSIVE"
+  [ "$(environ_of ACTIVE)" = OMP_WAIT_POLICY=ACTIVE ] && pass || fail "a user's OMP_WAIT_POLICY=ACTIVE was replaced"
+fi
+
 # --- 6. report.json and the output directory.
 expect 0 "" -- "$opd" mesh -n 30 --position-iterations 1 --weight-iterations 1 --quiet -o "$work/t"
 [ "$(json "$work/t/report.json" 'r["threads"] >= 1')" = True ] && pass || fail "threads: $(json "$work/t/report.json" 'r["threads"]')"
