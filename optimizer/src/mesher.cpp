@@ -28,7 +28,8 @@ namespace {
 template <int D>
 void add_reference_energy(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
                           const MesherOptions& options, MeshResult<D>& result) {
-  if (result.sites.size() == 0) {
+  // Cancelled: return at once (the reference rule costs several evaluations).
+  if (result.sites.size() == 0 || result.cancelled) {
     result.reference_energy = result.reference_error = std::numeric_limits<double>::quiet_NaN();
     return;
   }

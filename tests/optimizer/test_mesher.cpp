@@ -94,6 +94,7 @@ TEST_CASE("the driver: stage energies never rise, deterministic across thread co
   CHECK(stopped.cancelled);
   CHECK(calls == 3);
   CHECK(std::isfinite(stopped.energy));
+  CHECK(std::isnan(stopped.reference_energy));  // not computed after a cancel (mesher.h)
 }
 
 namespace {

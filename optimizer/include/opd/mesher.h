@@ -123,7 +123,8 @@ struct MeshResult {
   WeightedSites<D> sites;        // the optimized sites and weights, in the domain's coordinates
   double energy = 0;             // what the optimizer minimized: the working quadrature rule's
   // The energy with the reference rule (reference_energy.h) and an estimate of
-  // its quadrature error: what to report. NaN if cancelled before any site.
+  // its quadrature error: what to report. NaN if cancelled (it costs several
+  // evaluations; a cancelled run returns without it).
   double reference_energy = 0, reference_error = 0;
   int n_empty = 0;
   bool cancelled = false;
