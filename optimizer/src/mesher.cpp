@@ -83,13 +83,16 @@ MeshResult<D> mesh_in_frame(const Domain<D>& domain, const ScalarField& f, const
   }
   diagram_from_frame<D>(frame, result.sites.positions, result.sites.weights);
   fit_power_diagram_in_box<D>(result.sites.positions, result.sites.weights, domain.bounding_box());
-  // The same diagram up to rounding: report what the returned sites give.
-  EnergyOptions e = options.local.energy;
-  e.gradient = false;
-  e.threads = options.threads;
-  const EnergyResult<D> fresh = opd_energy<D>(result.sites, domain, f, rho, e);
-  result.energy = fresh.energy;
-  result.n_empty = fresh.n_empty;
+  // The same diagram up to rounding: report what the returned sites give
+  // (not after a cancel, which returns at once: then the frame's values).
+  if (!result.cancelled && result.sites.size() > 0) {
+    EnergyOptions e = options.local.energy;
+    e.gradient = false;
+    e.threads = options.threads;
+    const EnergyResult<D> fresh = opd_energy<D>(result.sites, domain, f, rho, e);
+    result.energy = fresh.energy;
+    result.n_empty = fresh.n_empty;
+  }
   result.frame_stretch = frame.stretch;
   result.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

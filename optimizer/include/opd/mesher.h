@@ -121,7 +121,7 @@ struct MeshStage {
 template <int D>
 struct MeshResult {
   WeightedSites<D> sites;        // the optimized sites and weights, in the domain's coordinates
-  double energy = 0;             // what the optimizer minimized: the working quadrature rule's
+  double energy = 0;             // what the optimizer minimized: the working quadrature rule's (after a cancel: as the optimizer last evaluated it, equal up to rounding)
   // The energy with the reference rule (reference_energy.h) and an estimate of
   // its quadrature error: what to report. NaN if cancelled (it costs several
   // evaluations; a cancelled run returns without it).
