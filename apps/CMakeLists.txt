@@ -12,7 +12,7 @@ target_link_libraries(opd_app_outputs PUBLIC opd::kernel opd::optimizer opd::mes
 add_executable(opd
   main.cpp commands.cpp
   cells_command.cpp energy_command.cpp mesh_command.cpp metrics_command.cpp presets_command.cpp
-  presets.cpp progress.cpp interrupt.cpp sites_csv.cpp)
+  presets.cpp progress.cpp interrupt.cpp threads.cpp run_checks.cpp sites_csv.cpp)
 target_link_libraries(opd PRIVATE opd_app_outputs opd::kernel opd::optimizer opd::mesh CLI11::CLI11 nlohmann_json::nlohmann_json opd_warnings opd_kernel_internal)
 # CLI11 (2.1, header-only) is compiled again, at -O3, in every file that
 # includes it: 20 s of a trivial app, most of it code generation, which a

@@ -121,9 +121,10 @@ struct MeshStage {
 template <int D>
 struct MeshResult {
   WeightedSites<D> sites;        // the optimized sites and weights, in the domain's coordinates
-  double energy = 0;             // what the optimizer minimized: the working quadrature rule's
+  double energy = 0;             // what the optimizer minimized: the working quadrature rule's (after a cancel: as the optimizer last evaluated it, equal up to rounding)
   // The energy with the reference rule (reference_energy.h) and an estimate of
-  // its quadrature error: what to report. NaN if cancelled before any site.
+  // its quadrature error: what to report. NaN if cancelled (it costs several
+  // evaluations; a cancelled run returns without it).
   double reference_energy = 0, reference_error = 0;
   int n_empty = 0;
   bool cancelled = false;
@@ -134,8 +135,11 @@ struct MeshResult {
   double frame_stretch = 1;      // aspect ratio of the metric frame used (1: none)
 };
 
-// rho == nullptr means rho = 1. `progress` (may be empty) is called after
-// every local search, on the calling thread.
+// rho == nullptr means rho = 1. `progress` (may be empty) is called on the
+// calling thread after every local search and, at most every 0.05 s, between
+// the energy evaluations of a search (then with the stage, iteration and
+// energy of the last call after a search): returning false there cancels the
+// run within one energy evaluation, the result being the best state so far.
 template <int D>
 MeshResult<D> optimal_power_diagram(const Domain<D>& domain, const ScalarField& f, const ScalarField* rho,
                                     const MesherOptions& options, const MeshProgressCallback& progress = {});
