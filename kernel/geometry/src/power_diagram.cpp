@@ -92,8 +92,8 @@ constexpr std::size_t kAllPlanesFirst = 32;
 // Per-site data in the grid's slot order, so a cell's neighbours are read
 // from contiguous memory.
 struct SlotData {
-  std::vector<double>& weight;
-  std::vector<std::uint8_t>& hidden;  // hidden by an exact duplicate (see fill_slots)
+  LargeVector<double>& weight;
+  LargeVector<std::uint8_t>& hidden;  // hidden by an exact duplicate (see fill_slots)
 };
 
 // A cell's neighbours in the previous diagram (site ids, possibly stale or
@@ -581,7 +581,22 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   order_ = grid.bucket_order();
   const std::vector<int>& order = order_;
   const int blocks = (n + kBlock - 1) / kBlock;
-  if (int(block_.size()) < blocks) block_.resize(blocks);
+  // Each lane sized up front for its share (with a margin for an uneven
+  // schedule): pages reserved but never written cost nothing.
+  if (int(lane_.size()) < threads) lane_.resize(threads);
+  const std::size_t share = std::size_t(n) / threads + kBlock;
+  for (Lane& lane : lane_) {
+    lane.vertex.clear();
+    lane.facet.clear();
+    lane.loop.clear();
+    lane.part.clear();
+  }
+  for (int t = 0; t < threads; ++t) {
+    Lane& lane = lane_[t];
+    lane.vertex.reserve(share * kVerticesPerCell<D>);
+    lane.facet.reserve(share * kFacetsPerCell<D>);
+    if constexpr (D == 3) lane.loop.reserve(share * 3 * kVerticesPerCell<D>);
+  }
 
 #ifdef _OPENMP
 #pragma omp parallel num_threads(threads) if (threads > 1)
@@ -589,19 +604,15 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   {
     Scratch<D> s;
 #ifdef _OPENMP
+    const int t = omp_get_thread_num();
+#else
+    const int t = 0;
+#endif
+    Lane& block = lane_[t];
+#ifdef _OPENMP
 #pragma omp for schedule(dynamic, 1)
 #endif
     for (int b = 0; b < blocks; ++b) {
-      Block& block = block_[b];
-      block.vertex.clear();
-      block.facet.clear();
-      block.loop.clear();
-      block.part.clear();
-      // A fresh block sized for its cells up front: grown push by push, its
-      // reallocations and copies were 6% of a fresh 3D diagram's time.
-      block.vertex.reserve(kBlock * kVerticesPerCell<D>);
-      block.facet.reserve(kBlock * kFacetsPerCell<D>);
-      if constexpr (D == 3) block.loop.reserve(kBlock * 3 * kVerticesPerCell<D>);
       for (int at = b * kBlock, end = std::min(n, (b + 1) * kBlock); at < end; ++at) {
         const int i = order[at];
         Hints hints;
@@ -612,7 +623,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
         }
         build_cell<D>(at, grid, slots, w_max, shell, ball, hints, lazy_tree, s);
         Info& info = info_[i];
-        info.block = b;
+        info.lane = t;
         info.first_vertex = int(block.vertex.size());
         info.first_facet = int(block.facet.size());
         info.first_loop = int(block.loop.size());
@@ -681,8 +692,8 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
 #endif
-  for (int b = 0; b < blocks; ++b)
-    for (Facet& facet : block_[b].facet)
+  for (int t = 0; t < int(lane_.size()); ++t)
+    for (Facet& facet : lane_[t].facet)
       if (facet.neighbor >= 0 && info_[facet.neighbor].vertex_count == 0) facet.neighbor = kDomainBoundary;
 }
 
@@ -696,7 +707,7 @@ void PowerDiagram<D>::take_hints() {
   hint_start_[0] = 0;
   for (int i = 0; i < m; ++i) {
     const Info& info = info_[i];
-    const Facet* facet = info.facet_count ? block_[info.block].facet.data() + info.first_facet : nullptr;
+    const Facet* facet = info.facet_count ? lane_[info.lane].facet.data() + info.first_facet : nullptr;
     for (int k = 0; k < info.facet_count; ++k)
       if (facet[k].neighbor >= 0) hint_.push_back(facet[k].neighbor);
     hint_start_[i + 1] = int(hint_.size());

@@ -31,6 +31,7 @@
 #include <Eigen/Core>
 
 #include "opd/domain.h"
+#include "opd/large_page_allocator.h"
 #include "opd/geometry.h"
 #include "opd/weighted_sites.h"
 
@@ -138,43 +139,45 @@ class PowerDiagram {
 
  private:
   // Cells are built in the grid's bucket order (neighbouring cells read the
-  // same memory), in blocks of kBlock consecutive cells of that order; each
-  // block has its own storage. Both are fixed by the input, not by threads.
-  // Blocks are also the unit of parallel work: a 3D cell costs far more than a 2D one,
-  // so 3D blocks are smaller, and a few hundred 3D sites still use every core.
+  // same memory), in blocks of kBlock consecutive cells of that order, the
+  // unit of parallel work (fixed by the input, not by threads): a 3D cell
+  // costs far more than a 2D one, so 3D blocks are smaller, and a few hundred
+  // 3D sites still use every core. Each thread appends the cells it builds to
+  // its own lane; where a cell is stored depends on the threads, what it is
+  // does not.
   static constexpr int kBlock = D == 2 ? 256 : 32;
   struct Info {
     double measure;
     Vec<D> centroid;
-    int block, first_vertex, vertex_count, first_facet, facet_count, first_loop;
+    int lane, first_vertex, vertex_count, first_facet, facet_count, first_loop;
     int first_part, part_count;  // part records only for cells of >= 2 parts
     bool degenerate;
   };
-  struct Block {
-    std::vector<Vec<D>> vertex;
-    std::vector<Facet> facet;
-    std::vector<int> loop;
+  struct Lane {
+    LargeVector<Vec<D>> vertex;
+    LargeVector<Facet> facet;
+    LargeVector<int> loop;
     std::vector<CellPart<D>> part;
   };
   void take_hints();
 
-  std::vector<Info> info_;
+  LargeVector<Info> info_;
   std::vector<int> order_;
   // 2D: each cell's neighbours in the previous compute() (hint_start_[i] ..
   // hint_start_[i + 1] in hint_), clipped first: an optimizer moves sites a
   // little per step, so they make the cell (nearly) final at once.
   std::vector<int> hint_start_, hint_;
   std::vector<int> slot_of_;                // each site's slot in the grid
-  std::vector<Block> block_;
-  std::vector<double> slot_weight_;         // weights in the grid's slot order
-  std::vector<std::uint8_t> slot_hidden_;   // sites hidden by an exact duplicate, slot order
+  std::vector<Lane> lane_;
+  LargeVector<double> slot_weight_;         // weights in the grid's slot order
+  LargeVector<std::uint8_t> slot_hidden_;   // sites hidden by an exact duplicate, slot order
 };
 
 // Inline: the energy asks for a neighbour's view once per facet.
 template <int D>
 inline CellView<D> PowerDiagram<D>::cell(int i) const {
   const Info& info = info_[i];
-  const Block& block = block_[info.block];
+  const Lane& block = lane_[info.lane];
   CellView<D> view;
   view.empty = info.vertex_count == 0;
   view.degenerate = info.degenerate;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "opd/geometry.h"
+#include "opd/large_page_allocator.h"
 
 namespace opd {
 
@@ -53,9 +54,9 @@ class Grid {
   Vec<D> origin_;
   double bucket_size_ = 1;
   Index resolution_;
-  std::vector<int> bucket_start_;   // size buckets+1
+  LargeVector<int> bucket_start_;   // size buckets+1
   std::vector<int> sorted_index_;   // point indices, bucket by bucket
-  std::vector<Vec<D>> sorted_point_;
+  LargeVector<Vec<D>> sorted_point_;
 };
 
 template <int D>

@@ -1,0 +1,61 @@
+// An allocator for the arrays whose size grows with the number of sites.
+//
+// A fresh array is paid for page by page when it is first written (a minor
+// page fault per 4 KiB); on a virtual machine each fault costs microseconds,
+// a large part of building a fresh diagram (docs/kernel.md). Blocks of at
+// least kLargePageBytes are therefore mapped on their own, aligned to 2 MiB
+// and advised as transparent huge pages (Linux madvise(MADV_HUGEPAGE); where
+// the system refuses, or on other systems, they are ordinary pages). Smaller
+// blocks come from operator new.
+//
+// Stateless: any two instances compare equal, so containers using it copy,
+// move and swap like std::allocator's. Thread-safe as operator new is.
+// allocate throws std::bad_alloc when the memory cannot be mapped.
+#pragma once
+
+#include <cstddef>
+#include <new>
+#include <vector>
+
+namespace opd {
+
+constexpr std::size_t kLargePageBytes = std::size_t(1) << 20;
+
+void* allocate_large_pages(std::size_t bytes);               // bytes >= kLargePageBytes
+void free_large_pages(void* pointer, std::size_t bytes) noexcept;  // the same bytes
+
+template <class T>
+struct LargePageAllocator {
+  using value_type = T;
+  LargePageAllocator() noexcept = default;
+  template <class U>
+  LargePageAllocator(const LargePageAllocator<U>&) noexcept {}
+
+  T* allocate(std::size_t n) {
+    if (n > std::size_t(-1) / sizeof(T)) throw std::bad_alloc();
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes >= kLargePageBytes) return static_cast<T*>(allocate_large_pages(bytes));
+    if constexpr (alignof(T) > __STDCPP_DEFAULT_NEW_ALIGNMENT__)
+      return static_cast<T*>(::operator new(bytes, std::align_val_t(alignof(T))));
+    else
+      return static_cast<T*>(::operator new(bytes));
+  }
+  void deallocate(T* p, std::size_t n) noexcept {
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes >= kLargePageBytes) free_large_pages(p, bytes);
+    else if constexpr (alignof(T) > __STDCPP_DEFAULT_NEW_ALIGNMENT__)
+      ::operator delete(p, std::align_val_t(alignof(T)));
+    else
+      ::operator delete(p);
+  }
+  template <class U>
+  bool operator==(const LargePageAllocator<U>&) const noexcept { return true; }
+  template <class U>
+  bool operator!=(const LargePageAllocator<U>&) const noexcept { return false; }
+};
+
+// A std::vector whose large buffers live in huge pages.
+template <class T>
+using LargeVector = std::vector<T, LargePageAllocator<T>>;
+
+}  // namespace opd
