@@ -92,6 +92,19 @@ double Grid<D>::ring_clearance(const Vec<D>& p, const Index& center, int ring) c
   return std::max(clearance, 0.0);
 }
 
+template <int D>
+void Grid<D>::side_clearances(const Vec<D>& p, const Index& center, int ring, Vec<D>& below,
+                              Vec<D>& above) const {
+  const double infinity = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < D; ++a) {
+    below[a] = center[a] - ring > 0 ? std::max(0.0, p[a] - (origin_[a] + (center[a] - ring) * bucket_size_))
+                                    : infinity;
+    above[a] = center[a] + ring < resolution_[a] - 1
+                   ? std::max(0.0, origin_[a] + (center[a] + ring + 1) * bucket_size_ - p[a])
+                   : infinity;
+  }
+}
+
 template class Grid<2>;
 template class Grid<3>;
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -55,7 +56,7 @@ void validate(const Points<D>& sites, const Eigen::VectorXd& weights) {
 template <int D>
 struct Scratch : FacetScratch {
   CellOf<D> cell, part;
-  std::vector<std::pair<double, int>> candidates;
+  std::vector<std::uint64_t> candidates;  // CandidateKey
   std::vector<std::pair<double, int>> near;  // (squared distance, slot) of one grid run, see scan
   std::vector<int> found;  // pieces or boundary faces near the cell
   // Slots the cell in hand needs no clip by (itself, the hints it was clipped
@@ -148,30 +149,70 @@ constexpr bool kUseHints = D == 2;
 // order of the remaining clips does not shrink it further.
 constexpr double kHintedReachBuckets = 2.0;
 
-// Orders (squared distance, slot) pairs so the nearest come first, and
-// returns how many lead in sorted order: all of a short list, else the
-// kNearestSorted nearest, the rest after them in no particular order (each
-// farther than any of the sorted ones). Clipping by the nearest sites first is
-// what shrinks the security radius; the order of the far ones matters little,
-// and sorting them was 17% of a 3D profile (rings 0 and 1 hold ~54 sites).
-// Insertion sort on the distance alone: a few dozen entries, where std::sort
-// on pairs cost several times more. Ties keep their (deterministic) gather order.
+// A candidate site as one sortable integer: its squared distance as a float
+// rounded down in the high half (order is monotone in the distance, and a key
+// beyond the reach proves the site is), its slot in the low half.
+using CandidateKey = std::uint64_t;
+inline CandidateKey candidate_key(double d2, int slot) {
+  // (1 - 2^-22) d2 rounded to nearest is below d2 (a float's error is 2^-24).
+  const float low = float(d2 * (1 - 0x1p-22));
+  std::uint32_t bits;
+  std::memcpy(&bits, &low, sizeof bits);
+  return (CandidateKey(bits) << 32) | std::uint32_t(slot);
+}
+inline int key_slot(CandidateKey key) { return int(std::uint32_t(key)); }
+inline double key_lower_d2(CandidateKey key) {
+  const std::uint32_t bits = std::uint32_t(key >> 32);
+  float low;
+  std::memcpy(&low, &bits, sizeof low);
+  return low;
+}
+
+// Orders candidates so the nearest come first, and returns how many lead in
+// sorted order: all of a short list, else the kNearestSorted nearest, the
+// rest after them in no particular order (each at least as far as any of the
+// sorted ones). Clipping by the nearest sites first is what shrinks the
+// security radius; the order of the far ones matters little. Insertion sort:
+// a few dozen entries. Equal keys keep their (deterministic) gather order.
 constexpr std::size_t kNearestSorted = 16;
-std::size_t order_nearest_first(std::vector<std::pair<double, int>>& candidates) {
-  const auto nearer = [](const std::pair<double, int>& a, const std::pair<double, int>& b) { return a.first < b.first; };
+std::size_t order_nearest_first(std::vector<CandidateKey>& candidates) {
   std::size_t sorted = candidates.size();
   if (sorted > 2 * kNearestSorted) {
     sorted = kNearestSorted;
-    std::nth_element(candidates.begin(), candidates.begin() + sorted, candidates.end(), nearer);
+    std::nth_element(candidates.begin(), candidates.begin() + sorted, candidates.end());
   }
-  std::pair<double, int>* c = candidates.data();
+  CandidateKey* c = candidates.data();
   for (std::size_t k = 1; k < sorted; ++k) {
-    const std::pair<double, int> moving = c[k];
+    const CandidateKey moving = c[k];
     std::size_t at = k;
-    for (; at > 0 && c[at - 1].first > moving.first; --at) c[at] = c[at - 1];
+    for (; at > 0 && c[at - 1] > moving; --at) c[at] = c[at - 1];
     c[at] = moving;
   }
   return sorted;
+}
+
+// Whether no site outside rings 0..ring can cut `cell` (local coordinates
+// around x, the site of weight w_i; spread = w_max - w_i >= 0). Such a site
+// lies beyond one side of the rings' box, at distance >= d from a vertex v
+// the side's distance from v, so its power at v is >= d^2 - w_max: it cannot
+// beat site i's |v|^2 - w_i there if d^2 >= |v|^2 + spread. Tighter than the
+// security radius (one bound for all sides) when the site is off centre in
+// its bucket or the cell leans away from the nearest side.
+template <int D>
+bool beyond_rings_cannot_cut(const Grid<D>& grid, const Vec<D>& x, const typename Grid<D>::Index& center,
+                             int ring, const CellOf<D>& cell, double spread) {
+  Vec<D> below, above;
+  grid.side_clearances(x, center, ring, below, above);
+  const int n = cell.vertex_count();
+  for (int k = 0; k < n; ++k) {
+    const Vec<D>& v = cell.vertex(k);
+    const double need = (v.squaredNorm() + spread) * (1 + 1e-10) + 1e-300;
+    for (int a = 0; a < D; ++a) {
+      const double lo = below[a] + v[a], hi = above[a] - v[a];
+      if (!(lo > 0 && lo * lo >= need) || !(hi > 0 && hi * hi >= need)) return false;
+    }
+  }
+  return true;
 }
 
 // Clips s.cell (local coordinates) by the bisectors of every site that can
@@ -285,20 +326,24 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     const int first = ring;
     if (ring == 0) ring = 1;  // rings 0 and 1 are sorted together
     scan(first, ring, [&](int slot, double d2) {
-      s.candidates.emplace_back(d2, slot);
+      s.candidates.push_back(candidate_key(d2, slot));
       return true;
     });
     const std::size_t sorted = order_nearest_first(s.candidates);
     for (std::size_t k = 0; k < s.candidates.size(); ++k) {
-      const auto [d2, slot] = s.candidates[k];
-      if (d2 > reach2) {
+      const CandidateKey key = s.candidates[k];
+      if (key_lower_d2(key) > reach2) {
         if (k < sorted) break;  // so is every later one (see order_nearest_first)
         continue;
       }
+      const int slot = key_slot(key);
+      const double d2 = (point[slot] - x).squaredNorm();
+      if (d2 > reach2) continue;
       if (!clip_by(slot, d2)) return;
     }
     const double clearance = grid.ring_clearance(x, center, ring);
-    if (clearance == std::numeric_limits<double>::infinity() || clearance * clearance > reach2) {
+    if (clearance == std::numeric_limits<double>::infinity() || clearance * clearance > reach2 ||
+        beyond_rings_cannot_cut(grid, x, center, ring, cell, w_max - w_i)) {
       ring_done = true;
       break;
     }

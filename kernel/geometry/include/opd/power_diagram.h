@@ -153,7 +153,7 @@ class PowerDiagram {
     int first_part, part_count;  // part records only for cells of >= 2 parts
     bool degenerate;
   };
-  struct Lane {
+  struct alignas(64) Lane {  // a cache line of its own: each thread writes its lane's ends
     LargeVector<Vec<D>> vertex;
     LargeVector<Facet> facet;
     LargeVector<int> loop;

@@ -46,6 +46,10 @@ class Grid {
   // Lower bound on the distance from p (in bucket `center`) to any point not
   // in rings 0..ring; +infinity when those rings cover the whole grid.
   double ring_clearance(const Vec<D>& p, const Index& center, int ring) const;
+  // The same per side: every point not in rings 0..ring has, along some axis
+  // a, coordinate < p[a] - below[a] or > p[a] + above[a] (+infinity where the
+  // rings reach the grid's end on that side).
+  void side_clearances(const Vec<D>& p, const Index& center, int ring, Vec<D>& below, Vec<D>& above) const;
 
  private:
   int linear(const Index& b) const;
