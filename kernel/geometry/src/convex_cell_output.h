@@ -40,23 +40,42 @@ inline int fan_apex(const PowerCell3& c, FacetScratch& s) {
 
 // Appends the convex cell `c` (local coordinates around x) to `block`: its
 // vertices, facets and loops, indices relative to its own first vertex / loop.
+// 2D: from vertex 0, or with from_lowest_neighbor from the edge of the lowest
+// neighbour tag (PowerCell2::lowest_neighbor_edge).
 // Returns false if the cell's facets could not be recovered (3D: a facet loop
 // did not close, PowerCell3::facets); the caller flags the cell degenerate.
 template <int D, class Block>
-bool append_convex(const CellOf<D>& c, const Vec<D>& x, Block& block, FacetScratch& s, CellPart<D>& part) {
+bool append_convex(const CellOf<D>& c, const Vec<D>& x, Block& block, FacetScratch& s, CellPart<D>& part,
+                   bool from_lowest_neighbor = false) {
   part.first_vertex = int(block.vertex.size());
   part.first_facet = int(block.facet.size());
   part.first_loop = int(block.loop.size());
   if constexpr (D == 2) {
-    const int m = c.size();
-    for (int k = 0; k < m; ++k) {
-      block.vertex.push_back(c.vertex(k) + x);
-      const Vec2 edge = c.vertex(k + 1 == m ? 0 : k + 1) - c.vertex(k);
-      block.facet.push_back(Facet{c.edge_tag(k), k, 2, edge.norm()});
+    // A diagram's cells are written from the edge of the lowest neighbour: the
+    // quadrature's fan (and its sums) starts at vertex 0, which is then a
+    // function of the cell, not of the order of its clips (which hints change).
+    const int m = c.size(), start = from_lowest_neighbor ? c.lowest_neighbor_edge() : 0;
+    const Vec2& base = c.vertex(start);
+    double twice = 0;  // area and moment of the fan from the first vertex
+    Vec2 moment = Vec2::Zero();
+    int k = start;
+    for (int e = 0; e < m; ++e) {
+      const int k1 = k + 1 == m ? 0 : k + 1;
+      const Vec2& a = c.vertex(k);
+      const Vec2& b = c.vertex(k1);
+      block.vertex.push_back(a + x);
+      block.facet.push_back(Facet{c.edge_tag(k), e, 2, (b - a).norm()});
+      if (e >= 1 && e + 1 < m) {
+        const Vec2 p = a - base, q = b - base;
+        const double t = p.x() * q.y() - p.y() * q.x();
+        twice += t;
+        moment += t * (p + q);
+      }
+      k = k1;
     }
     part.vertex_count = part.facet_count = m;
-    part.measure = c.area();
-    part.centroid = c.centroid() + x;
+    part.measure = 0.5 * twice;
+    part.centroid = (twice > 0 ? Vec2(base + moment / (3 * twice)) : base) + x;
     return true;
   } else {
     const bool closed = c.facets(s.facet_plane, s.facet_size, s.loop_vertex);

@@ -60,7 +60,7 @@ template <int D>
 typename Grid<D>::Index Grid<D>::bucket_of(const Vec<D>& p) const {
   Index b;
   for (int a = 0; a < D; ++a) {
-    const double c = std::floor((p[a] - origin_[a]) / bucket_size_);
+    const double c = (p[a] - origin_[a]) / bucket_size_;
     b[a] = int(std::clamp(c, 0.0, double(resolution_[a] - 1)));
   }
   return b;
@@ -68,7 +68,8 @@ typename Grid<D>::Index Grid<D>::bucket_of(const Vec<D>& p) const {
 
 template <int D>
 int Grid<D>::index_along(int axis, double coordinate) const {
-  const double c = std::floor((coordinate - origin_[axis]) / bucket_size_);
+  // Truncating the clamped quotient is its floor: the clamp keeps it >= 0.
+  const double c = (coordinate - origin_[axis]) / bucket_size_;
   return int(std::clamp(c, 0.0, double(resolution_[axis] - 1)));
 }
 

@@ -38,26 +38,27 @@ void PowerCell2::reset(const Vec2& lo, const Vec2& hi, const int* face_tag) {
   set_radius(r2);
 }
 
-bool PowerCell2::clip(const Vec2& normal, double offset, int tag) {
+bool PowerCell2::clip_scaled(const Vec2& direction, double level, double scale2, int tag) {
   const int n = size_;
   if (n == 0) return false;
   // Most clips of a cell cut nothing (5.7 of 12.7 cut, Fig. 9a's optimized
   // sites): that answer costs one pass of dot products.
   const Vec2* v = vertex_.data();
   double* side = side_.data();
-  const double nx = normal.x(), ny = normal.y();
+  const double nx = direction.x(), ny = direction.y();
   double highest = -std::numeric_limits<double>::infinity();
   for (int k = 0; k < n; ++k) {
-    side[k] = nx * v[k].x() + ny * v[k].y() - offset;
+    side[k] = nx * v[k].x() + ny * v[k].y() - level;
     highest = std::max(highest, side[k]);
   }
   // A vertex within rounding of the line counts as on it: the line then passes
   // through the vertex instead of cutting off a sliver edge of length ~1e-16
   // (which would make the vertex list, and the fan over it, flicker).
-  if (highest <= on_line_) return false;
+  if (!(highest > 0) || highest * highest <= on_line_ * on_line_ * scale2) return false;
+  const double on_line = on_line_ * std::sqrt(scale2);
   int outside = 0;
   for (int k = 0; k < n; ++k) {
-    if (std::abs(side[k]) <= on_line_) side[k] = 0;
+    if (std::abs(side[k]) <= on_line) side[k] = 0;
     outside += side[k] > 0;
   }
   if (outside == n) {
@@ -105,39 +106,22 @@ bool PowerCell2::clip(const Vec2& normal, double offset, int tag) {
   return true;
 }
 
-void PowerCell2::start_at_lowest_neighbor() {
+int PowerCell2::lowest_neighbor_edge() const {
   int lowest = -1;
   for (int k = 0; k < size_; ++k)
     if (tag_[k] >= 0 && (lowest < 0 || tag_[k] < tag_[lowest])) lowest = k;
-  if (lowest <= 0) return;
+  return std::max(lowest, 0);
+}
+
+void PowerCell2::start_at_lowest_neighbor() {
+  const int lowest = lowest_neighbor_edge();
+  if (lowest == 0) return;
   std::rotate(vertex_.begin(), vertex_.begin() + lowest, vertex_.begin() + size_);
   std::rotate(tag_.begin(), tag_.begin() + lowest, tag_.begin() + size_);
 }
 
 bool PowerCell2::has_tag(int tag) const {
   return std::find(tag_.begin(), tag_.begin() + size_, tag) != tag_.begin() + size_;
-}
-
-double PowerCell2::area() const {
-  double twice = 0;
-  for (int k = 1; k + 1 < size_; ++k) {
-    const Vec2 a = vertex_[k] - vertex_[0], b = vertex_[k + 1] - vertex_[0];
-    twice += a.x() * b.y() - a.y() * b.x();
-  }
-  return 0.5 * twice;
-}
-
-Vec2 PowerCell2::centroid() const {
-  double twice = 0;
-  Vec2 moment = Vec2::Zero();
-  for (int k = 1; k + 1 < size_; ++k) {
-    const Vec2 a = vertex_[k] - vertex_[0], b = vertex_[k + 1] - vertex_[0];
-    const double t = a.x() * b.y() - a.y() * b.x();
-    twice += t;
-    moment += t * (a + b);
-  }
-  if (twice <= 0) return vertex_[0];
-  return vertex_[0] + moment / (3 * twice);
 }
 
 }  // namespace opd

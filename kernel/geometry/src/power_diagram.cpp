@@ -232,7 +232,6 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   int changes = 0;  // clips that changed the cell
   // The hints' clips need only the radius; the reach is updated once after them.
   bool track_reach = true;
-  bool scanning = false;  // set after the hints, which nearly all cut
   auto update_reach = [&] {
     const double r2 = cell.max_squared_radius();
     radius = std::sqrt(r2);
@@ -247,21 +246,24 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   auto clip_by = [&](int slot, double d2) {
     if (d2 == 0) return true;  // a duplicate that i hides: its constraint is void
     const double w_j = slots.weight[slot];
-    if constexpr (D == 2) {
-      // Most sites a scan reaches cut nothing (Fig. 9b: ~5 per cell after its
-      // hints); the vertices tell so without a square root or a division (Fig.
-      // 1b's run: 2.1% fewer instructions, the same sites).
-      if (scanning && !cell.reaches(point[slot] - x, 0.5 * (d2 + (w_i - w_j)))) return true;
-    }
-    // The bisector is at distance `offset` from the site; the cell lies in the
-    // ball of radius R around it, so an offset beyond R cannot cut.
-    const double length = std::sqrt(d2);
+    const Vec<D> e = point[slot] - x;
     // w_i - w_j first: weights far larger than d2 (all near 1e6, say) then differ
     // exactly instead of rounding d2 away.
-    const double offset = (d2 + (w_i - w_j)) / (2 * length);
-    if (offset > radius * (1 + 1e-10)) return true;
-    const Vec<D> e = point[slot] - x;
-    if (cell.clip(e / length, offset, grid.point_index(slot))) {
+    const double level = 0.5 * (d2 + (w_i - w_j));  // the bisector is { y : e . y = level }
+    bool changed;
+    if constexpr (D == 2) {
+      // Most sites a scan reaches cut nothing (Fig. 9b: ~5 per cell after its
+      // hints); the vertices tell so without a square root or a division.
+      changed = cell.clip_scaled(e, level, d2, grid.point_index(slot));
+    } else {
+      // The bisector is at distance `offset` from the site; the cell lies in the
+      // ball of radius R around it, so an offset beyond R cannot cut.
+      const double length = std::sqrt(d2);
+      const double offset = level / length;
+      if (offset > radius * (1 + 1e-10)) return true;
+      changed = cell.clip(e / length, offset, grid.point_index(slot));
+    }
+    if (changed) {
       if (cell.empty()) return false;
       ++changes;
       update_reach();
@@ -289,7 +291,6 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     track_reach = true;
     update_reach();
   }
-  scanning = true;
   const auto center = grid.bucket_of(x);
   // Calls visit(slot, d2) for every visible site of rings first..last within
   // reach (its current value) but those done, until visit returns false.
@@ -477,9 +478,6 @@ void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
     if (!cell.empty()) clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, lazy_tree, s);
     clip_by_piece<D>(x, piece, false, cell, ball);
   }
-  // The quadrature's fan (and its sums) starts at vertex 0: make it a function
-  // of the cell, not of the order of its clips (which its hints change).
-  if constexpr (D == 2) cell.start_at_lowest_neighbor();
 }
 
 // Clips `cell` (local coordinates around x) by the piece's half-spaces, and by
@@ -687,6 +685,9 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
           box.lo += x;
           box.hi += x;
         }
+        // A cell split into parts keeps the vertex order append_convex gives a whole one.
+        if constexpr (D == 2)
+          if (!convex) s.cell.start_at_lowest_neighbor();
         if (convex || !may_cross_boundary<D>(s.cell, x, box, domain, s)) {
           if (!convex) {
             // Wholly inside or wholly outside: test an interior point.
@@ -695,7 +696,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
             for (int k = 0; k < nv; ++k) mean += s.cell.vertex(k);
             if (!domain.contains(mean / nv + x)) continue;
           }
-          if (!append_convex<D>(s.cell, x, block, s, part)) info.degenerate = true;
+          if (!append_convex<D>(s.cell, x, block, s, part, true)) info.degenerate = true;
           info.vertex_count = part.vertex_count;
           info.facet_count = part.facet_count;
           info.part_count = 1;
@@ -712,7 +713,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
           s.part = s.cell;
           clip_by_piece<D>(x, domain.pieces()[k], true, s.part);
           if (s.part.empty()) continue;
-          if (!append_convex<D>(s.part, x, block, s, part)) info.degenerate = true;
+          if (!append_convex<D>(s.part, x, block, s, part, true)) info.degenerate = true;
           part.first_vertex -= info.first_vertex;
           part.first_facet -= info.first_facet;
           part.first_loop -= info.first_loop;

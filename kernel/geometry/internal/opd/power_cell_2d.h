@@ -23,11 +23,17 @@ class PowerCell2 {
 
   // Keeps { y : normal . y <= offset }; edges created on the line get `tag`.
   // Vertices exactly on the line are kept. Returns true if the cell changed.
-  bool clip(const Vec2& normal, double offset, int tag);
+  bool clip(const Vec2& normal, double offset, int tag) { return clip_scaled(normal, offset, 1.0, tag); }
+  // The same for { y : direction . y <= level } with |direction|^2 = scale2
+  // (> 0): clip(direction / |direction|, level / |direction|) without the
+  // square root and the division when the line cuts nothing.
+  bool clip_scaled(const Vec2& direction, double level, double scale2, int tag);
   // Rotates the vertex list so that edge 0 is the one of the lowest neighbour
   // tag (>= 0), if any: the same polygon then has the same vertex 0 whatever
   // order it was clipped in (a neighbour is one edge of a convex cell).
   void start_at_lowest_neighbor();
+  // The edge start_at_lowest_neighbor would make edge 0 (0 if no edge has a neighbour tag).
+  int lowest_neighbor_edge() const;
   void make_empty() {
     size_ = 0;
     radius2_ = on_line_ = 0;
@@ -49,8 +55,6 @@ class PowerCell2 {
   }
 
   double max_squared_radius() const { return radius2_; }  // max |v|^2 over the vertices
-  double area() const;
-  Vec2 centroid() const;  // local coordinates; undefined if empty
 
  private:
   void set_radius(double radius2);
