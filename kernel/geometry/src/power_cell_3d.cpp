@@ -79,27 +79,51 @@ void PowerCell3::reset(const Vec3& lo, const Vec3& hi, const int* face_tag) {
   }
 }
 
+// The largest of direction . p over the points, from four independent
+// maxima (one chain of dependent maxima was the loop's bottleneck).
+namespace {
+double highest_dot(const Vec3& direction, const Vec3* p, int n) {
+  const double inf = std::numeric_limits<double>::infinity();
+  double h0 = -inf, h1 = -inf, h2 = -inf, h3 = -inf;
+  int t = 0;
+  for (; t + 4 <= n; t += 4) {
+    h0 = std::max(h0, direction.dot(p[t]));
+    h1 = std::max(h1, direction.dot(p[t + 1]));
+    h2 = std::max(h2, direction.dot(p[t + 2]));
+    h3 = std::max(h3, direction.dot(p[t + 3]));
+  }
+  for (; t < n; ++t) h0 = std::max(h0, direction.dot(p[t]));
+  return std::max(std::max(h0, h1), std::max(h2, h3));
+}
+}  // namespace
+
+bool PowerCell3::clip_scaled(const Vec3& direction, double level, double scale2, int tag) {
+  if (empty()) return false;
+  // The same test as clip's first one, scaled by |direction|.
+  const double above = highest_dot(direction, point_.data(), vertex_count()) - level;
+  const double band = kOnPlane * std::sqrt(radius2_);
+  if (!(above > 0) || above * above <= band * band * scale2) return false;
+  const double length = std::sqrt(scale2);
+  return cut(direction / length, level / length, tag);
+}
+
 bool PowerCell3::clip(const Vec3& normal, double offset, int tag) {
+  if (empty()) return false;
+  // Most planes tested cut nothing (43.9 tests for 16.2 cuts per random
+  // cell): a plain maximum of the dot products, a loop without stores, tells so.
+  if (!(highest_dot(normal, point_.data(), vertex_count()) - offset > kOnPlane * std::sqrt(radius2_)))
+    return false;
+  return cut(normal, offset, tag);
+}
+
+bool PowerCell3::cut(const Vec3& normal, double offset, int tag) {
   const int n = vertex_count();
-  if (n == 0) return false;
   // Vertices outside by more than rounding (kOnPlane of the radius) are in
   // conflict. When the plane passes through a vertex or an edge (regular
   // lattices, shared domain faces), rounding may still scatter the conflicts so
   // that the zone is no longer a disk; then vertices within a wider band of the
   // plane are kept, which restores a disk at a cost of at most that band.
   double band = kOnPlane * std::sqrt(radius2_);
-  // Most planes tested cut nothing (43.9 tests for 16.2 cuts per random
-  // cell): a plain maximum of the dot products, a loop without stores, tells
-  // so first. The same comparison as the scan's (x - offset is monotone in x).
-  {
-    const Vec3* p = point_.data();
-    double highest = -std::numeric_limits<double>::infinity();
-    for (int t = 0; t < n; ++t) {
-      const double d = normal.dot(p[t]);
-      highest = d > highest ? d : highest;
-    }
-    if (!(highest - offset > band)) return false;
-  }
   for (int attempt = 0;; ++attempt) {
     // Branch-free scan into a buffer sized for the worst case.
     if (int(conflict_buffer_.size()) < n) conflict_buffer_.resize(2 * n);

@@ -256,12 +256,10 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       // hints); the vertices tell so without a square root or a division.
       changed = cell.clip_scaled(e, level, d2, grid.point_index(slot));
     } else {
-      // The bisector is at distance `offset` from the site; the cell lies in the
-      // ball of radius R around it, so an offset beyond R cannot cut.
-      const double length = std::sqrt(d2);
-      const double offset = level / length;
-      if (offset > radius * (1 + 1e-10)) return true;
-      changed = cell.clip(e / length, offset, grid.point_index(slot));
+      // The bisector is at distance level / |e| from the site; the cell lies in
+      // the ball of radius R around it, so a bisector beyond R cannot cut.
+      if (level > 0 && level * level > radius * radius * d2 * (1 + 1e-10)) return true;
+      changed = cell.clip_scaled(e, level, d2, grid.point_index(slot));
     }
     if (changed) {
       if (cell.empty()) return false;

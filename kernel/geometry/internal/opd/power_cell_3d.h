@@ -35,6 +35,10 @@ class PowerCell3 {
   // Keeps { y : normal . y <= offset }. Vertices exactly on the plane are kept.
   // Returns true if the cell changed.
   bool clip(const Vec3& normal, double offset, int tag);
+  // The same for { y : direction . y <= level } with |direction|^2 = scale2
+  // (> 0): clip(direction / |direction|, level / |direction|), with the square
+  // root and the division only when the plane cuts.
+  bool clip_scaled(const Vec3& direction, double level, double scale2, int tag);
   void make_empty() {
     triangle_.clear();
     point_.clear();
@@ -67,6 +71,8 @@ class PowerCell3 {
     int plane[3];
   };
   Vec3 intersect(int a, int b, int c) const;
+  // clip once some vertex is known to be outside by more than the band.
+  bool cut(const Vec3& normal, double offset, int tag);
   struct BoundaryEdge {
     int a, b, t;  // directed edge (a, b) of conflict triangle t
   };
