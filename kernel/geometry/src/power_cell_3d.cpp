@@ -4,6 +4,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace opd {
 namespace {
 
@@ -75,32 +79,57 @@ void PowerCell3::reset(const Vec3& lo, const Vec3& hi, const int* face_tag) {
     triangle_.push_back(t);
     point_.emplace_back((corner & 1) ? hi.x() : lo.x(), (corner & 2) ? hi.y() : lo.y(),
                         (corner & 4) ? hi.z() : lo.z());
-    radius2_ = std::max(radius2_, point_.back().squaredNorm());
   }
+  update_radius_and_coordinates();
 }
 
-// The largest of direction . p over the points, from four independent
-// maxima (one chain of dependent maxima was the loop's bottleneck).
-namespace {
-double highest_dot(const Vec3& direction, const Vec3* p, int n) {
-  const double inf = std::numeric_limits<double>::infinity();
-  double h0 = -inf, h1 = -inf, h2 = -inf, h3 = -inf;
-  int t = 0;
-  for (; t + 4 <= n; t += 4) {
-    h0 = std::max(h0, direction.dot(p[t]));
-    h1 = std::max(h1, direction.dot(p[t + 1]));
-    h2 = std::max(h2, direction.dot(p[t + 2]));
-    h3 = std::max(h3, direction.dot(p[t + 3]));
+void PowerCell3::update_radius_and_coordinates() {
+  const int n = vertex_count();
+  if (int(px_.size()) < n) {
+    px_.resize(2 * n);
+    py_.resize(2 * n);
+    pz_.resize(2 * n);
   }
-  for (; t < n; ++t) h0 = std::max(h0, direction.dot(p[t]));
-  return std::max(std::max(h0, h1), std::max(h2, h3));
+  double r2 = 0;
+  for (int t = 0; t < n; ++t) {
+    const Vec3& q = point_[t];
+    px_[t] = q.x();
+    py_[t] = q.y();
+    pz_[t] = q.z();
+    r2 = std::max(r2, q.squaredNorm());
+  }
+  radius2_ = r2;
 }
-}  // namespace
+
+// Two vertices at a time (SSE2 is part of x86-64), with the same products
+// and sums, in the same order, as direction.dot(v).
+double PowerCell3::highest_dot(const Vec3& direction) const {
+  const int n = vertex_count();
+  const double* x = px_.data();
+  const double* y = py_.data();
+  const double* z = pz_.data();
+  double highest = -std::numeric_limits<double>::infinity();
+  int t = 0;
+#if defined(__SSE2__)
+  const __m128d dx = _mm_set1_pd(direction.x()), dy = _mm_set1_pd(direction.y()), dz = _mm_set1_pd(direction.z());
+  __m128d h = _mm_set1_pd(highest);
+  for (; t + 2 <= n; t += 2) {
+    const __m128d d = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, _mm_loadu_pd(x + t)), _mm_mul_pd(dy, _mm_loadu_pd(y + t))),
+                                 _mm_mul_pd(dz, _mm_loadu_pd(z + t)));
+    h = _mm_max_pd(h, d);
+  }
+  double pair[2];
+  _mm_storeu_pd(pair, h);
+  highest = std::max(pair[0], pair[1]);
+#endif
+  for (; t < n; ++t) highest = std::max(highest, direction.x() * x[t] + direction.y() * y[t] + direction.z() * z[t]);
+  return highest;
+}
 
 bool PowerCell3::clip_scaled(const Vec3& direction, double level, double scale2, int tag) {
   if (empty()) return false;
   // The same test as clip's first one, scaled by |direction|.
-  const double above = highest_dot(direction, point_.data(), vertex_count()) - level;
+  const double above = highest_dot(direction) - level;
   const double band = kOnPlane * std::sqrt(radius2_);
   if (!(above > 0) || above * above <= band * band * scale2) return false;
   const double length = std::sqrt(scale2);
@@ -111,7 +140,7 @@ bool PowerCell3::clip(const Vec3& normal, double offset, int tag) {
   if (empty()) return false;
   // Most planes tested cut nothing (43.9 tests for 16.2 cuts per random
   // cell): a plain maximum of the dot products, a loop without stores, tells so.
-  if (!(highest_dot(normal, point_.data(), vertex_count()) - offset > kOnPlane * std::sqrt(radius2_)))
+  if (!(highest_dot(normal) - offset > kOnPlane * std::sqrt(radius2_)))
     return false;
   return cut(normal, offset, tag);
 }
@@ -129,9 +158,12 @@ bool PowerCell3::cut(const Vec3& normal, double offset, int tag) {
     if (int(conflict_buffer_.size()) < n) conflict_buffer_.resize(2 * n);
     int* out = conflict_buffer_.data();
     int conflicts = 0;
+    const double* x = px_.data();
+    const double* y = py_.data();
+    const double* z = pz_.data();
     for (int t = 0; t < n; ++t) {
       out[conflicts] = t;
-      conflicts += normal.dot(point_[t]) - offset > band;
+      conflicts += normal.x() * x[t] + normal.y() * y[t] + normal.z() * z[t] - offset > band;
     }
     if (conflicts == 0) return false;
     conflict_.assign(out, out + conflicts);
@@ -173,8 +205,7 @@ bool PowerCell3::cut(const Vec3& normal, double offset, int tag) {
     triangle_.pop_back();
     point_.pop_back();
   }
-  radius2_ = 0;
-  for (const Vec3& q : point_) radius2_ = std::max(radius2_, q.squaredNorm());
+  update_radius_and_coordinates();
   return true;
 }
 

@@ -56,7 +56,8 @@ void validate(const Points<D>& sites, const Eigen::VectorXd& weights) {
 template <int D>
 struct Scratch : FacetScratch {
   CellOf<D> cell, part;
-  std::vector<std::uint64_t> candidates;  // CandidateKey
+  std::vector<std::uint64_t> candidates;  // CandidateKey; the first candidate_count are in use
+  std::size_t candidate_count = 0;
   std::vector<std::pair<double, int>> near;  // (squared distance, slot) of one grid run, see scan
   std::vector<int> found;  // pieces or boundary faces near the cell
   // Slots the cell in hand needs no clip by (itself, the hints it was clipped
@@ -95,6 +96,7 @@ constexpr std::size_t kAllPlanesFirst = 32;
 struct SlotData {
   LargeVector<double>& weight;
   LargeVector<std::uint8_t>& hidden;  // hidden by an exact duplicate (see fill_slots)
+  bool any_hidden = false;
 };
 
 // A cell's neighbours in the previous diagram (site ids, possibly stale or
@@ -175,13 +177,12 @@ inline double key_lower_d2(CandidateKey key) {
 // security radius; the order of the far ones matters little. Insertion sort:
 // a few dozen entries. Equal keys keep their (deterministic) gather order.
 constexpr std::size_t kNearestSorted = 16;
-std::size_t order_nearest_first(std::vector<CandidateKey>& candidates) {
-  std::size_t sorted = candidates.size();
+std::size_t order_nearest_first(CandidateKey* c, std::size_t count) {
+  std::size_t sorted = count;
   if (sorted > 2 * kNearestSorted) {
     sorted = kNearestSorted;
-    std::nth_element(candidates.begin(), candidates.begin() + sorted, candidates.end());
+    std::nth_element(c, c + sorted, c + count);
   }
-  CandidateKey* c = candidates.data();
   for (std::size_t k = 1; k < sorted; ++k) {
     const CandidateKey moving = c[k];
     std::size_t at = k;
@@ -314,6 +315,31 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       }
     });
   };
+  // The ring scans' candidates, written without a branch: every site of the
+  // run is stored, the count advanced only for those within reach but site i
+  // (and, when some site is hidden or done, not those).
+  const bool marks = hinted || slots.any_hidden;
+  auto collect = [&](int first, int last) {
+    grid.for_each_run(x, center, first, last, reach * (1 + 1e-10), [&](int begin, int end) {
+      std::size_t count = s.candidate_count;
+      if (s.candidates.size() < count + (end - begin)) s.candidates.resize(2 * (count + (end - begin)));
+      CandidateKey* out = s.candidates.data();
+      if (marks) {
+        for (int slot = begin; slot < end; ++slot) {
+          const double d2 = (point[slot] - x).squaredNorm();
+          out[count] = candidate_key(d2, slot);
+          count += (d2 <= reach2) & (hidden[slot] == 0) & (done[slot] != stamp);
+        }
+      } else {
+        for (int slot = begin; slot < end; ++slot) {
+          const double d2 = (point[slot] - x).squaredNorm();
+          out[count] = candidate_key(d2, slot);
+          count += (d2 <= reach2) & (slot != slot_i);
+        }
+      }
+      s.candidate_count = count;
+    });
+  };
   if (hinted && reach <= kHintedReachBuckets * grid.bucket_size()) {
     // Clipped as found: reach only shrinks, and no order shrinks it faster now.
     scan(0, 1 << 28, clip_by);
@@ -321,15 +347,12 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   }
   bool ring_done = false;  // the security radius proved the cell final
   for (int ring = 0;; ++ring) {
-    s.candidates.clear();
+    s.candidate_count = 0;
     const int first = ring;
     if (ring == 0) ring = 1;  // rings 0 and 1 are sorted together
-    scan(first, ring, [&](int slot, double d2) {
-      s.candidates.push_back(candidate_key(d2, slot));
-      return true;
-    });
-    const std::size_t sorted = order_nearest_first(s.candidates);
-    for (std::size_t k = 0; k < s.candidates.size(); ++k) {
+    collect(first, ring);
+    const std::size_t sorted = order_nearest_first(s.candidates.data(), s.candidate_count);
+    for (std::size_t k = 0; k < s.candidate_count; ++k) {
       const CandidateKey key = s.candidates[k];
       if (key_lower_d2(key) > reach2) {
         if (k < sorted) break;  // so is every later one (see order_nearest_first)
@@ -337,7 +360,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       }
       const int slot = key_slot(key);
       const double d2 = (point[slot] - x).squaredNorm();
-      if (d2 > reach2) continue;
+      if (d2 > reach2 || (marks && done[slot] == stamp)) continue;
       if (!clip_by(slot, d2)) return;
     }
     const double clearance = grid.ring_clearance(x, center, ring);
@@ -566,7 +589,7 @@ bool outside_piece(const CellOf<D>& cell, const Vec<D>& x, const ConvexPiece<D>&
 // (its dominating twin imposes the same or a stronger constraint). Duplicates
 // share a grid bucket, so this is one scan of each bucket.
 template <int D>
-void fill_slots(const Eigen::VectorXd& weights, const Grid<D>& grid, int n, const SlotData& slots, int threads) {
+void fill_slots(const Eigen::VectorXd& weights, const Grid<D>& grid, int n, SlotData& slots, int threads) {
   slots.weight.resize(n);
   slots.hidden.assign(n, 0);
   for (int k = 0; k < n; ++k) slots.weight[k] = weights.size() ? weights[grid.point_index(k)] : 0.0;
@@ -589,6 +612,7 @@ void fill_slots(const Eigen::VectorXd& weights, const Grid<D>& grid, int n, cons
       }
     });
   }
+  slots.any_hidden = std::find(slots.hidden.begin(), slots.hidden.end(), 1) != slots.hidden.end();
 }
 
 }  // namespace
@@ -606,7 +630,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   const int n = int(sites.cols());
   const double w_max = weights.size() ? weights.maxCoeff() : 0.0;
   const Grid<D> grid(sites, options.points_per_bucket);
-  const SlotData slots{slot_weight_, slot_hidden_};
+  SlotData slots{slot_weight_, slot_hidden_};
   // No more threads than blocks; by default few enough that each has work
   // worth waking it for (thread_count.h).
   const int threads = thread_count<D>(options.threads, n, (n + kBlock - 1) / kBlock);

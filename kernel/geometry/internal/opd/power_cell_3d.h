@@ -84,6 +84,11 @@ class PowerCell3 {
   double radius2_ = 0;  // max |v|^2, kept up to date by reset and clip
   std::vector<Triangle> triangle_;   // one per cell vertex
   std::vector<Vec3> point_;          // the vertex of each triangle
+  // point_ as three coordinate arrays (at least vertex_count() long), for
+  // the plane tests' vectorized loops; rewritten with radius2_.
+  std::vector<double> px_, py_, pz_;
+  void update_radius_and_coordinates();
+  double highest_dot(const Vec3& direction) const;  // max over the vertices of direction . v
   // Scratch, kept to avoid allocation in the clipping loop.
   std::vector<int> conflict_;            // triangles whose vertex violates the new plane, ascending
   std::vector<int> conflict_buffer_;
