@@ -1,5 +1,7 @@
 #include "interrupt.h"
 
+#include "opd/atomic_file.h"
+
 #include <csignal>
 #include <unistd.h>
 
@@ -10,11 +12,14 @@ volatile std::sig_atomic_t g_signal = 0;
 struct sigaction g_previous_int, g_previous_term;
 
 extern "C" void on_signal(int signal) {
-  if (g_signal != 0 && signal == SIGINT) _exit(130);  // second Ctrl-C: quit now
+  if (g_signal != 0) {  // a second Ctrl-C (or SIGTERM): quit now, no file half-written
+    opd::AtomicFile::remove_temporaries_now();
+    _exit(128 + signal);
+  }
   g_signal = signal;
   // write() is async-signal-safe; stdio is not.
   static const char message[] =
-      "\nopd: interrupted: finishing the current step, then writing the best result so far"
+      "\nopd: interrupted: writing the best result so far"
       " (Ctrl-C again quits at once)\n";
   const ssize_t ignored = write(STDERR_FILENO, message, sizeof message - 1);
   (void)ignored;

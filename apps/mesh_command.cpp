@@ -121,7 +121,9 @@ void run_baseline(const MeshCommandOptions& o, const Domain<D>& domain, const Sc
   LloydOptions lloyd;
   lloyd.iterations = o.mesher.lloyd_iterations;
   lloyd.threads = o.threads;
+  lloyd.proceed = [] { return interrupt_signal() == 0; };  // Ctrl-C: the last iteration's sites
   const int iterations = ovt_lloyd<D>(x, domain, g, lloyd);
+  r.cancelled = interrupt_signal() != 0;
   ovt_power_diagram<D>(x, g, r.sites.positions, r.sites.weights);
   PowerDiagram<D> diagram;
   diagram.compute(r.sites.positions, r.sites.weights, domain);
@@ -219,21 +221,44 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   }
   // Everything reported is a fresh evaluation of the written sites.
   if (r.sites.size() == 0) throw std::runtime_error("interrupted before the first sites existed: nothing written");
-  const MeshAnalysis<D> mesh = analyze_mesh<D>(r.sites.positions, r.sites.weights, domain, *f, rho.get(), o.quadrature, o.threads);
-  std::vector<std::string> warnings;
-  if (const std::string w = quadrature_warning(mesh.energy.energy, mesh.energy_error, o.quadrature); !w.empty())
-    warnings.push_back(w);
-  if (!r.stages.empty() && o.method != "opd") r.stages.back().energy = mesh.objective_energy;
-
-  write_sites<D>(o.output + "/sites.csv", r.sites.positions, r.sites.weights);
-  std::ostringstream caption;
-  caption.precision(4);
-  caption << (o.preset.empty() ? "" : o.preset + ": ") << "f = " << readable(o.f)
-          << (o.rho.empty() ? "" : ", rho = " + readable(o.rho))
-          << ", " << r.sites.size() << " sites, " << o.method << ", E = " << mesh.energy.energy;
-  // The conforming mesh the files are written from, and its checks.
+  // Interrupted (during the optimization, or since): the run must end at once,
+  // so only what the files need (no reference rule, no L1 / L2 errors), and
+  // every file written side by side.
+  const bool quick = r.cancelled || interrupt_signal() != 0;
+  // The diagram of the written sites; then the conforming mesh built from it
+  // beside its analysis and the files that need only the analysis (sites.csv,
+  // the pictures, the data outputs); then the mesh's files beside its checks.
+  // A job with no name writes no file.
+  MeshAnalysis<D> mesh;
+  analysis_diagram<D>(mesh, r.sites.positions, r.sites.weights, domain, o.threads);
   MeshBuildReport built;
-  PolytopalMesh<D> polytopes = build_mesh<D>(mesh.diagram, domain, &built);
+  PolytopalMesh<D> polytopes;
+  std::vector<FileJob> pictures;
+  std::string caption;
+  std::vector<std::string> data_files;
+  nlohmann::ordered_json data_outputs;
+  const auto analysis_and_pictures = [&] {
+    finish_analysis<D>(mesh, r.sites.positions, *f, rho.get(), o.quadrature, o.threads, 20, !quick);
+    std::ostringstream text;
+    text.precision(4);
+    text << (o.preset.empty() ? "" : o.preset + ": ") << "f = " << readable(o.f)
+         << (o.rho.empty() ? "" : ", rho = " + readable(o.rho)) << ", " << r.sites.size() << " sites, " << o.method
+         << ", E = " << mesh.energy.energy
+         << (mesh.reference_computed ? "" : " (degree " + std::to_string(o.quadrature) + ", interrupted)");
+    caption = text.str();
+    pictures = picture_jobs<D>(o.output, mesh, r.sites.positions, domain, MeshFilesOptions{caption, o.svg_sites, o.cell_soup});
+    run_file_jobs(pictures, 1);
+    data_outputs = write_data_field_outputs<D>(o.output, *f, mesh, r.sites.positions, r.sites.weights, data_files);
+  };
+  run_file_jobs({FileJob{"", [&] { polytopes = build_mesh<D>(mesh.diagram, domain, &built); }},
+                 FileJob{"", analysis_and_pictures},
+                 FileJob{"sites.csv", [&] { write_sites<D>(o.output + "/sites.csv", r.sites.positions, r.sites.weights); }}},
+                threads);
+  std::vector<std::string> warnings;
+  if (mesh.reference_computed)
+    if (const std::string w = quadrature_warning(mesh.energy.energy, mesh.energy_error, o.quadrature); !w.empty())
+      warnings.push_back(w);
+  if (!r.stages.empty() && o.method != "opd") r.stages.back().energy = mesh.objective_energy;
   nlohmann::ordered_json cleanup;
   if (o.min_edge > 0) {
     if constexpr (D == 3) {
@@ -257,12 +282,16 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
       cleanup["quadrature"] = degree;
     }
   }
-  const MeshChecks checks = check_mesh<D>(polytopes, domain);
+  const std::vector<FileJob> mesh_files =
+      mesh_file_jobs<D>(o.output, mesh, polytopes, MeshFilesOptions{caption, o.svg_sites, o.cell_soup});
+  MeshChecks checks;
+  std::vector<FileJob> jobs = mesh_files;
+  jobs.push_back(FileJob{"", [&] { checks = check_mesh<D>(polytopes, domain); }});
+  run_file_jobs(jobs, threads);
   std::vector<std::string> files = {"sites.csv"};
-  for (const std::string& name : write_mesh_files<D>(o.output, mesh, polytopes, r.sites.positions, domain,
-                                                     MeshFilesOptions{caption.str(), o.svg_sites, o.cell_soup}))
-    files.push_back(name);
-  const nlohmann::ordered_json data_outputs = write_data_field_outputs<D>(o.output, *f, mesh, r.sites.positions, r.sites.weights, files);
+  for (const FileJob& job : mesh_files) files.push_back(job.name);
+  for (const FileJob& job : pictures) files.push_back(job.name);
+  files.insert(files.end(), data_files.begin(), data_files.end());
   files.push_back("report.json");
   // What an earlier run here wrote and this one does not: gone, so that the
   // directory holds one run (never a file opd does not own).
@@ -275,9 +304,17 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   report["n_sites"] = r.sites.size();  // fewer than n if cancelled early
   report["n_requested"] = n_requested;
   report["n_empty"] = mesh.energy.n_empty;
-  report["energy"] = mesh.energy.energy;  // reference rule; stages: the working rule's
-  report["energy_quadrature_error"] = mesh.energy_error;
+  const nlohmann::ordered_json analysis = mesh.json();  // null where not computed
+  report["energy"] = analysis["energy"];  // reference rule; stages: the working rule's
+  report["energy_quadrature_error"] = analysis["energy_quadrature_error"];
   report["objective_energy"] = mesh.objective_energy;
+  if (!mesh.reference_computed)
+    report["not_computed"] = "interrupted: the reference energy (energy, energy_quadrature_error, "
+                             "reference_quadrature), metrics.l1_error and metrics.l2_error are left out to end at "
+                             "once; opd metrics --sites " + o.output + "/sites.csv (with this f, rho and domain) "
+                             "computes them";
+  // The rule of the cells' "error" in cells.vtu and mesh.svg and of their fits.
+  report["cell_error_quadrature"] = mesh.reference_degree;
   report["f"] = o.f;
   report["rho"] = o.rho.empty() ? "1" : o.rho;
   report["f_evaluation"] = evaluation_of(*f);
@@ -296,8 +333,8 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   }
   report["quadrature"] = o.quadrature;
   if (o.subdivision) report["subdivision"] = o.subdivision;
-  report["reference_quadrature"] = mesh.reference_degree;
-  report["reference_subdivision"] = mesh.reference_subdivision;
+  report["reference_quadrature"] = analysis["reference_quadrature"];
+  report["reference_subdivision"] = analysis["reference_subdivision"];
   if (!data_outputs.is_null()) report[is_image_spec(o.f) ? "image" : "data_mesh"] = data_outputs;
   report["cancelled"] = r.cancelled;
   if (r.cancelled)
@@ -312,7 +349,7 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   report["options"] = o.given;
   report["warnings"] = warnings;
   report["version"] = OPD_VERSION;
-  nlohmann::ordered_json metrics = mesh.json();
+  nlohmann::ordered_json metrics = analysis;
   for (const char* key : {"energy", "energy_quadrature_error", "reference_quadrature", "reference_subdivision", "objective_energy", "n_cells",
                           "n_empty"})
     metrics.erase(key);
@@ -328,9 +365,14 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
     std::cerr << "opd mesh: warning: the mesh fails its validity checks (a bug; report.json \"mesh\" has the counts)\n";
   for (const std::string& w : warnings) std::cerr << "opd mesh: warning: " << w << '\n';
   if (!o.quiet) {
-    std::cerr << "opd mesh: E = " << mesh.energy.energy << " (degree " << mesh.reference_degree << "; the optimizer's degree "
-              << o.quadrature << ": " << mesh.objective_energy << "), " << mesh.energy.n_empty << " empty cells, "
-              << seconds() << " s, " << threads << (threads == 1 ? " thread" : " threads") << '\n';
+    if (mesh.reference_computed)
+      std::cerr << "opd mesh: E = " << mesh.energy.energy << " (degree " << mesh.reference_degree << "; the optimizer's degree "
+                << o.quadrature << ": " << mesh.objective_energy << "), ";
+    else
+      std::cerr << "opd mesh: E = " << mesh.objective_energy << " (the optimizer's degree " << o.quadrature
+                << "; the reference energy was not computed: interrupted), ";
+    std::cerr << mesh.energy.n_empty << " empty cells, " << seconds() << " s, " << threads
+              << (threads == 1 ? " thread" : " threads") << '\n';
     if (r.cancelled)
       std::cerr << "opd mesh: cancelled: the best result so far, " << r.sites.size() << " of " << n_requested
                 << " requested sites; continue with: opd mesh --resume " << o.output << " -o DIR\n";
@@ -340,7 +382,7 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   }
   // Interrupted: the files are whole; the exit status still says it was a signal.
   const int signal = interrupt_signal();
-  return r.cancelled && signal ? 128 + signal : 0;
+  return signal ? 128 + signal : 0;
 }
 
 

@@ -1,6 +1,7 @@
 #include "svg_canvas.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -8,9 +9,11 @@
 namespace opd::app {
 
 std::string px(double v, int decimals) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%.*f", decimals, v);
-  std::string s = text;
+  // As snprintf's "%.*f", through std::to_chars (the same text, faster: large pictures are mostly numbers).
+  char text[400];
+  const std::to_chars_result r = std::to_chars(text, text + sizeof text, v, std::chars_format::fixed, decimals);
+  if (r.ec != std::errc()) return "0";  // beyond 1e300: no picture coordinate
+  std::string s(text, r.ptr);
   if (s.find('.') != std::string::npos) {
     while (s.back() == '0') s.pop_back();
     if (s.back() == '.') s.pop_back();

@@ -1,6 +1,7 @@
 #include "opd/mesh_writers.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdint>
 #include <limits>
 #include <numeric>
@@ -14,15 +15,34 @@ namespace {
 
 constexpr int kVtkLine = 3, kVtkPolygon = 7, kVtkPolyhedron = 42;
 
+// A double as `o << v` writes it (printf's %.*g with the stream's precision),
+// through std::to_chars: the same text, several times faster than the stream's
+// locale-aware path, which dominated the writing of large meshes.
+struct Num {
+  double v;
+};
+std::ostream& operator<<(std::ostream& o, Num x) {
+  char text[64];
+  const std::to_chars_result r =
+      std::to_chars(text, text + sizeof text, x.v, std::chars_format::general, int(o.precision()));
+  return o.write(text, r.ptr - text);
+}
+template <class Int>
+void put_integer(std::ostream& o, Int v) {
+  char text[24];
+  const std::to_chars_result r = std::to_chars(text, text + sizeof text, v);
+  o.write(text, r.ptr - text);
+}
+
 // VTK's ASCII reader takes nan but not "-nan".
 void put(std::ostream& o, double v) {
   if (v != v)
     o << "nan";
   else
-    o << v;
+    o << Num{v};
 }
-void put(std::ostream& o, std::int64_t v) { o << v; }
-void put(std::ostream& o, int v) { o << v; }
+void put(std::ostream& o, std::int64_t v) { put_integer(o, v); }
+void put(std::ostream& o, int v) { put_integer(o, v); }
 
 template <class T>
 void data_array(std::ostream& s, const char* type, const std::string& name, int components, const std::vector<T>& values) {
@@ -224,7 +244,7 @@ void write_mesh_off(const std::string& path, const PolytopalMesh<D>& mesh) {
   s.precision(std::numeric_limits<double>::max_digits10);
   const int faces = D == 2 ? mesh.cell_count() : mesh.face_count();
   s << "OFF\n" << mesh.node_count() << ' ' << faces << " 0\n";
-  for (const Vec<D>& x : mesh.node) s << x[0] << ' ' << x[1] << ' ' << (D == 3 ? x[D - 1] : 0.0) << '\n';
+  for (const Vec<D>& x : mesh.node) s << Num{x[0]} << ' ' << Num{x[1]} << ' ' << Num{D == 3 ? x[D - 1] : 0.0} << '\n';
   if constexpr (D == 2) {
     for (int c = 0; c < mesh.cell_count(); ++c) {
       s << mesh.cell_node_start[c + 1] - mesh.cell_node_start[c];
@@ -247,7 +267,7 @@ void write_mesh_obj(const std::string& path, const PolytopalMesh<D>& mesh) {
   std::ostream& s = file.stream();
   s.precision(std::numeric_limits<double>::max_digits10);
   s << "# opd polytopal mesh: " << mesh.node_count() << " vertices, " << mesh.cell_count() << " cells\n";
-  for (const Vec<D>& x : mesh.node) s << "v " << x[0] << ' ' << x[1] << ' ' << (D == 3 ? x[D - 1] : 0.0) << '\n';
+  for (const Vec<D>& x : mesh.node) s << "v " << Num{x[0]} << ' ' << Num{x[1]} << ' ' << Num{D == 3 ? x[D - 1] : 0.0} << '\n';
   if constexpr (D == 2) {
     for (int c = 0; c < mesh.cell_count(); ++c) {
       s << "g site_" << mesh.cell_site[c] << "\nf";
@@ -274,7 +294,7 @@ void write_polygon_mesh_text(const std::string& path, const PolytopalMesh<2>& me
   s.precision(std::numeric_limits<double>::max_digits10);
   s << "# opd polygonal mesh (docs/mesh.md): 1-based indices\n";
   s << "nodes " << mesh.node_count() << '\n';
-  for (const Vec2& x : mesh.node) s << x[0] << ' ' << x[1] << '\n';
+  for (const Vec2& x : mesh.node) s << Num{x[0]} << ' ' << Num{x[1]} << '\n';
   s << "elements " << mesh.cell_count() << '\n';
   for (int c = 0; c < mesh.cell_count(); ++c) {
     s << mesh.cell_node_start[c + 1] - mesh.cell_node_start[c];
@@ -301,7 +321,7 @@ void write_polyhedral_mesh_text(const std::string& path, const PolytopalMesh<3>&
   s.precision(std::numeric_limits<double>::max_digits10);
   s << "# opd polyhedral mesh (docs/mesh.md): 1-based indices\n";
   s << "nodes " << mesh.node_count() << '\n';
-  for (const Vec3& x : mesh.node) s << x[0] << ' ' << x[1] << ' ' << x[2] << '\n';
+  for (const Vec3& x : mesh.node) s << Num{x[0]} << ' ' << Num{x[1]} << ' ' << Num{x[2]} << '\n';
   s << "faces " << mesh.face_count() << '\n';
   for (int f = 0; f < mesh.face_count(); ++f) {
     s << mesh.face_start[f + 1] - mesh.face_start[f];

@@ -317,6 +317,7 @@ class Mesher {
     LloydOptions lloyd;
     lloyd.iterations = o_.lloyd_iterations;
     lloyd.threads = threads_;
+    lloyd.proceed = [this] { return keep_going(); };  // a cancel stops between iterations
     // Where f is convex its own tangent planes: the surrogate's (integration
     // errors, capped anisotropy) started Figs 1b and 7 18% and 23% higher.
     if (is_convex_on<D>(s.diagram, f_)) {
@@ -341,6 +342,8 @@ class Mesher {
     } else {
       fit_power_diagram_in_box<D>(s.sites, s.weights, domain_.bounding_box());
     }
+    // Cancelled during the iterations: their last diagram is the result.
+    if (cancel_.load()) throw Cancelled();
     energy_value_ = search(s, true, threads_).energy;
     report(0);
   }

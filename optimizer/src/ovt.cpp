@@ -78,6 +78,7 @@ int lloyd(Points<D>& sites, const Domain<D>& domain, const LloydOptions& options
   const double size = (domain.bounding_box().hi - domain.bounding_box().lo).maxCoeff();
   int iteration = 0;
   while (iteration < options.iterations) {
+    if (options.proceed && !options.proceed()) break;
     ++iteration;
     diagram_of(sites, p, w);
     // The same diagram with its sites next to their cells: the neighbour

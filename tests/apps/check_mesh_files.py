@@ -334,7 +334,17 @@ def main():
     total = sum(c[1] for c in cells)
     check(close(total, domain_measure), "vtu: total measure %r, domain %r" % (total, domain_measure))
     errors = sum(site_error.values())
-    check(close(errors, report["energy"], 1e-9), "vtu: sum of error %r != energy %r" % (errors, report["energy"]))
+    # After a cancel the reference energy is not computed (null, and said why):
+    # the cells' errors are then the working rule's, as objective_energy.
+    if report["energy"] is None:
+        check(report.get("not_computed", "").startswith("interrupted"), "report: energy null without not_computed")
+        check(report.get("cell_error_quadrature") == report.get("quadrature"), "report: cell errors not the working rule's")
+        total_energy = report["objective_energy"]
+    else:
+        check(report.get("cell_error_quadrature") in (None, report.get("reference_quadrature")),
+              "report: cell errors not the reference rule's")
+        total_energy = report["energy"]
+    check(close(errors, total_energy, 1e-9), "vtu: sum of error %r != energy %r" % (errors, total_energy))
     for name in ("hessian_variation", "shape_ratio", "modified_area", "fit_value"):
         check(len(arrays.get(name, [])) == n_cells, "vtu: cell data " + name)
     check(len(arrays.get("fit_gradient", [])) == 3 * n_cells, "vtu: fit_gradient is a 3-vector per cell")

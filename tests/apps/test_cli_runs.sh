@@ -93,47 +93,136 @@ expect 2 "not a whole number" -- "$opd" mesh -n 2.5 -o "$work/bad"
 expect 2 "not a whole number" -- "$opd" mesh -n 0 -o "$work/bad"
 
 # --- 4. Ctrl-C at several points: exit 130 within the limit, whole files, the best so far.
-# The limit is generous for a loaded machine (the run itself is ~1 s from a cancel).
-limit=${OPD_CANCEL_LIMIT:-6}
-cancel_at() {  # NAME PATTERN_IN_STDERR EXTRA_DELAY DIM_MEASURE ARGS...
-  local name="$1" pattern="$2" delay="$3" measure="$4"; shift 4
+# The limit (issue 32: at most 2 s) counts from the signal; OPD_CANCEL_LIMIT
+# raises it for slow builds (sanitizers). Measured on 2 cores: 0.1-0.5 s.
+limit=${OPD_CANCEL_LIMIT:-2}
+# read_back DIR: cells.vtu through meshio (a real client), against report.json:
+# the cell count, and the sum of the cells' "error" = the energy the report
+# gives for them (the reference rule's, or after a cancel the working rule's).
+read_back() {
+  [ -x /usr/bin/python3 ] && /usr/bin/python3 -c "import meshio" 2>/dev/null || return 0
+  /usr/bin/python3 - "$1" <<'PY'
+import json, sys, meshio
+d = sys.argv[1]
+r = json.load(open(d + "/report.json"))
+m = meshio.read(d + "/cells.vtu")
+cells = sum(len(b.data) for b in m.cells)
+error = sum(float(v) for block in m.cell_data["error"] for v in block)
+energy = r["energy"] if r["energy"] is not None else r["objective_energy"]
+ok = cells == r["mesh"]["cells"] and abs(error - energy) <= 1e-9 * abs(energy)
+ok &= (r["energy"] is None) == ("not_computed" in r)
+if not ok:
+    print("meshio: %d cells (report %d), error sum %r, energy %r" % (cells, r["mesh"]["cells"], error, energy))
+sys.exit(0 if ok else 1)
+PY
+}
+# whole NAME DIM_MEASURE: every file of the run whole (report.json parses, its
+# files exist, sites.csv has n_sites rows, check_mesh_files.py, meshio), no temporary left.
+whole() {
+  local name="$1" measure="$2" n
+  n=$(json "$work/$name/report.json" 'r["n_sites"]') || { fail "$name: report.json does not parse"; return; }
+  [ "$(rows "$work/$name/sites.csv")" = "$n" ] && pass || fail "$name: sites.csv rows"
+  [ "$(json "$work/$name/report.json" 'all(__import__("os").path.isfile(sys.argv[1].rsplit("/", 1)[0] + "/" + f) for f in r["files"])')" = True ] \
+    && pass || fail "$name: a file report.json lists is missing"
+  "$python" "$here/check_mesh_files.py" "$work/$name" "$measure" > "$work/check" 2>&1 && pass || fail "$name files: $(cat "$work/check")"
+  read_back "$work/$name" > "$work/check" 2>&1 && pass || fail "$name cells.vtu through meshio: $(cat "$work/check")"
+  ls "$work/$name" | grep -q tmp && fail "$name left a temporary file" || pass
+}
+# interrupt NAME PATTERN_IN_STDERR EXTRA_DELAY ARGS...: starts opd mesh, sends
+# SIGINT once PATTERN appeared (NONE: at once) and DELAY passed; sets $took
+# (seconds from the signal to the exit) and $got (exit status), or got=ended
+# if the run had ended before the signal.
+interrupt() {
+  local name="$1" pattern="$2" delay="$3"; shift 3
   "$opd" mesh "$@" -o "$work/$name" > /dev/null 2> "$work/$name.err" &
   local pid=$!
   if [ "$pattern" != NONE ]; then
-    for _ in $(seq 2400); do grep -q -- "$pattern" "$work/$name.err" 2>/dev/null && break; sleep 0.05; done
+    for _ in $(seq 2400); do grep -q -- "$pattern" "$work/$name.err" 2>/dev/null && break; sleep 0.02; done
   fi
   sleep "$delay"
   local t0 t1
   t0=$(date +%s.%N)
-  kill -INT "$pid"
-  wait "$pid"; local got=$?
+  if ! kill -INT "$pid" 2>/dev/null; then wait "$pid"; got=ended; took=0; return; fi
+  wait "$pid"; got=$?
   t1=$(date +%s.%N)
-  local took
   took=$(awk "BEGIN { printf \"%.2f\", $t1 - $t0 }")
   echo "  SIGINT $name: exit $got after $took s"
-  [ "$got" = 130 ] && pass || fail "SIGINT $name: exit $got: $(tail -2 "$work/$name.err")"
   awk "BEGIN { exit !($took < $limit) }" && pass || fail "SIGINT $name: $took s to exit (limit $limit s)"
+}
+cancel_at() {  # NAME PATTERN_IN_STDERR EXTRA_DELAY DIM_MEASURE CHECK ARGS...: CHECK a Python expression of report.json r
+  local name="$1" pattern="$2" delay="$3" measure="$4" check="$5"; shift 5
+  interrupt "$name" "$pattern" "$delay" "$@"
+  if [ "$got" = ended ]; then fail "SIGINT $name: the run ended before the signal"; return; fi
+  [ "$got" = 130 ] && pass || fail "SIGINT $name: exit $got: $(tail -2 "$work/$name.err")"
   if [ -f "$work/$name/report.json" ]; then
-    [ "$(json "$work/$name/report.json" 'r["cancelled"]')" = True ] && pass || fail "SIGINT $name: not cancelled"
+    [ "$(json "$work/$name/report.json" 'r["cancelled"], r["energy"], r["not_computed"][:11]')" = "True None interrupted" ] \
+      && pass || fail "SIGINT $name: not cancelled, or a reference energy after all"
     local n requested
     n=$(json "$work/$name/report.json" 'r["n_sites"]')
     requested=$(json "$work/$name/report.json" 'r["n_requested"]')
     [ "$(json "$work/$name/report.json" 'r["cancelled_at"]')" = "$n of $requested requested sites" ] && pass || fail "SIGINT $name: cancelled_at"
-    [ "$(rows "$work/$name/sites.csv")" = "$n" ] && pass || fail "SIGINT $name: sites.csv rows"
-    "$python" "$here/check_mesh_files.py" "$work/$name" "$measure" > "$work/check" 2>&1 && pass || fail "SIGINT $name files: $(cat "$work/check")"
+    whole "$name" "$measure"
     grep -q "$n of $requested requested sites" "$work/$name.err" && pass || fail "SIGINT $name: stderr says how many"
-    ls "$work/$name" | grep -q tmp && fail "SIGINT $name left a temporary file" || pass
+    if [ "$check" != - ]; then
+      [ "$(json "$work/$name/report.json" "$check")" = True ] && pass || fail "SIGINT $name: $check: $(json "$work/$name/report.json" 'r["stages"]')"
+    fi
   else
     # Only before the first batch existed: then nothing is written, and it says so.
     grep -q "nothing written" "$work/$name.err" && pass || fail "SIGINT $name: no report.json: $(tail -2 "$work/$name.err")"
   fi
 }
 big="-n 2000 --threads 1"
-cancel_at init NONE 0.8 4 $big                             # inside the initialization's searches
-cancel_at positions "init *done" 0.3 4 $big                # inside a Monte-Carlo trial
-cancel_at weights "positions  *done" 0.2 4 $big            # inside a positions+weights trial
-cancel_at threads2 "init *done" 0.3 4 -n 2000 --threads 2  # the trial race on two threads
-cancel_at cube "init *done" 0.2 8 -n 600 --f fig15 --domain box:-1,1,-1,1,-1,1 --threads 1
+cancel_at init NONE 0.8 4 - $big                                # inside the initialization's searches
+cancel_at positions "init *done" 0.3 4 - $big                   # inside a Monte-Carlo trial
+cancel_at weights "positions  *done" 0.2 4 - $big               # inside a positions+weights trial
+cancel_at threads2 "init *done" 0.3 4 - -n 2000 --threads 2     # the trial race on two threads
+cancel_at cube "init *done" 0.2 8 - -n 600 --f fig15 --domain box:-1,1,-1,1,-1,1 --threads 1
+# Inside the Lloyd iterations: of the metric initialization (its stage then has
+# only the first diagram: no search began), of the baselines (fewer iterations
+# than the 100 asked for; the tolerance 1e-10 is not reached in a second).
+# (20,000 sites: about 2 s of Lloyd iterations on two threads.)
+cancel_at metric NONE 0.8 4 'r["stages"][0]["name"] == "init" and r["stages"][0]["evaluations"] == 1 and r["init"] == "metric"' \
+  -n 20000 --init metric --threads 2
+for method in ovt cvt; do
+  cancel_at $method NONE 0.8 4 'r["lloyd_iterations"] < 100' -n 20000 --method $method --threads 2
+done
+# During the analysis and the writing of a finished run (0 iterations from
+# 20,000 sites): exit 130 too, every file whole, "cancelled" false (the
+# optimization was not cut), the reference energy computed only if the signal
+# came after it.
+"$python" -c "
+import random
+random.seed(5)
+print('x,y')
+for _ in range(20000): print('%.17g,%.17g' % (random.uniform(-1, 1), random.uniform(-1, 1)))" > "$work/random20k.csv"
+writing="--sites $work/random20k.csv --f aniso100 --position-iterations 0 --weight-iterations 0 --no-polish --threads 2"
+interrupt writing "start *done" 0 $writing
+if [ "$got" = ended ]; then
+  echo "  SIGINT writing: not hit (the run ended first)"
+else
+  [ "$got" = 130 ] && pass || fail "SIGINT writing: exit $got: $(tail -2 "$work/writing.err")"
+  if [ -f "$work/writing/report.json" ]; then
+    [ "$(json "$work/writing/report.json" 'r["cancelled"]')" = False ] && pass || fail "SIGINT writing: cancelled"
+    whole writing 4
+  fi
+fi
+# A second Ctrl-C quits at once (exit 130), no temporary left, every file whole or absent.
+"$opd" mesh $writing -o "$work/twice" > /dev/null 2> "$work/twice.err" &
+pid=$!
+for _ in $(seq 1000); do grep -q "start *done" "$work/twice.err" 2>/dev/null && break; sleep 0.02; done
+kill -INT $pid 2>/dev/null; sleep 0.05; t0=$(date +%s.%N); kill -INT $pid 2>/dev/null
+wait $pid; got=$?; t1=$(date +%s.%N)
+took=$(awk "BEGIN { printf \"%.2f\", $t1 - $t0 }")
+echo "  second SIGINT: exit $got after $took s"
+[ "$got" = 130 ] && pass || fail "second SIGINT: exit $got"
+awk "BEGIN { exit !($took < 0.5 * $limit) }" && pass || fail "second SIGINT: $took s to exit"
+ls "$work/twice" | grep -q tmp && fail "second SIGINT left a temporary file: $(ls "$work/twice")" || pass
+if [ -f "$work/twice/report.json" ]; then whole twice 4
+else
+  [ ! -f "$work/twice/sites.csv" ] || [ "$(rows "$work/twice/sites.csv")" = 20000 ] && pass || fail "second SIGINT: sites.csv half written"
+  [ ! -f "$work/twice/cells.vtu" ] || "$python" -c "import sys, xml.etree.ElementTree as E; E.parse(sys.argv[1])" "$work/twice/cells.vtu" \
+    && pass || fail "second SIGINT: cells.vtu half written"
+fi
 # A cancelled run continues to the n it asked for.
 if [ -f "$work/init/report.json" ]; then
   expect 0 "" -- "$opd" mesh --resume "$work/init" --lbfgs-iterations 20 --position-iterations 0 --weight-iterations 0 --no-polish --threads 1 --quiet -o "$work/continued"

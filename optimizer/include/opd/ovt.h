@@ -32,6 +32,10 @@ struct LloydOptions {
   int iterations = 100;
   double tolerance = 1e-10;  // stop when no site moves more than this times the domain size
   int threads = 0;
+  // Asked before each iteration (on the calling thread); false stops the
+  // iterations there, the sites as the last finished iteration left them
+  // (e.g. a cancel). Empty: always go on.
+  std::function<bool()> proceed;
 };
 
 // Lloyd iterations from `sites` (replaced by the result): each builds the
