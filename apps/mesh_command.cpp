@@ -226,8 +226,10 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   // every file written side by side.
   const bool quick = r.cancelled || interrupt_signal() != 0;
   // The diagram of the written sites; then the conforming mesh built from it
-  // beside its analysis and the files that need only the analysis (sites.csv,
-  // the pictures, the data outputs); then the mesh's files beside its checks.
+  // beside its analysis and the files that need only the analysis (the
+  // pictures, the data outputs); then the mesh's files and sites.csv beside
+  // the mesh's checks (an error of the analysis, e.g. a bad value of f at a
+  // point of the reference rule, writes nothing).
   // A job with no name writes no file.
   MeshAnalysis<D> mesh;
   analysis_diagram<D>(mesh, r.sites.positions, r.sites.weights, domain, o.threads);
@@ -251,8 +253,7 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
     data_outputs = write_data_field_outputs<D>(o.output, *f, mesh, r.sites.positions, r.sites.weights, data_files);
   };
   run_file_jobs({FileJob{"", [&] { polytopes = build_mesh<D>(mesh.diagram, domain, &built); }},
-                 FileJob{"", analysis_and_pictures},
-                 FileJob{"sites.csv", [&] { write_sites<D>(o.output + "/sites.csv", r.sites.positions, r.sites.weights); }}},
+                 FileJob{"", analysis_and_pictures}},
                 threads);
   std::vector<std::string> warnings;
   if (mesh.reference_computed)
@@ -287,6 +288,7 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   MeshChecks checks;
   std::vector<FileJob> jobs = mesh_files;
   jobs.push_back(FileJob{"", [&] { checks = check_mesh<D>(polytopes, domain); }});
+  jobs.push_back(FileJob{"sites.csv", [&] { write_sites<D>(o.output + "/sites.csv", r.sites.positions, r.sites.weights); }});
   run_file_jobs(jobs, threads);
   std::vector<std::string> files = {"sites.csv"};
   for (const FileJob& job : mesh_files) files.push_back(job.name);

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <exception>
 #include <memory>
+#include <system_error>
 #include <thread>
 
 #include "obj_off_writer.h"
@@ -115,7 +116,13 @@ void run_file_jobs(const std::vector<FileJob>& jobs, int threads) {
     }
   };
   std::vector<std::thread> helpers;
-  for (int t = 1; t < std::min(threads, count); ++t) helpers.emplace_back(work);
+  for (int t = 1; t < std::min(threads, count); ++t) {
+    try {
+      helpers.emplace_back(work);
+    } catch (const std::system_error&) {
+      break;  // no more threads: the ones there (and this one) do the rest
+    }
+  }
   work();
   for (std::thread& h : helpers) h.join();
   for (const std::exception_ptr& e : failure)
