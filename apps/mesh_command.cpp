@@ -13,6 +13,7 @@
 #include <fstream>
 #include <set>
 #include <sys/stat.h>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -227,9 +228,9 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   const bool quick = r.cancelled || interrupt_signal() != 0;
   // The diagram of the written sites; then the conforming mesh built from it
   // beside its analysis and the files that need only the analysis (the
-  // pictures, the data outputs); then the mesh's files and sites.csv beside
-  // the mesh's checks (an error of the analysis, e.g. a bad value of f at a
-  // point of the reference rule, writes nothing).
+  // pictures, the data outputs, sites.csv); then the mesh's files beside the
+  // mesh's checks (an error of the analysis, e.g. a bad value of f at a point
+  // of the reference rule, writes nothing).
   // A job with no name writes no file.
   MeshAnalysis<D> mesh;
   analysis_diagram<D>(mesh, r.sites.positions, r.sites.weights, domain, o.threads);
@@ -251,10 +252,14 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
     pictures = picture_jobs<D>(o.output, mesh, r.sites.positions, domain, MeshFilesOptions{caption, o.svg_sites, o.cell_soup});
     run_file_jobs(pictures, 1);
     data_outputs = write_data_field_outputs<D>(o.output, *f, mesh, r.sites.positions, r.sites.weights, data_files);
+    write_sites<D>(o.output + "/sites.csv", r.sites.positions, r.sites.weights);
   };
+  // The writing threads: those asked for, else every core (a job only writes
+  // and never spins: on a busy core it waits its turn, on an idle one it runs).
+  const int writers = o.threads > 0 ? o.threads : std::max(threads, int(std::thread::hardware_concurrency()));
   run_file_jobs({FileJob{"", [&] { polytopes = build_mesh<D>(mesh.diagram, domain, &built); }},
                  FileJob{"", analysis_and_pictures}},
-                threads);
+                writers);
   std::vector<std::string> warnings;
   if (mesh.reference_computed)
     if (const std::string w = quadrature_warning(mesh.energy.energy, mesh.energy_error, o.quadrature); !w.empty())
@@ -288,8 +293,7 @@ int run_mesh(const MeshCommandOptions& o_in, const Domain<D>& domain) {
   MeshChecks checks;
   std::vector<FileJob> jobs = mesh_files;
   jobs.push_back(FileJob{"", [&] { checks = check_mesh<D>(polytopes, domain); }});
-  jobs.push_back(FileJob{"sites.csv", [&] { write_sites<D>(o.output + "/sites.csv", r.sites.positions, r.sites.weights); }});
-  run_file_jobs(jobs, threads);
+  run_file_jobs(jobs, writers);
   std::vector<std::string> files = {"sites.csv"};
   for (const FileJob& job : mesh_files) files.push_back(job.name);
   for (const FileJob& job : pictures) files.push_back(job.name);
