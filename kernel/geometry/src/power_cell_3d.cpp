@@ -223,13 +223,20 @@ bool PowerCell3::find_zone_boundary() {
       const int* p = triangle_[t].plane;
       for (int k = 0; k < 3; ++k) out_mask_[p[k]] |= std::uint64_t(1) << p[(k + 1) % 3];
     }
+    // Written without a branch (whether an edge is on the boundary is not
+    // predictable), then copied.
+    if (edge_buffer_.size() < 3 * conflict_.size()) edge_buffer_.resize(6 * conflict_.size());
+    BoundaryEdge* out = edge_buffer_.data();
+    int count = 0;
     for (int t : conflict_) {
       const int* p = triangle_[t].plane;
       for (int k = 0; k < 3; ++k) {
-        const int a = p[k], b = p[(k + 1) % 3];
-        if (!((out_mask_[b] >> a) & 1)) boundary_.push_back({a, b, t});
+        const int a = p[k], b = p[k == 2 ? 0 : k + 1];
+        out[count] = {a, b, t};
+        count += !((out_mask_[b] >> a) & 1);
       }
     }
+    boundary_.assign(out, out + count);
   } else {
     for (int t : conflict_) {
       const int* p = triangle_[t].plane;

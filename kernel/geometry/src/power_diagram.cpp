@@ -695,11 +695,11 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
         info.first_part = int(block.part.size());
         info.vertex_count = info.facet_count = info.part_count = 0;
         info.measure = 0;
-        info.centroid = sites.col(i);
+        const Vec<D> x = grid.point(at);  // site i, read in slot order
+        info.centroid = x;
         info.degenerate = false;
         if constexpr (D == 3) info.degenerate = s.cell.degenerate_clips() > 0;
         if (s.cell.empty()) continue;
-        const Vec<D> x = sites.col(i);
         CellPart<D> part;
         Box<D> box = domain.bounding_box();
         if (!convex) {

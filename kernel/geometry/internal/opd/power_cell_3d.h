@@ -93,6 +93,7 @@ class PowerCell3 {
   std::vector<int> conflict_;            // triangles whose vertex violates the new plane, ascending
   std::vector<int> conflict_buffer_;
   std::vector<BoundaryEdge> boundary_;   // boundary of the conflict zone
+  std::vector<BoundaryEdge> edge_buffer_;
   std::vector<Vec3> new_point_;
   std::vector<std::uint64_t> out_mask_;  // per plane, the conflict edges leaving it (<= 64 planes)
   std::vector<int> next_plane_;          // per plane, the next plane along the zone boundary, or -1
