@@ -19,7 +19,7 @@
 
 namespace opd {
 
-constexpr std::size_t kLargePageBytes = std::size_t(1) << 20;
+constexpr std::size_t kLargePageBytes = std::size_t(1) << 18;
 
 void* allocate_large_pages(std::size_t bytes);               // bytes >= kLargePageBytes
 void free_large_pages(void* pointer, std::size_t bytes) noexcept;  // the same bytes
