@@ -758,3 +758,40 @@ TEST_CASE("tetrahedra merged into convex pieces: the same domain and the same ce
     CHECK(boundary_measure<3>(b) == doctest::Approx(surface).epsilon(1e-10));
   }
 }
+
+// A power diagram commutes with scaling (positions and domain by s, weights by
+// s^2, measures by s^d): checked at scales whose squared distances leave the
+// float range both ways (the kernel orders candidates by a float key).
+template <int D>
+void check_scaled(double s, int n) {
+  std::mt19937_64 rng(11);
+  const Box<D> unit{Vec<D>::Zero(), Vec<D>::Ones()};
+  const Config<D> c = random_config<D>(rng, n, unit, 0.3);
+  PowerDiagram<D> reference, scaled;
+  reference.compute(c.positions, c.weights, Domain<D>::box(unit.lo, unit.hi));
+  const Points<D> positions = s * c.positions;
+  const Eigen::VectorXd weights = (s * s) * c.weights;
+  scaled.compute(positions, weights, Domain<D>::box(s * unit.lo, s * unit.hi));
+  const double volume = std::pow(s, D);
+  int compared = 0;
+  for (int i = 0; i < n; ++i) {
+    const CellView<D> a = reference.cell(i), b = scaled.cell(i);
+    REQUIRE(a.empty == b.empty);
+    if (a.empty) continue;
+    CHECK(std::abs(b.measure / volume - a.measure) <= 1e-9 * a.measure);
+    std::set<int> na, nb;
+    for (int k = 0; k < a.facet_count; ++k) na.insert(a.facet[k].neighbor);
+    for (int k = 0; k < b.facet_count; ++k) nb.insert(b.facet[k].neighbor);
+    CHECK(na == nb);
+    ++compared;
+  }
+  CHECK(compared > n / 2);
+}
+
+TEST_CASE("a diagram scaled by 1e25 or 1e-25 (squared distances beyond the float range) is the unit one scaled") {
+  for (double s : {1e25, 1e-25}) {
+    CAPTURE(s);
+    check_scaled<2>(s, 300);
+    check_scaled<3>(s, 120);
+  }
+}

@@ -156,8 +156,12 @@ constexpr double kHintedReachBuckets = 2.0;
 // beyond the reach proves the site is), its slot in the low half.
 using CandidateKey = std::uint64_t;
 inline CandidateKey candidate_key(double d2, int slot) {
-  // (1 - 2^-22) d2 rounded to nearest is below d2 (a float's error is 2^-24).
-  const float low = float(d2 * (1 - 0x1p-22));
+  // (1 - 2^-22) d2 rounded to nearest is below d2 (a float's error is 2^-24)
+  // in the normal float range; below it 0, above it the largest float.
+  const double scaled = d2 * (1 - 0x1p-22);
+  const float low = float(d2 < double(std::numeric_limits<float>::min())
+                              ? 0.0
+                              : std::min(scaled, double(std::numeric_limits<float>::max())));
   std::uint32_t bits;
   std::memcpy(&bits, &low, sizeof bits);
   return (CandidateKey(bits) << 32) | std::uint32_t(slot);
