@@ -6,7 +6,9 @@
 // least kLargePageBytes are therefore mapped on their own, aligned to 2 MiB
 // and advised as transparent huge pages (Linux madvise(MADV_HUGEPAGE); where
 // the system refuses, or on other systems, they are ordinary pages). Smaller
-// blocks come from operator new.
+// blocks come from operator new. A mapped block is rounded up to a multiple
+// of 2 MiB: that much is resident once it is touched where huge pages are
+// granted (a 300 KiB array then holds 2 MiB of memory).
 //
 // Stateless: any two instances compare equal, so containers using it copy,
 // move and swap like std::allocator's. Thread-safe as operator new is.
