@@ -1,25 +1,7 @@
 #!/usr/bin/env bash
 # Runs the opd binary on small inputs and checks its outputs and error paths.
 # Usage: test_cli.sh PATH/TO/opd
-set -u
-opd="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0 passes=0
-pass() { passes=$((passes + 1)); }
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-# expect CODE PATTERN -- command...: exit code and a pattern in stderr.
-expect() {
-  local code="$1" pattern="$2"; shift 3
-  "$@" > "$work/out" 2> "$work/err"
-  local got=$?
-  if [ "$got" != "$code" ]; then fail "$* exited $got, expected $code: $(head -3 "$work/err")"; return; fi
-  if [ -n "$pattern" ] && ! grep -q -- "$pattern" "$work/err"; then
-    fail "$*: stderr lacks '$pattern': $(head -3 "$work/err")"; return
-  fi
-  pass
-}
+source "$(dirname "$0")/cli_test_lib.sh" "$1"
 
 # A 3x3 lattice in the unit square: every cell is a 1/9 square.
 printf 'x,y\n' > "$work/grid.csv"
@@ -384,5 +366,4 @@ assert np.allclose(m.point_data['fit_error'], fit - d)
 expect 1 'no $NodeData named "v" (the file has: "u")' -- "$opd" mesh --f "field:$work/u.msh:v" --domain box:0,1,0,1 -n 5 --quiet -o "$work/bad"
 expect 1 "f = nan at (" -- "$opd" mesh --f "field:$work/u.msh:u" --domain box:0,2,0,1 -n 5 --quiet -o "$work/bad"
 
-echo "$passes passed, $failures failed"
-[ "$failures" = 0 ]
+finish

@@ -3,28 +3,10 @@
 # warned about, runs continued (--resume, -n with a start), Ctrl-C at several
 # points of a run, and what report.json and the output directory say.
 # Usage: test_cli_runs.sh PATH/TO/opd
-set -u
-opd="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
+source "$(dirname "$0")/cli_test_lib.sh" "$1"
 here=$(cd "$(dirname "$0")" && pwd)
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0 passes=0
-pass() { passes=$((passes + 1)); }
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 python=python3
 [ -x /usr/bin/python3 ] && python=/usr/bin/python3
-
-# expect CODE PATTERN -- command...: exit code and a pattern in stderr.
-expect() {
-  local code="$1" pattern="$2"; shift 3
-  "$@" > "$work/out" 2> "$work/err"
-  local got=$?
-  if [ "$got" != "$code" ]; then fail "$* exited $got, expected $code: $(head -3 "$work/err")"; return; fi
-  if [ -n "$pattern" ] && ! grep -q -- "$pattern" "$work/err"; then
-    fail "$*: stderr lacks '$pattern': $(head -3 "$work/err")"; return
-  fi
-  pass
-}
 # json FILE EXPR: prints the Python expression EXPR of the parsed file r.
 json() { "$python" -c "import json, sys; r = json.load(open(sys.argv[1])); print($2)" "$1"; }
 rows() { echo $(($(wc -l < "$1") - 1)); }
@@ -179,12 +161,15 @@ cancel_at threads2 "init *done" 0.3 4 - -n 2000 --threads 2     # the trial race
 cancel_at cube "init *done" 0.2 8 - -n 600 --f fig15 --domain box:-1,1,-1,1,-1,1 --threads 1
 # Inside the Lloyd iterations: of the metric initialization (its stage then has
 # only the first diagram: no search began), of the baselines (fewer iterations
-# than the 100 asked for; the tolerance 1e-10 is not reached in a second).
-# (20,000 sites: about 2 s of Lloyd iterations on two threads.)
-cancel_at metric NONE 0.8 4 'r["stages"][0]["name"] == "init" and r["stages"][0]["evaluations"] == 1 and r["init"] == "metric"' \
-  -n 20000 --init metric --threads 2
+# than the 100 asked for; the tolerance 1e-10 is not reached).
+# (30,000 sites, signalled 0.3 s after the start: on two threads of an idle
+# host the metric initialization's Lloyd iterations end about 1.3 s after it,
+# CVT's 100 at about 1.1 s. A signal before them is fine too (nothing written,
+# or no iteration yet), one after them is not, and a busy host only stretches them.)
+cancel_at metric NONE 0.3 4 'r["stages"][0]["name"] == "init" and r["stages"][0]["evaluations"] == 1 and r["init"] == "metric"' \
+  -n 30000 --init metric --threads 2
 for method in ovt cvt; do
-  cancel_at $method NONE 0.8 4 'r["lloyd_iterations"] < 100' -n 20000 --method $method --threads 2
+  cancel_at $method NONE 0.3 4 'r["lloyd_iterations"] < 100' -n 30000 --method $method --threads 2
 done
 # During the analysis and the writing of a finished run (0 iterations from
 # 20,000 sites): exit 130 too, every file whole, "cancelled" false (the
@@ -302,5 +287,4 @@ radial3 sqrt(x^2+y^2+z^2)
 paper_density 1/((x^2+y^2)^2+0.001)
 TABLE
 
-echo "$passes passed, $failures failed"
-[ "$failures" = 0 ]
+finish
