@@ -8,10 +8,10 @@
 
 namespace opd {
 namespace {
-// Sites per leaf: a leaf's sites are tested one by one, a node costs one
-// bound per cell vertex (bench_cells' far-sites table, CPU seconds for 20,000
-// squashed generators: leaves of 4: 0.142, 8: 0.129, 16: 0.131, 32: 0.125).
-constexpr int kLeafSize = 16;
+// Sites per leaf: a leaf's sites are tested two at a time against the cell's
+// vertices (may_cut), a node costs one bound per vertex; docs/kernel.md has
+// the measurements behind the size.
+constexpr int kLeafSize = 64;
 }  // namespace
 
 template <int D>
@@ -24,6 +24,13 @@ void LiftedTree<D>::build(const Vec<D>* points, const double* weight, const std:
   node_.reserve(4 * (id_.size() / kLeafSize + 1));
   node_.emplace_back();
   build_node(0, 0, int(id_.size()), points, weight);
+  const std::size_t m = id_.size();
+  for (int a = 0; a < D; ++a) coordinate_[a].resize(m);
+  weight_.resize(m);
+  for (std::size_t e = 0; e < m; ++e) {
+    for (int a = 0; a < D; ++a) coordinate_[a][e] = points[id_[e]][a];
+    weight_[e] = weight[id_[e]];
+  }
 }
 
 // Fills node `at` (already allocated) with the entries [begin, end), then its children.

@@ -60,6 +60,7 @@ struct Scratch : FacetScratch {
   std::size_t candidate_count = 0;
   std::vector<std::pair<double, int>> near;  // (squared distance, slot) of one grid run, see scan
   std::vector<int> found;  // pieces or boundary faces near the cell
+  std::vector<int> leaf;   // entries of a lifted-tree leaf that may cut the cell
   // Slots the cell in hand needs no clip by (itself, the hints it was clipped
   // by; see clip_by_sites): done_mark[slot] == done_stamp.
   std::vector<int> done_mark;
@@ -87,6 +88,10 @@ constexpr int kTrialFace = -2;
 // Below this many sites the duplicate scan runs on one thread.
 constexpr int kParallelSlots = 20000;
 constexpr double kTrialBoxBuckets = 2.0;
+// After this many useless trial boxes in a row (see build_cell), cells start
+// from the domain's box, with a trial again every kTrialRetry-th cell.
+constexpr int kUselessTrials = 2;
+constexpr int kTrialRetry = 8;
 // A piece with at most this many half-spaces has them clipped before the
 // sites when a cell outgrows its trial box (see build_cell).
 constexpr std::size_t kAllPlanesFirst = 32;
@@ -223,11 +228,14 @@ bool beyond_rings_cannot_cut(const Grid<D>& grid, const Vec<D>& x, const typenam
 // Clips s.cell (local coordinates) by the bisectors of every site that can
 // cut it: first by its hints, then by the sites within the security radius,
 // found in one scan if the hints made the cell small, else ring by ring
-// nearest first. Clipping by any sites leaves a superset of the cell, so
-// wrong or stale hints cost time, never correctness.
+// nearest first, then (if the rings did not prove it final) by the sites
+// the lifted tree cannot rule out. `from_trial`: the cell started from the
+// trial box around the site (else from the domain's box). Clipping by any
+// sites leaves a superset of the cell, so wrong or stale hints cost time,
+// never correctness.
 template <int D>
 void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid, const SlotData& slots,
-                   double w_max, const Hints& hints, LazyTree<D>& lazy_tree, Scratch<D>& s) {
+                   double w_max, const Hints& hints, bool from_trial, LazyTree<D>& lazy_tree, Scratch<D>& s) {
   auto& cell = s.cell;
   // No site farther than `reach` can cut the cell: a site j cuts at vertex v
   // only if |v-x_j|^2 - w_j < |v-x_i|^2 - w_i; with R = max |v - x_i| and
@@ -349,15 +357,29 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     scan(0, 1 << 28, clip_by);
     return;
   }
+  // Whether the reach, as it stands, exceeds rings 0..kMaxRings: then the
+  // rings will not prove the cell final, the tree will.
+  const auto beyond_max_rings = [&] {
+    const double clearance = grid.ring_clearance(x, center, kMaxRings<D>);
+    return !(clearance == std::numeric_limits<double>::infinity() || clearance * clearance > reach2);
+  };
   bool ring_done = false;  // the security radius proved the cell final
+  s.candidate_count = 0;  // all rings' candidates are kept: the tree walk skips them
   for (int ring = 0;; ++ring) {
-    s.candidate_count = 0;
+    const std::size_t ring_begin = s.candidate_count;
     const int first = ring;
     if (ring == 0) ring = 1;  // rings 0 and 1 are sorted together
     collect(first, ring);
-    const std::size_t sorted = order_nearest_first(s.candidates.data(), s.candidate_count);
-    for (std::size_t k = 0; k < s.candidate_count; ++k) {
-      const CandidateKey key = s.candidates[k];
+    CandidateKey* const candidates = s.candidates.data();
+    // Sorting shrinks the reach fastest, which matters while the rings may
+    // still end the scan; once they cannot, the order matters little (a cell
+    // from the domain's box, or the last free ring, with the reach beyond
+    // them: a cell far from its site).
+    const bool tree_next = (!from_trial || ring >= kFreeRings) && beyond_max_rings();
+    const std::size_t sorted =
+        ring_begin + (tree_next ? 0 : order_nearest_first(candidates + ring_begin, s.candidate_count - ring_begin));
+    for (std::size_t k = ring_begin; k < s.candidate_count; ++k) {
+      const CandidateKey key = candidates[k];
       if (key_lower_d2(key) > reach2) {
         if (k < sorted) break;  // so is every later one (see order_nearest_first)
         continue;
@@ -378,12 +400,12 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     // a tree built for them alone would cost more); otherwise the radius is
     // not tight (a cell far from its site, a heavy site far away) and the
     // lifted tree takes over.
-    const double next = grid.ring_clearance(x, center, kMaxRings<D>);
-    if (ring >= kMaxRings<D> ||
-        (ring >= kFreeRings && !(next == std::numeric_limits<double>::infinity() || next * next > reach2)))
-      break;
+    if (ring >= kMaxRings<D> || (ring >= kFreeRings && beyond_max_rings())) break;
   }
   if (ring_done) return;
+  // Every candidate of the rings was clipped by, or beyond the reach when
+  // reached (and the reach only shrinks): none can cut the cell now.
+  for (std::size_t k = 0; k < s.candidate_count; ++k) done[key_slot(s.candidates[k])] = stamp;
   // The termination test that does not assume the cell is near its site: a
   // depth-first walk of the lifted tree, nearest bound first, that skips every
   // node whose bound (lifted_tree.h) proves, at each vertex of the cell as it
@@ -409,14 +431,20 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     if ((p.changes == changes ? p.margin : margin(p.node)) > 0) continue;
     const typename LiftedTree<D>::Node& node = nodes[p.node];
     if (node.child < 0) {
-      for (int e = node.begin; e < node.end; ++e) {
-        const int slot = tree.id(e);
+      if (int(s.leaf.size()) < node.end - node.begin) s.leaf.resize(node.end - node.begin);
+      const int cutting = tree.may_cut(node, x, w_i, &cell.vertex(0), cell.vertex_count(), s.leaf.data());
+      for (int k = 0; k < cutting; ++k) {
+        const int slot = tree.id(s.leaf[k]);
         if (done[slot] == stamp) continue;
         if (!clip_by(slot, (point[slot] - x).squaredNorm())) return;
       }
       continue;
     }
-    const double m0 = margin(node.child), m1 = margin(node.child + 1);
+    double m[2];
+    const auto& n0 = nodes[node.child];
+    const auto& n1 = nodes[node.child + 1];
+    LiftedTree<D>::margins(n0, n1, x - n0.origin, x - n1.origin, w_i, &cell.vertex(0), cell.vertex_count(), radius, m);
+    const double m0 = m[0], m1 = m[1];
     const int near = m0 <= m1 ? node.child : node.child + 1;
     const double near_margin = std::min(m0, m1), far_margin = std::max(m0, m1);
     if (far_margin <= 0) stack[top++] = {near == node.child ? node.child + 1 : node.child, changes, far_margin};
@@ -450,15 +478,18 @@ template <int D>
 void clip_by_piece(const Vec<D>& x, const ConvexPiece<D>& piece, bool with_box, CellOf<D>& cell,
                    const InnerBall<D>& ball = InnerBall<D>());
 
-// Builds the cell of the site in grid slot `slot_i` in `s.cell` (local coordinates, origin at the site).
+// Builds the cell of the site in grid slot `slot_i` in `s.cell` (local
+// coordinates, origin at the site), first in a trial box around the site if
+// `try_trial`. Returns whether a trial was made and was of no use (the cell
+// reached past the trial box, or lay outside it).
 template <int D>
-void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w_max,
-                const ConvexPiece<D>& piece, const InnerBall<D>& ball, const Hints& hints,
+bool build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w_max,
+                const ConvexPiece<D>& piece, const InnerBall<D>& ball, const Hints& hints, bool try_trial,
                 LazyTree<D>& lazy_tree, Scratch<D>& s) {
   auto& cell = s.cell;
   if (slots.hidden[slot_i]) {
     cell.make_empty();
-    return;
+    return false;
   }
   const Vec<D> x = grid.point(slot_i);
   const double w_i = slots.weight[slot_i];
@@ -466,29 +497,34 @@ void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
   // early clips are cheaper and the security radius shrinks sooner. If the
   // result still touches that box's own faces, the box was too small: redo
   // from the domain's box. Otherwise the trial box constrained nothing.
-  int face_tag[2 * D];
-  Vec<D> lo = piece.box.lo - x, hi = piece.box.hi - x;
-  const double half = kTrialBoxBuckets * grid.bucket_size();
-  for (int a = 0; a < D; ++a) {
-    face_tag[2 * a] = -half > lo[a] ? kTrialFace : kDomainBoundary;
-    face_tag[2 * a + 1] = half < hi[a] ? kTrialFace : kDomainBoundary;
-    lo[a] = std::max(lo[a], -half);
-    hi[a] = std::min(hi[a], half);
+  if (try_trial) {
+    int face_tag[2 * D];
+    Vec<D> lo = piece.box.lo - x, hi = piece.box.hi - x;
+    const double half = kTrialBoxBuckets * grid.bucket_size();
+    for (int a = 0; a < D; ++a) {
+      face_tag[2 * a] = -half > lo[a] ? kTrialFace : kDomainBoundary;
+      face_tag[2 * a + 1] = half < hi[a] ? kTrialFace : kDomainBoundary;
+      lo[a] = std::max(lo[a], -half);
+      hi[a] = std::min(hi[a], half);
+    }
+    if (!(lo.array() < hi.array()).all()) {  // site far outside the domain's box
+      lo = piece.box.lo - x;
+      hi = piece.box.hi - x;
+      std::fill(face_tag, face_tag + 2 * D, kDomainBoundary);
+    }
+    cell.reset(lo, hi, face_tag);
+    clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, true, lazy_tree, s);
+  } else {
+    cell.make_empty();
   }
-  if (!(lo.array() < hi.array()).all()) {  // site far outside the domain's box
-    lo = piece.box.lo - x;
-    hi = piece.box.hi - x;
-    std::fill(face_tag, face_tag + 2 * D, kDomainBoundary);
-  }
-  cell.reset(lo, hi, face_tag);
-  clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, lazy_tree, s);
   // The piece before the test: a cell on the domain's boundary then loses the
   // trial faces outside the domain (T ∩ P ∩ Ω with no face on T is P ∩ Ω, all
   // three convex). Tested after the sites only, the disk's boundary cells all
   // took the second pass (Fig. 8: 1.6 us per cell against 1.0 in a box).
   if (!cell.empty()) clip_by_piece<D>(x, piece, false, cell, ball);
   // An empty trial says nothing: the cell may lie away from its site.
-  if (cell.empty() || cell.has_tag(kTrialFace)) {
+  const bool redo = cell.empty() || cell.has_tag(kTrialFace);
+  if (redo) {
     // The cell reaches past the trial box, where there may be no sites to
     // bound it (outside the domain's convex superset). A piece of few
     // half-spaces (a non-convex domain's convex superset) is clipped by them
@@ -500,9 +536,10 @@ void build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
     // diagonals).
     cell.reset(piece.box.lo - x, piece.box.hi - x, nullptr);
     if (piece.halfspaces.size() <= kAllPlanesFirst) clip_by_piece<D>(x, piece, false, cell);
-    if (!cell.empty()) clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, lazy_tree, s);
+    if (!cell.empty()) clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, false, lazy_tree, s);
     clip_by_piece<D>(x, piece, false, cell, ball);
   }
+  return try_trial && redo;
 }
 
 // Clips `cell` (local coordinates around x) by the piece's half-spaces, and by
@@ -682,6 +719,11 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
 #pragma omp for schedule(dynamic, 1)
 #endif
     for (int b = 0; b < blocks; ++b) {
+      // Trials of no use in a row: cells far from their sites come in
+      // regions, and their trial boxes are a pass for nothing (every cell of
+      // a stretched optimal diagram's generators). Counted per block, so a
+      // cell's path is a function of the input, whatever the threads.
+      int useless_trials = 0;
       for (int at = b * kBlock, end = std::min(n, (b + 1) * kBlock); at < end; ++at) {
         const int i = order[at];
         Hints hints;
@@ -690,7 +732,9 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
           hints.count = hint_start_[i + 1] - hint_start_[i];
           hints.slot_of = &slot_of_;
         }
-        build_cell<D>(at, grid, slots, w_max, shell, ball, hints, lazy_tree, s);
+        const bool try_trial = useless_trials < kUselessTrials || (at - b * kBlock) % kTrialRetry == 0;
+        const bool useless = build_cell<D>(at, grid, slots, w_max, shell, ball, hints, try_trial, lazy_tree, s);
+        if (try_trial) useless_trials = useless ? useless_trials + 1 : 0;
         Info& info = info_[i];
         info.lane = t;
         info.first_vertex = int(block.vertex.size());

@@ -21,6 +21,10 @@
 #include <limits>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "opd/geometry.h"
 
 namespace opd {
@@ -65,12 +69,102 @@ class LiftedTree {
       }
       low = low < bound ? low : bound;
     }
-    // The terms' magnitudes bound the rounding error of `bound`.
+    return low - allowance(node, t, c, w_i, radius);
+  }
+
+  // margin() of two nodes, t0 and t1 their t, in one pass over the points:
+  // the same operations in the same order, so the same values.
+  static void margins(const Node& n0, const Node& n1, const Vec<D>& t0, const Vec<D>& t1, double w_i,
+                      const Vec<D>* y, int count, double radius, double out[2]) {
+#if defined(__SSE2__)
+    const Vec<D> c0 = n0.slope - 2 * t0, c1 = n1.slope - 2 * t1;
+    const __m128d base = _mm_set_pd(t1.squaredNorm() + n1.floor + w_i, t0.squaredNorm() + n0.floor + w_i);
+    __m128d c[D], t[D], lo[D], hi[D];
+    for (int a = 0; a < D; ++a) {
+      c[a] = _mm_set_pd(c1[a], c0[a]);
+      t[a] = _mm_set_pd(t1[a], t0[a]);
+      lo[a] = _mm_set_pd(n1.lo[a], n0.lo[a]);
+      hi[a] = _mm_set_pd(n1.hi[a], n0.hi[a]);
+    }
+    __m128d low = _mm_set1_pd(std::numeric_limits<double>::infinity());
+    for (int k = 0; k < count; ++k) {
+      __m128d bound = base;
+      for (int a = 0; a < D; ++a) {
+        const __m128d y2 = _mm_set1_pd(2 * y[k][a]);
+        const __m128d g = _mm_sub_pd(c[a], y2);
+        bound = _mm_add_pd(bound, _mm_add_pd(_mm_mul_pd(y2, t[a]),
+                                             _mm_min_pd(_mm_mul_pd(g, lo[a]), _mm_mul_pd(g, hi[a]))));
+      }
+      low = _mm_min_pd(low, bound);
+    }
+    _mm_storeu_pd(out, low);
+    out[0] -= allowance(n0, t0, c0, w_i, radius);
+    out[1] -= allowance(n1, t1, c1, w_i, radius);
+#else
+    out[0] = margin(n0, t0, w_i, y, count, radius);
+    out[1] = margin(n1, t1, w_i, y, count, radius);
+#endif
+  }
+
+ private:
+  // The terms' magnitudes bound the rounding error of a margin's bounds.
+  static double allowance(const Node& node, const Vec<D>& t, const Vec<D>& c, double w_i, double radius) {
     double scale = t.squaredNorm() + std::abs(node.floor) + std::abs(w_i);
     for (int a = 0; a < D; ++a)
       scale += 2 * radius * std::abs(t[a]) +
                (std::abs(c[a]) + 2 * radius) * std::max(std::abs(node.lo[a]), std::abs(node.hi[a]));
-    return low - 1e-12 * scale;
+    return 1e-12 * scale;
+  }
+
+ public:
+  // The entries e of leaf `node` whose site j may cut a cell with vertices
+  // x_i + y[k] (k < count), site i at x with weight w_i: those with
+  // (x_j - x_i).y[k] > level_j = (|x_j - x_i|^2 + w_i - w_j) / 2 for some k,
+  // as evaluated (a site left out has every vertex in its half-plane, to
+  // rounding: its clip would change nothing). Written to `out` (room for the
+  // leaf's entries); returns how many.
+  int may_cut(const Node& node, const Vec<D>& x, double w_i, const Vec<D>* y, int count, int* out) const {
+    int found = 0;
+    int e = node.begin;
+#if defined(__SSE2__)
+    for (; e + 2 <= node.end; e += 2) {
+      __m128d d[D], d2 = _mm_setzero_pd();
+      for (int a = 0; a < D; ++a) {
+        d[a] = _mm_sub_pd(_mm_loadu_pd(coordinate_[a].data() + e), _mm_set1_pd(x[a]));
+        d2 = _mm_add_pd(d2, _mm_mul_pd(d[a], d[a]));
+      }
+      const __m128d level =
+          _mm_mul_pd(_mm_set1_pd(0.5), _mm_add_pd(d2, _mm_sub_pd(_mm_set1_pd(w_i), _mm_loadu_pd(weight_.data() + e))));
+      __m128d highest = _mm_set1_pd(-std::numeric_limits<double>::infinity());
+      for (int k = 0; k < count; ++k) {
+        __m128d dot = _mm_mul_pd(d[0], _mm_set1_pd(y[k][0]));
+        for (int a = 1; a < D; ++a) dot = _mm_add_pd(dot, _mm_mul_pd(d[a], _mm_set1_pd(y[k][a])));
+        highest = _mm_max_pd(highest, dot);
+      }
+      const int cuts = _mm_movemask_pd(_mm_cmpgt_pd(highest, level));
+      out[found] = e;
+      found += cuts & 1;
+      out[found] = e + 1;
+      found += cuts >> 1;
+    }
+#endif
+    for (; e < node.end; ++e) {
+      double d[D], d2 = 0;
+      for (int a = 0; a < D; ++a) {
+        d[a] = coordinate_[a][e] - x[a];
+        d2 += d[a] * d[a];
+      }
+      const double level = 0.5 * (d2 + (w_i - weight_[e]));
+      double highest = -std::numeric_limits<double>::infinity();
+      for (int k = 0; k < count; ++k) {
+        double dot = d[0] * y[k][0];
+        for (int a = 1; a < D; ++a) dot += d[a] * y[k][a];
+        highest = std::max(highest, dot);
+      }
+      out[found] = e;
+      found += highest > level;
+    }
+    return found;
   }
 
  private:
@@ -78,6 +172,9 @@ class LiftedTree {
 
   std::vector<Node> node_;
   std::vector<int> id_;
+  // Per entry, in tree order: its site's coordinates (one array per axis) and weight.
+  std::vector<double> coordinate_[D];
+  std::vector<double> weight_;
 };
 
 }  // namespace opd
