@@ -78,8 +78,7 @@ void LiftedTree<D>::build_node(int at, int begin, int end, const Vec<D>* point, 
   {
     Node& node = node_[at];
     node.origin = origin;
-    node.lo = lo - origin;
-    node.hi = hi - origin;
+    node.half = (lo - origin).cwiseAbs().cwiseMax((hi - origin).cwiseAbs());
     node.slope = slope;
     node.floor = floor - 1e-12 * magnitude;  // the rounding of gamma_j - slope.u_j
     node.begin = begin;

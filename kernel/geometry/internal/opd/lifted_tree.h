@@ -8,7 +8,9 @@
 //   pow_j(v) = |v - x_j|^2 - w_j = |z|^2 - 2 z.u_j + gamma_j,  gamma_j = |u_j|^2 - w_j.
 // With any slope b and floor = min_j (gamma_j - b.u_j) over the node,
 //   pow_j(v) >= |z|^2 + floor + (b - 2z).u_j >= |z|^2 + floor + sum_a min(g_a lo_a, g_a hi_a),
-// g = b - 2z, [lo, hi] the box of the u_j. The bound holds for every b; the
+// g = b - 2z, [lo, hi] the box of the u_j; and that sum is at least
+// -sum_a |g_a| half_a, half_a = max(|lo_a|, |hi_a|) (the origin is the box's centre,
+// so this is the same to rounding, for fewer operations). The bound holds for every b; the
 // slope is the least-squares fit of gamma on u, which makes it tight where the
 // lifted points (x_j, |x_j|^2 - w_j) lie near a plane: unweighted points
 // (gamma ~ |u|^2 over a small box), and also affine images of such sets, the
@@ -34,7 +36,7 @@ class LiftedTree {
  public:
   struct Node {
     Vec<D> origin;  // world coordinates
-    Vec<D> lo, hi;  // box of the node's sites, relative to origin
+    Vec<D> half;    // max(|lo|, |hi|) per axis, [lo, hi] the box of the node's sites relative to origin
     Vec<D> slope;
     double floor;   // min_j (gamma_j - slope.u_j), lowered by its rounding error
     int begin, end; // entries [begin, end)
@@ -55,7 +57,7 @@ class LiftedTree {
   // pow_j(v) - pow_i(v), minus a rounding allowance: > 0 proves that no site
   // of the node has a lower power than site i at any of these points. With
   // z = y + t, |z|^2 - |y|^2 = |t|^2 + 2 y.t, so per point
-  //   bound = |t|^2 + floor + w_i + 2 y.t + sum_a min(g_a lo_a, g_a hi_a),  g = slope - 2t - 2y.
+  //   bound = |t|^2 + floor + w_i + sum_a (2 y_a t_a - |g_a| half_a),  g = slope - 2t - 2y.
   static double margin(const Node& node, const Vec<D>& t, double w_i, const Vec<D>* y, int count, double radius) {
     const double base = t.squaredNorm() + node.floor + w_i;
     const Vec<D> c = node.slope - 2 * t;
@@ -64,8 +66,7 @@ class LiftedTree {
       double bound = base;
       for (int a = 0; a < D; ++a) {
         const double g = c[a] - 2 * y[k][a];
-        const double l = g * node.lo[a], h = g * node.hi[a];
-        bound += 2 * y[k][a] * t[a] + (l < h ? l : h);
+        bound += 2 * y[k][a] * t[a] - std::abs(g) * node.half[a];
       }
       low = low < bound ? low : bound;
     }
@@ -79,21 +80,20 @@ class LiftedTree {
 #if defined(__SSE2__)
     const Vec<D> c0 = n0.slope - 2 * t0, c1 = n1.slope - 2 * t1;
     const __m128d base = _mm_set_pd(t1.squaredNorm() + n1.floor + w_i, t0.squaredNorm() + n0.floor + w_i);
-    __m128d c[D], t[D], lo[D], hi[D];
+    __m128d c[D], t[D], half[D];
     for (int a = 0; a < D; ++a) {
       c[a] = _mm_set_pd(c1[a], c0[a]);
       t[a] = _mm_set_pd(t1[a], t0[a]);
-      lo[a] = _mm_set_pd(n1.lo[a], n0.lo[a]);
-      hi[a] = _mm_set_pd(n1.hi[a], n0.hi[a]);
+      half[a] = _mm_set_pd(n1.half[a], n0.half[a]);
     }
+    const __m128d sign = _mm_set1_pd(-0.0);
     __m128d low = _mm_set1_pd(std::numeric_limits<double>::infinity());
     for (int k = 0; k < count; ++k) {
       __m128d bound = base;
       for (int a = 0; a < D; ++a) {
         const __m128d y2 = _mm_set1_pd(2 * y[k][a]);
-        const __m128d g = _mm_sub_pd(c[a], y2);
-        bound = _mm_add_pd(bound, _mm_add_pd(_mm_mul_pd(y2, t[a]),
-                                             _mm_min_pd(_mm_mul_pd(g, lo[a]), _mm_mul_pd(g, hi[a]))));
+        const __m128d abs_g = _mm_andnot_pd(sign, _mm_sub_pd(c[a], y2));
+        bound = _mm_add_pd(bound, _mm_sub_pd(_mm_mul_pd(y2, t[a]), _mm_mul_pd(abs_g, half[a])));
       }
       low = _mm_min_pd(low, bound);
     }
@@ -112,7 +112,7 @@ class LiftedTree {
     double scale = t.squaredNorm() + std::abs(node.floor) + std::abs(w_i);
     for (int a = 0; a < D; ++a)
       scale += 2 * radius * std::abs(t[a]) +
-               (std::abs(c[a]) + 2 * radius) * std::max(std::abs(node.lo[a]), std::abs(node.hi[a]));
+               (std::abs(c[a]) + 2 * radius) * node.half[a];
     return 1e-12 * scale;
   }
 
