@@ -183,22 +183,36 @@ inline double key_lower_d2(CandidateKey key) {
 // sorted order: all of a short list, else the kNearestSorted nearest, the
 // rest after them in no particular order (each at least as far as any of the
 // sorted ones). Clipping by the nearest sites first is what shrinks the
-// security radius; the order of the far ones matters little. Insertion sort:
-// a few dozen entries. Equal keys keep their (deterministic) gather order.
+// security radius; the order of the far ones matters little. A few dozen
+// entries, placed by rank (the number of entries before each), which has no
+// branch to mispredict; a short list ranks by the distances alone, equal
+// ones in gather order, in 32-bit lanes the compiler vectorizes.
 constexpr std::size_t kNearestSorted = 16;
 std::size_t order_nearest_first(CandidateKey* c, std::size_t count) {
-  std::size_t sorted = count;
-  if (sorted > 2 * kNearestSorted) {
-    sorted = kNearestSorted;
-    std::nth_element(c, c + sorted, c + count);
+  CandidateKey copy[2 * kNearestSorted];
+  if (count <= 2 * kNearestSorted) {
+    std::int32_t distance[2 * kNearestSorted];  // a key's high half: a non-negative float's bits
+    const int m = int(count);
+    for (int i = 0; i < m; ++i) {
+      copy[i] = c[i];
+      distance[i] = std::int32_t(c[i] >> 32);
+    }
+    for (int i = 0; i < m; ++i) {
+      const std::int32_t d = distance[i];
+      int rank = 0;
+      for (int j = 0; j < m; ++j) rank += (distance[j] < d) | ((distance[j] == d) & (j < i));
+      c[rank] = copy[i];
+    }
+    return count;
   }
-  for (std::size_t k = 1; k < sorted; ++k) {
-    const CandidateKey moving = c[k];
-    std::size_t at = k;
-    for (; at > 0 && c[at - 1] > moving; --at) c[at] = c[at - 1];
-    c[at] = moving;
+  std::nth_element(c, c + kNearestSorted, c + count);
+  std::copy(c, c + kNearestSorted, copy);
+  for (std::size_t i = 0; i < kNearestSorted; ++i) {
+    std::size_t rank = 0;
+    for (std::size_t j = 0; j < kNearestSorted; ++j) rank += copy[j] < copy[i];
+    c[rank] = copy[i];
   }
-  return sorted;
+  return kNearestSorted;
 }
 
 // Whether no site outside rings 0..ring can cut `cell` (local coordinates
