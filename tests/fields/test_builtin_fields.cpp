@@ -260,6 +260,32 @@ TEST_CASE("built-ins on 2D batches: z = 0, z components of the derivatives zero"
   }
 }
 
+TEST_CASE("built-ins: a batch's values are bit for bit those of its points one at a time") {
+  // The batched loops run vectorized (and in wider copies on CPUs that have
+  // AVX2 / AVX-512, target_clones.h); a point's value must not depend on its
+  // lane or on where the batch ends. Odd sizes leave remainders after every
+  // vector width.
+  for (const std::string& name : opd::builtin_field_names()) {
+    CAPTURE(name);
+    const auto field = opd::make_builtin_field(name);
+    for (int n : {1, 3, 7, 13, 37, 301}) {
+      CAPTURE(n);
+      const SamplePoints p = random_points(n, half_width(name), 17 + n);
+      for (const bool flat : {false, true}) {
+        std::vector<double> batch(n, std::nan("")), single(n, std::nan(""));
+        field->values(flat ? p.batch2() : p.batch3(), batch.data());
+        for (int k = 0; k < n; ++k) {
+          const opd::PointBatch one{&p.x[k], &p.y[k], flat ? nullptr : &p.z[k], 1};
+          field->values(one, &single[k]);
+        }
+        int differing = 0;
+        for (int k = 0; k < n; ++k) differing += !(batch[k] == single[k]);
+        CHECK(differing == 0);
+      }
+    }
+  }
+}
+
 TEST_CASE("radial3 at and near the origin: value 0, gradient and Hessian 0, never NaN") {
   const auto field = opd::make_builtin_field("radial3");
   const double x[3] = {0.0, 1e-170, 1e-150}, y[3] = {0.0, 0.0, -2e-150}, z[3] = {0.0, 0.0, 0.0};

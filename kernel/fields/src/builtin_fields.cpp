@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "opd/batch_trig.h"
+#include "opd/target_clones.h"
 
 namespace opd {
 
@@ -111,6 +112,21 @@ struct QuarticShift {
   }
 };
 
+// SinCos::values: element by element, so the AVX2 copy gives the same bits
+// (target_clones.h).
+OPD_TARGET_CLONES void sincos_values(const double* x, const double* y, int n, double* out) {
+  constexpr int kBlock = 128;
+  double phase[kBlock], sine[kBlock];
+  for (int begin = 0; begin < n; begin += kBlock) {
+    const int count = std::min(kBlock, n - begin);
+    for (int k = 0; k < count; ++k) phase[k] = kPi * x[begin + k] + kPi * 0.5;
+    sin_batch(phase, sine, count);
+    for (int k = 0; k < count; ++k) phase[k] = kPi * y[begin + k];
+    cos_batch(phase, out + begin, count);
+    for (int k = 0; k < count; ++k) out[begin + k] *= sine[k];
+  }
+}
+
 struct SinCos {
   static constexpr const char* kName = "sincos";
   static constexpr const char* kFormula = "sin(pi*(x+0.5))*cos(pi*y)";
@@ -120,18 +136,7 @@ struct SinCos {
     return std::sin(phase_x(x)) * std::cos(kPi * y);
   }
   // The same within a few ulp, a block of points at a time (see batch_trig.h).
-  void values(const PointBatch& batch, double* out) const {
-    constexpr int kBlock = 128;
-    double phase[kBlock], sine[kBlock];
-    for (int begin = 0; begin < batch.size; begin += kBlock) {
-      const int count = std::min(kBlock, batch.size - begin);
-      for (int k = 0; k < count; ++k) phase[k] = phase_x(batch.x[begin + k]);
-      sin_batch(phase, sine, count);
-      for (int k = 0; k < count; ++k) phase[k] = kPi * batch.y[begin + k];
-      cos_batch(phase, out + begin, count);
-      for (int k = 0; k < count; ++k) out[begin + k] *= sine[k];
-    }
-  }
+  void values(const PointBatch& batch, double* out) const { sincos_values(batch.x, batch.y, batch.size, out); }
   void gradient(double x, double y, double, double* g) const {
     const double a = phase_x(x);
     const double b = kPi * y;
@@ -339,6 +344,18 @@ void for_each_point(const PointBatch& batch, Body&& body) {
   }
 }
 
+// out[k] = formula.value at every point (z = 0 on 2D batches): element by
+// element, so the AVX copies give the same bits (target_clones.h).
+template <class Formula>
+OPD_TARGET_CLONES void formula_values(const Formula& formula, const double* x, const double* y, const double* z,
+                                      std::ptrdiff_t n, double* out) {
+  if (z != nullptr) {
+    for (std::ptrdiff_t k = 0; k < n; ++k) out[k] = formula.value(x[k], y[k], z[k]);
+  } else {
+    for (std::ptrdiff_t k = 0; k < n; ++k) out[k] = formula.value(x[k], y[k], 0.0);
+  }
+}
+
 // A formula struct as a ScalarField. The formula object is immutable after
 // construction, so concurrent calls are safe.
 template <class Formula>
@@ -351,9 +368,7 @@ class CompiledField final : public ScalarField {
     if constexpr (EvaluatesBatches<Formula>::value) {
       formula_.values(batch, out);
     } else {
-      for_each_point(batch, [&](std::ptrdiff_t k, double x, double y, double z) {
-        out[k] = formula_.value(x, y, z);
-      });
+      formula_values(formula_, batch.x, batch.y, batch.z, batch.size, out);
     }
   }
 
