@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <random>
 #include <string>
@@ -413,6 +414,49 @@ TEST_CASE("bad fields and options give clear errors") {
   CHECK_THROWS_AS(energy_of<2>(c2, cube<2>(-1, 1), *f, nullptr, 0), std::invalid_argument);
   CHECK_THROWS_AS(energy_of<2>(c2, cube<2>(-1, 1), *f, nullptr, 200), std::invalid_argument);
   CHECK_THROWS_AS(FormulaField("x^2+*y"), std::invalid_argument);
+}
+
+TEST_CASE("a field bad only on an inner facet is reported there, with and without rho") {
+  // Two cells split by the bisector x = 0: f is NaN (or +inf) within 1e-9 of
+  // it, where only the facet's points lie (the cells' own points keep a
+  // rule's distance from their edges), so the cells' energies are finite and
+  // only the gradient's facet pass meets the bad values.
+  for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    CAPTURE(bad);
+    const auto f = field([bad](double x, double y, double z) { return std::abs(x) < 1e-9 ? bad : x * x + y * z; });
+    const auto rho = field([](double x, double, double) { return 1 + x * x; });
+    for (const bool with_rho : {false, true}) {
+      CAPTURE(with_rho);
+      Points<2> p2(2, 2);
+      p2 << -0.5, 0.5, 0.1, 0.1;
+      const WeightedSites<2> c2(p2, Eigen::VectorXd::Zero(2));
+      Points<3> p3(3, 2);
+      p3 << -0.5, 0.5, 0.1, 0.1, 0.2, 0.2;
+      const WeightedSites<3> c3(p3, Eigen::VectorXd::Zero(2));
+      EnergyOptions no_gradient;
+      no_gradient.gradient = false;
+      const ScalarField* density = with_rho ? &rho : nullptr;
+      const double e2 = opd_energy<2>(c2, cube<2>(-1, 1), f, density, no_gradient).energy;
+      const double e3 = opd_energy<3>(c3, cube<3>(-1, 1), f, density, no_gradient).energy;
+      CHECK(std::isfinite(e2));
+      CHECK(std::isfinite(e3));
+      for (int d : {2, 3}) {
+        CAPTURE(d);
+        try {
+          if (d == 2)
+            energy_of<2>(c2, cube<2>(-1, 1), f, density, 4);
+          else
+            energy_of<3>(c3, cube<3>(-1, 1), f, density, 4);
+          FAIL("no error for a field bad on a facet");
+        } catch (const FieldError& e) {
+          const std::string what = e.what();
+          CHECK(what.find("f = ") != std::string::npos);
+          CHECK(what.find("on a facet of cell") != std::string::npos);
+          CHECK(std::abs(e.point.x()) < 1e-9);
+        }
+      }
+    }
+  }
 }
 
 namespace {

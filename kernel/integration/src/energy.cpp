@@ -95,9 +95,17 @@ Vec3 pad3(const Vec<D>& v) {
 // Evaluates f (and rho) at all points and multiplies the points' weights by
 // rho, so the sums over samples read one weight per point (and nothing when
 // there is no rho). Returns false and describes the first bad sample
-// (non-finite f or rho, negative rho).
+// (non-finite f or rho, negative rho). Without rho the scan of f is left to
+// the caller (kDeferFCheck): every sum the energy takes over the samples
+// (positive weights times f, f - P, ...) is non-finite when some f is, so the
+// caller runs find_bad_sample only on a cell or facet whose sums are not
+// finite (a scan of every f was 2-3% of a run).
+constexpr bool kDeferFCheck = true;
 template <int D>
 bool checked_samples(bool has_rho, QuadraturePoints& p, const SampleBuffer& fv, const SampleBuffer& rv,
+                     std::string& what, Vec3& where);
+template <int D>
+bool find_bad_sample(bool has_rho, const QuadraturePoints& p, const SampleBuffer& fv, const SampleBuffer& rv,
                      std::string& what, Vec3& where);
 
 template <int D>
@@ -120,6 +128,7 @@ bool checked_samples(bool has_rho, QuadraturePoints& p, const SampleBuffer& fv, 
                      std::string& what, Vec3& where) {
   const int n = p.size();
   const bool rho = has_rho;
+  if (!rho && kDeferFCheck) return true;
   // One vectorized scan (v * 0 is NaN exactly when v is not finite); the
   // per-point search below runs only when something is wrong. (A branch per
   // point was 6% of a 3D evaluation.)
@@ -145,6 +154,16 @@ bool checked_samples(bool has_rho, QuadraturePoints& p, const SampleBuffer& fv, 
     }
     return true;
   }
+  return find_bad_sample<D>(has_rho, p, fv, rv, what, where);
+}
+
+// The per-point search of checked_samples: false and the first bad sample's
+// description if there is one.
+template <int D>
+bool find_bad_sample(bool has_rho, const QuadraturePoints& p, const SampleBuffer& fv, const SampleBuffer& rv,
+                     std::string& what, Vec3& where) {
+  const int n = p.size();
+  const bool rho = has_rho;
   for (int q = 0; q < n; ++q) {
     const bool bad_f = !std::isfinite(fv[q]), bad_rho = rho && (!std::isfinite(rv[q]) || rv[q] < 0);
     if (!bad_f && !bad_rho) continue;
@@ -370,6 +389,11 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
       result.fit[i] = P;
     }
     result.cell_energy[i] = squared_error<D>(P, p.x.data(), p.y.data(), z, p.weight.data(), s.f.data(), p.size());
+    if (!density && !std::isfinite(result.cell_energy[i]) &&
+        !find_bad_sample<D>(false, p, s.f, s.rho, s.bad_what, s.bad_point)) {
+      unmapped(s.bad_point);
+      s.bad_cell = std::min(s.bad_cell, i);
+    }
   });
   throw_first_bad("");
   result.n_cells = n;
@@ -436,6 +460,7 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
     const Vec<D> sampled_x_i = map ? Vec<D>(B * x_i) : x_i;  // in the samples' coordinates
     const LinearFit<D>& P_i = fits[i];
     int q = 0;
+    bool finite = true;
     for (int k = 0; k < cell.facet_count; ++k) {
       const int end = s.facet_end[k];
       if (s.partner[k] == -2) continue;
@@ -444,6 +469,7 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
       double jump;
       facet_moments<D>(s.points, s.f.data(), q, end, P_i, fits[j], sampled_x_i, jump, moment);
       if (map) moment = B_inverse * moment;  // sum of weight (e_i - e_j) (y - y_i)
+      finite = finite && std::isfinite(jump);
       q = end;
       const Vec<D> x_j = sites.col(j);
       const double inverse_distance = 1 / (x_j - x_i).norm();
@@ -453,6 +479,10 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
         facet_dx_[s.partner[k]] -= inverse_distance * (moment + jump * (x_i - x_j));
         facet_dw_[s.partner[k]] -= 0.5 * inverse_distance * jump;
       }
+    }
+    if (!density && !finite && !find_bad_sample<D>(false, s.points, s.f, s.rho, s.bad_what, s.bad_point)) {
+      unmapped(s.bad_point);
+      s.bad_cell = std::min(s.bad_cell, i);
     }
   });
   throw_first_bad("on a facet of ");
