@@ -51,7 +51,7 @@ endif()
 
 file(GLOB OPD_INTEGRATION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/src/*.cpp)
 opd_kernel_library(integration SOURCES ${OPD_INTEGRATION_SOURCES} PUBLIC_DEPS opd::geometry opd::fields
-                   PRIVATE_DEPS $<BUILD_INTERFACE:opd_geometry_internal>)
+                   PRIVATE_DEPS $<BUILD_INTERFACE:opd_geometry_internal> $<BUILD_INTERFACE:opd_fields_internal>)
 
 file(GLOB OPD_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/src/*.cpp)
 opd_kernel_library(io SOURCES ${OPD_IO_SOURCES} PUBLIC_DEPS opd::geometry opd::fields

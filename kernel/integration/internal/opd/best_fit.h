@@ -10,6 +10,17 @@
 
 namespace opd {
 
+// 3D sums over samples k < count, in eight partial sums combined in a fixed
+// order (src/sample_sums.cpp): the same bits on every CPU, run in SSE2, AVX2
+// or AVX-512 copies. fit_sums3 writes the 14 sums BestFitPlane<3>::add
+// accumulates, in the order 1, u, v, t, uu, vu, vv, tu, tv, tt, f, uf, vf, tf
+// (u = (x - cx) s, ...); squared_error_sum3 returns sum weight (f - P)^2 for
+// P = value + g . (x - c).
+void fit_sums3(const double* x, const double* y, const double* z, const double* weight, const double* f, int count,
+               double cx, double cy, double cz, double s, double* sums);
+double squared_error_sum3(const double* x, const double* y, const double* z, const double* weight, const double* f,
+                          int count, double cx, double cy, double cz, double value, double gx, double gy, double gz);
+
 // sum_k weight[k] (f[k] - P(x_k))^2 over samples given as arrays (z is
 // ignored in 2D; a density is part of the weights).
 template <int D>
@@ -73,42 +84,22 @@ inline void BestFitPlane<D>::add(const double* x, const double* y, const double*
     rhs_[1] += suf;
     rhs_[2] += svf;
   } else {
-    const double cz = center_[2];
-    double s1 = 0, su = 0, sv = 0, st = 0, suu = 0, svu = 0, svv = 0, stu = 0, stv = 0, stt = 0;
-    double sf = 0, suf = 0, svf = 0, stf = 0;
-    OPD_SIMD(reduction(+ : s1, su, sv, st, suu, svu, svv, stu, stv, stt, sf, suf, svf, stf))
-    for (int k = 0; k < count; ++k) {
-      const double w = weight[k], u = (x[k] - cx) * s, v = (y[k] - cy) * s, t = (z[k] - cz) * s;
-      const double wu = w * u, wv = w * v, wt = w * t;
-      s1 += w;
-      su += wu;
-      sv += wv;
-      st += wt;
-      suu += wu * u;
-      svu += wv * u;
-      svv += wv * v;
-      stu += wt * u;
-      stv += wt * v;
-      stt += wt * t;
-      sf += w * f[k];
-      suf += wu * f[k];
-      svf += wv * f[k];
-      stf += wt * f[k];
-    }
-    normal_(0, 0) += s1;
-    normal_(1, 0) += su;
-    normal_(2, 0) += sv;
-    normal_(3, 0) += st;
-    normal_(1, 1) += suu;
-    normal_(2, 1) += svu;
-    normal_(2, 2) += svv;
-    normal_(3, 1) += stu;
-    normal_(3, 2) += stv;
-    normal_(3, 3) += stt;
-    rhs_[0] += sf;
-    rhs_[1] += suf;
-    rhs_[2] += svf;
-    rhs_[3] += stf;
+    double m[14];
+    fit_sums3(x, y, z, weight, f, count, cx, cy, center_[2], s, m);
+    normal_(0, 0) += m[0];
+    normal_(1, 0) += m[1];
+    normal_(2, 0) += m[2];
+    normal_(3, 0) += m[3];
+    normal_(1, 1) += m[4];
+    normal_(2, 1) += m[5];
+    normal_(2, 2) += m[6];
+    normal_(3, 1) += m[7];
+    normal_(3, 2) += m[8];
+    normal_(3, 3) += m[9];
+    rhs_[0] += m[10];
+    rhs_[1] += m[11];
+    rhs_[2] += m[12];
+    rhs_[3] += m[13];
   }
 }
 
@@ -125,12 +116,7 @@ inline double squared_error(const LinearFit<D>& P, const double* x, const double
       sum += weight[k] * r * r;
     }
   } else {
-    const double cz = P.center[2], gz = P.slope[2];
-    OPD_SIMD(reduction(+ : sum))
-    for (int k = 0; k < count; ++k) {
-      const double r = f[k] - (value + (gx * (x[k] - cx) + gy * (y[k] - cy) + gz * (z[k] - cz)));
-      sum += weight[k] * r * r;
-    }
+    sum = squared_error_sum3(x, y, z, weight, f, count, cx, cy, P.center[2], value, gx, gy, P.slope[2]);
   }
   return sum;
 }
