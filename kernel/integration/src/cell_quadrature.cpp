@@ -67,31 +67,50 @@ void append_convex_points(const CellView<3>& cell, const SimplexRule& rule, Quad
   const Vec3& apex = cell.vertex[0];
   const Vec3 origin = placed<3>(map, apex);
   const int m = rule.size();
+  // Each vertex's edge vector from the apex, and where it goes under the map,
+  // once per vertex instead of once per tetrahedron holding it (a vertex is
+  // in about three of them; the values are the same).
+  const int nv = cell.vertex_count;
+  out.edges.resize(std::size_t(6) * nv);
+  double* __restrict edge = out.edges.data();
+  for (int v = 0; v < nv; ++v) {
+    const Vec3 e = cell.vertex[v] - apex, b = placed<3>(map, e);
+    double* slot = edge + 6 * v;
+    slot[0] = e.x(), slot[1] = e.y(), slot[2] = e.z(), slot[3] = b.x(), slot[4] = b.y(), slot[5] = b.z();
+  }
+  // Facets holding the apex would give flat tetrahedra: counted once, skipped.
+  out.skip.resize(cell.facet_count);
   int tetrahedra = 0;
-  for (int f = 0; f < cell.facet_count; ++f)
-    if (!has_apex(cell, cell.facet[f])) tetrahedra += cell.facet[f].size - 2;
+  for (int f = 0; f < cell.facet_count; ++f) {
+    const bool skip = has_apex(cell, cell.facet[f]);
+    out.skip[f] = skip;
+    if (!skip) tetrahedra += cell.facet[f].size - 2;
+  }
   int at = out.extend(m * tetrahedra);
   double* __restrict x = out.x.data();
   double* __restrict y = out.y.data();
   double* __restrict z = out.z.data();
   double* __restrict w = out.weight.data();
   const double *ra = rule.a.data(), *rb = rule.b.data(), *rc = rule.c.data(), *rw = rule.weight.data();
+  const double ox = origin.x(), oy = origin.y(), oz = origin.z();
   for (int f = 0; f < cell.facet_count; ++f) {
+    if (out.skip[f]) continue;
     const Facet& facet = cell.facet[f];
-    if (has_apex(cell, facet)) continue;
     const int* loop = cell.loop + facet.first;
-    const Vec3 e1 = cell.vertex[loop[0]] - apex, b1 = placed<3>(map, e1);
+    const double* p1 = edge + 6 * loop[0];
+    const Vec3 e1(p1[0], p1[1], p1[2]);
+    const double ax = p1[3], ay = p1[4], az = p1[5];
     for (int k = 1; k + 1 < facet.size; ++k) {
-      const Vec3 e2 = cell.vertex[loop[k]] - apex, e3 = cell.vertex[loop[k + 1]] - apex;
+      const double* p2 = edge + 6 * loop[k];
+      const double* p3 = edge + 6 * loop[k + 1];
+      const Vec3 e2(p2[0], p2[1], p2[2]), e3(p3[0], p3[1], p3[2]);
       const double triple = e1.dot(e2.cross(e3));  // positive: loops are outward
       if (!(triple > 0)) continue;  // tested before the division, which it then need not wait for
       const double volume = triple / 6;
-      const Vec3 b2 = placed<3>(map, e2), b3 = placed<3>(map, e3);
       // Scalars, not Vec3 members: the compiler could not prove the stores
       // leave the vertices alone, reloaded them per point and kept the loop
       // scalar (13% of a Fig. 15 run).
-      const double ox = origin.x(), oy = origin.y(), oz = origin.z(), ax = b1.x(), ay = b1.y(), az = b1.z(),
-                   bx = b2.x(), by = b2.y(), bz = b2.z(), cx = b3.x(), cy = b3.y(), cz = b3.z();
+      const double bx = p2[3], by = p2[4], bz = p2[5], cx = p3[3], cy = p3[4], cz = p3[5];
       OPD_SIMD()
       for (int q = 0; q < m; ++q) {
         x[at + q] = ox + ra[q] * ax + rb[q] * bx + rc[q] * cx;

@@ -51,6 +51,9 @@ using SampleBuffer = std::vector<double, UninitializedAllocator<double>>;
 // (growing them by a resize per simplex was 7% of a 2D evaluation).
 struct QuadraturePoints {
   SampleBuffer x, y, z, weight;
+  // Scratch of append_cell_points (3D: per vertex and per facet of a cell).
+  SampleBuffer edges;
+  std::vector<char> skip;
   int size() const { return count_; }
   void clear() { count_ = 0; }
   // Makes room for `count` more points, to be written in place; returns the
