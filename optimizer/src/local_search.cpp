@@ -63,8 +63,6 @@ struct Objective {
   EnergyEvaluator<D> evaluator;
   EnergyResult<D> result;
   Eigen::VectorXd best_x;
-  Eigen::VectorXd best_gradient;  // at best_x, before the division by energy_scale
-  bool best_has_gradient = false;
   double best = std::numeric_limits<double>::infinity();
   std::vector<double> best_after;  // best after 1, 2, ... evaluations (for remaining_fraction)
   int evaluations = 0;
@@ -75,20 +73,6 @@ struct Objective {
         remaining_decrease(best_after, options.decrease_window) < options.remaining_fraction * best)
       throw Stop{};
     if (evaluations > 0 && options.proceed && !options.proceed(evaluations, best)) throw Stop{};
-    // The best point again (the solver's first call, after the start, and every
-    // restart begin there): its energy and gradient as they were computed.
-    // Counted as an evaluation, so every rule that counts them (windows, caps,
-    // the trials' lockstep) sees what it would have seen.
-    if (evaluations > 0 && (grad == nullptr || best_has_gradient) && x.size() == best_x.size() && x == best_x) {
-      if (options.thread_budget) options.thread_budget();  // asked before every evaluation, as promised
-      ++evaluations;
-      if (grad) {
-        *grad = best_gradient;
-        *grad /= energy_scale;
-      }
-      if (options.remaining_fraction > 0) best_after.push_back(best);
-      return best / energy_scale;
-    }
     const Eigen::Map<const Points<D>> sites(x.data(), D, n);
     const Eigen::VectorXd weights = options.optimize_weights ? Eigen::VectorXd(weight_scale * x.tail(n)) : fixed_weights;
     EnergyOptions energy = options.energy;
@@ -101,16 +85,14 @@ struct Objective {
       grad->resize(x.size());
       grad->head(D * n) = Eigen::Map<const Eigen::VectorXd>(result.position_gradient.data(), D * n);
       if (options.optimize_weights) grad->tail(n) = weight_scale * result.weight_gradient;
+      *grad /= energy_scale;
     }
     if (result.energy < best) {
       best = result.energy;
       best_x = x;
-      best_has_gradient = grad != nullptr;
-      if (grad) best_gradient = *grad;
       if (options.snapshots)
         options.snapshots->push_back(SearchSnapshot{evaluations, best, x.head(D * n), weights});
     }
-    if (grad) *grad /= energy_scale;
     if (options.remaining_fraction > 0) best_after.push_back(best);
     return result.energy / energy_scale;
   }
@@ -150,9 +132,7 @@ LocalSearchResult local_search(Points<D>& sites, Eigen::VectorXd& weights, const
   }
   x = x.cwiseMax(lower).cwiseMin(upper);
   // Normalize by the starting energy, so tolerances are relative.
-  // With its gradient: the solver's first call asks for this point again.
-  Eigen::VectorXd start_gradient;
-  const double start = objective.energy_at(x, &start_gradient);
+  const double start = objective.energy_at(x, nullptr);
   objective.energy_scale = start > 0 ? start : 1.0;
 
   ProjectedLbfgsParam projected;
