@@ -132,28 +132,24 @@ bool checked_samples(bool has_rho, QuadraturePoints& p, const SampleBuffer& fv, 
   // One vectorized scan (v * 0 is NaN exactly when v is not finite); the
   // per-point search below runs only when something is wrong. (A branch per
   // point was 6% of a 3D evaluation.)
+  // With rho the weighting is done in the same pass: when something is wrong
+  // the weights are not used (the evaluation throws).
   const double* fp = fv.data();
   double poison = 0, lowest_rho = 0;
   if (rho) {
-    const double* rp = rv.data();
+    double* __restrict w = p.weight.data();
+    const double* __restrict rp = rv.data();
     OPD_SIMD(reduction(+ : poison) reduction(min : lowest_rho))
     for (int q = 0; q < n; ++q) {
       poison += fp[q] * 0.0 + rp[q] * 0.0;
       lowest_rho = rp[q] < lowest_rho ? rp[q] : lowest_rho;
+      w[q] *= rp[q];
     }
   } else {
     OPD_SIMD(reduction(+ : poison))
     for (int q = 0; q < n; ++q) poison += fp[q] * 0.0;
   }
-  if (poison == 0 && lowest_rho >= 0) {
-    if (rho) {
-      double* __restrict w = p.weight.data();
-      const double* __restrict rp = rv.data();
-      OPD_SIMD()
-      for (int q = 0; q < n; ++q) w[q] *= rp[q];
-    }
-    return true;
-  }
+  if (poison == 0 && lowest_rho >= 0) return true;
   return find_bad_sample<D>(has_rho, p, fv, rv, what, where);
 }
 
