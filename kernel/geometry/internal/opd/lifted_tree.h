@@ -106,17 +106,6 @@ class LiftedTree {
 #endif
   }
 
- private:
-  // The terms' magnitudes bound the rounding error of a margin's bounds.
-  static double allowance(const Node& node, const Vec<D>& t, const Vec<D>& c, double w_i, double radius) {
-    double scale = t.squaredNorm() + std::abs(node.floor) + std::abs(w_i);
-    for (int a = 0; a < D; ++a)
-      scale += 2 * radius * std::abs(t[a]) +
-               (std::abs(c[a]) + 2 * radius) * node.half[a];
-    return 1e-12 * scale;
-  }
-
- public:
   // The entries e of leaf `node` whose site j may cut a cell with vertices
   // x_i + y[k] (k < count), site i at x with weight w_i: those with
   // (x_j - x_i).y[k] > level_j = (|x_j - x_i|^2 + w_i - w_j) / 2 for some k,
@@ -168,6 +157,15 @@ class LiftedTree {
   }
 
  private:
+  // The terms' magnitudes bound the rounding error of a margin's bounds.
+  static double allowance(const Node& node, const Vec<D>& t, const Vec<D>& c, double w_i, double radius) {
+    double scale = t.squaredNorm() + std::abs(node.floor) + std::abs(w_i);
+    for (int a = 0; a < D; ++a)
+      scale += 2 * radius * std::abs(t[a]) +
+               (std::abs(c[a]) + 2 * radius) * node.half[a];
+    return 1e-12 * scale;
+  }
+
   void build_node(int at, int begin, int end, const Vec<D>* point, const double* weight);
 
   std::vector<Node> node_;
