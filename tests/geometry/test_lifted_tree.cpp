@@ -2,8 +2,9 @@
 // margin never exceeds the least power difference over its sites and the
 // query points, the two-node pass gives the scalar values bit for bit, and a
 // leaf's may_cut leaves out no site whose bisector passes beyond a query point
-// (computed in long double). Sites: uniform with small weights, weights spread
-// over 1e6 h^2, and squashed generators (sites far from their cells).
+// (computed in long double); the fitted curvatures match the closed form where
+// there is one. Sites: uniform with small weights, weights spread over 1e6 h^2,
+// and squashed generators (sites far from their cells).
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -58,6 +59,21 @@ void check_tree(int n, int kind) {
   tree.build(s.point.data(), s.weight.data(), s.hidden.data(), n);
   const auto& nodes = tree.nodes();
   REQUIRE(nodes.size() > 7);  // a tree several levels deep
+  // The fitted curvatures against the closed form: gamma = |u|^2 - w is |u|^2
+  // up to the small weights for uniform sites (kappa = 1), and the squashed
+  // generators' |p|^2 = |y|^2 + (100^2 - 1) y_last^2 up to an affine term
+  // (kappa = 1, .., 1e4). Spread weights have no such form.
+  int fitted = 0;
+  for (const auto& node : nodes) {
+    if (kind == 1 || node.end - node.begin < 64) continue;
+    for (int a = 0; a < D; ++a) {
+      const double expected = kind == 2 && a == D - 1 ? 1e4 : 1.0;
+      CHECK(std::abs(node.kappa[a] - expected) <= 0.1 * expected);
+      CHECK(node.inverse_2kappa[a] == doctest::Approx(0.5 / node.kappa[a]));
+    }
+    ++fitted;
+  }
+  CHECK((kind == 1 || fitted > 7));
   std::uniform_real_distribution<double> u(0, 1);
   std::vector<int> entries(n);
   int checked_nodes = 0, pruned = 0, found_cutting = 0;

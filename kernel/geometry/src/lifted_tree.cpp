@@ -12,6 +12,8 @@ namespace {
 // vertices (may_cut), a node costs one bound per vertex; docs/kernel.md has
 // the measurements behind the size.
 constexpr int kLeafSize = 64;
+// Sites a node's quadric is fitted on, at most (see build_node).
+constexpr int kFitSites = 256;
 }  // namespace
 
 template <int D>
@@ -42,72 +44,103 @@ void LiftedTree<D>::build_node(int at, int begin, int end, const Vec<D>* point, 
     hi = hi.cwiseMax(point[id_[e]]);
   }
   const Vec<D> origin = 0.5 * (lo + hi);
-  // Least-squares slope of gamma = |u|^2 - w on u (any slope gives a valid
-  // bound; this one a tight one where the lifted points are nearly planar).
+  // Least-squares fit of gamma = |u|^2 - w on 1, u_a and u_a^2 (the axes scaled
+  // to [-1, 1] for the conditioning): a slope and per-axis curvatures. Any
+  // slope and curvatures >= 0 give a valid bound; these a tight one where the
+  // lifted points are nearly such a quadric. A negative curvature is set to 0
+  // and the slope fitted again without it. Large nodes are fitted on every
+  // stride-th site (the fit sets only the bound's tightness; the floor below
+  // is over all of them).
   const int m = end - begin;
-  Vec<D> mean_u = Vec<D>::Zero();
-  double mean_g = 0;
-  for (int e = begin; e < end; ++e) {
-    const Vec<D> u = point[id_[e]] - origin;
-    mean_u += u;
-    mean_g += u.squaredNorm() - weight[id_[e]];
-  }
-  mean_u /= m;
-  mean_g /= m;
-  Eigen::Matrix<double, D, D> cov = Eigen::Matrix<double, D, D>::Zero();
-  Vec<D> rhs = Vec<D>::Zero();
-  for (int e = begin; e < end; ++e) {
-    const Vec<D> u = point[id_[e]] - origin;
-    const Vec<D> du = u - mean_u;
-    cov += du * du.transpose();
-    rhs += (u.squaredNorm() - weight[id_[e]] - mean_g) * du;
-  }
-  Vec<D> slope = Vec<D>::Zero();
-  const double trace = cov.trace();
-  if (m > D && trace > 0 && cov.determinant() > 1e-9 * std::pow(trace / D, D)) {
-    slope = cov.ldlt().solve(rhs);
-    if (!slope.allFinite()) slope.setZero();
+  const int stride = std::max(1, m / kFitSites);
+  const Vec<D> half = (lo - origin).cwiseAbs().cwiseMax((hi - origin).cwiseAbs());
+  Vec<D> scale;
+  for (int a = 0; a < D; ++a) scale[a] = half[a] > 0 ? 1 / half[a] : 0.0;
+  constexpr int K = 2 * D + 1;
+  const auto fit = [&](bool with_curvature) {
+    // The normal equations' upper triangle, accumulated in plain arrays.
+    double upper[K][K] = {}, moment[K] = {};
+    for (int e = begin; e < end; e += stride) {
+      const Vec<D> u = point[id_[e]] - origin;
+      double row[K];
+      row[0] = 1;
+      for (int a = 0; a < D; ++a) {
+        row[1 + a] = u[a] * scale[a];
+        row[1 + D + a] = with_curvature ? row[1 + a] * row[1 + a] : 0.0;
+      }
+      const double g = u.squaredNorm() - weight[id_[e]];
+      for (int i = 0; i < K; ++i) {
+        moment[i] += g * row[i];
+        for (int j = i; j < K; ++j) upper[i][j] += row[i] * row[j];
+      }
+    }
+    Eigen::Matrix<double, K, K> normal;
+    Eigen::Matrix<double, K, 1> rhs;
+    for (int i = 0; i < K; ++i) {
+      rhs[i] = moment[i];
+      for (int j = i; j < K; ++j) normal(i, j) = normal(j, i) = upper[i][j];
+    }
+    // Unused or degenerate columns (no curvature, no extent along an axis)
+    // get a unit diagonal and a zero coefficient.
+    for (int k = 0; k < K; ++k)
+      if (!(normal(k, k) > 0)) normal(k, k) = 1;
+    Eigen::Matrix<double, K, 1> c = normal.ldlt().solve(rhs);
+    Vec<D> slope = Vec<D>::Zero(), kappa = Vec<D>::Zero();
+    if (c.allFinite() && m > K)
+      for (int a = 0; a < D; ++a) {
+        slope[a] = c[1 + a] * scale[a];
+        kappa[a] = with_curvature ? c[1 + D + a] * scale[a] * scale[a] : 0.0;
+      }
+    return std::make_pair(slope, kappa);
+  };
+  auto [slope, curvature] = fit(true);
+  if (!(curvature.minCoeff() >= 0)) {
+    // Fit the slope again with the curvatures kept (those >= 0) taken out.
+    const Vec<D> kept = curvature.cwiseMax(0.0);
+    Eigen::Matrix<double, D + 1, D + 1> normal = Eigen::Matrix<double, D + 1, D + 1>::Zero();
+    Eigen::Matrix<double, D + 1, 1> rhs = Eigen::Matrix<double, D + 1, 1>::Zero();
+    for (int e = begin; e < end; e += stride) {
+      const Vec<D> u = point[id_[e]] - origin;
+      Eigen::Matrix<double, D + 1, 1> row;
+      row[0] = 1;
+      for (int a = 0; a < D; ++a) row[1 + a] = u[a] * scale[a];
+      normal += row * row.transpose();
+      rhs += (u.squaredNorm() - weight[id_[e]] - kept.dot(u.cwiseAbs2())) * row;
+    }
+    for (int k = 0; k <= D; ++k)
+      if (!(normal(k, k) > 0)) normal(k, k) = 1;
+    const Eigen::Matrix<double, D + 1, 1> c = normal.ldlt().solve(rhs);
+    slope.setZero();
+    if (c.allFinite())
+      for (int a = 0; a < D; ++a) slope[a] = c[1 + a] * scale[a];
+    curvature = kept;
   }
   double floor = std::numeric_limits<double>::infinity(), magnitude = 0;
   for (int e = begin; e < end; ++e) {
     const Vec<D> u = point[id_[e]] - origin;
-    const double u2 = u.squaredNorm(), su = slope.dot(u);
-    floor = std::min(floor, u2 - weight[id_[e]] - su);
-    magnitude = std::max(magnitude, u2 + std::abs(weight[id_[e]]) + std::abs(su));
+    const double u2 = u.squaredNorm(), su = slope.dot(u), ku = curvature.dot(u.cwiseAbs2());
+    floor = std::min(floor, u2 - weight[id_[e]] - su - ku);
+    magnitude = std::max(magnitude, u2 + std::abs(weight[id_[e]]) + std::abs(su) + ku);
   }
   {
     Node& node = node_[at];
     node.origin = origin;
-    node.half = (lo - origin).cwiseAbs().cwiseMax((hi - origin).cwiseAbs());
+    node.half = half;
     node.slope = slope;
-    node.floor = floor - 1e-12 * magnitude;  // the rounding of gamma_j - slope.u_j
+    node.kappa = curvature;
+    for (int a = 0; a < D; ++a)
+      node.inverse_2kappa[a] = curvature[a] > 0 ? 0.5 / curvature[a] : std::numeric_limits<double>::max();
+    node.floor = floor - 1e-12 * magnitude;  // the rounding of gamma_j - slope.u_j - sum kappa_a u_ja^2
     node.begin = begin;
     node.end = end;
     node.child = -1;
   }
   if (m <= kLeafSize) return;
-  // Split where the bound is loosest. Its slack is the lifted points' bend
-  // away from the fitted plane, about kappa_a (extent_a / 2)^2 along axis a
-  // with kappa_a the curvature of gamma along it: 1 for unweighted sites (the
-  // longest axis), but 100 along y for generators squashed 100 times in y,
-  // whose boxes must then be 10 times thinner in y than in x.
-  Vec<D> curvature = Vec<D>::Ones();
-  if (m > 2 * D + 1) {
-    Vec<D> mean_s = Vec<D>::Zero();
-    for (int e = begin; e < end; ++e) mean_s += (point[id_[e]] - origin - mean_u).cwiseAbs2();
-    mean_s /= m;
-    Vec<D> num = Vec<D>::Zero(), den = Vec<D>::Zero();
-    for (int e = begin; e < end; ++e) {
-      const Vec<D> u = point[id_[e]] - origin;
-      const double residual = u.squaredNorm() - weight[id_[e]] - mean_g - slope.dot(u - mean_u);
-      const Vec<D> ds = (u - mean_u).cwiseAbs2() - mean_s;
-      num += residual * ds;
-      den += ds.cwiseAbs2();
-    }
-    for (int a = 0; a < D; ++a)
-      if (den[a] > 0 && std::isfinite(num[a] / den[a])) curvature[a] = std::max(num[a] / den[a], 0.0);
-    if (!(curvature.maxCoeff() > 0)) curvature.setOnes();
-  }
+  // Split where the bound is loosest: the sites' spread in the fitted
+  // quadric's metric, kappa_a extent_a^2 along axis a (1 for unweighted sites:
+  // the longest axis; 100 along y for generators squashed 100 times in y,
+  // whose boxes must then be 10 times thinner in y than in x).
+  if (!(curvature.maxCoeff() > 0)) curvature.setOnes();
   int axis = 0;
   double worst = -1;
   for (int a = 0; a < D; ++a) {

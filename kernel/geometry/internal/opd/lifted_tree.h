@@ -6,15 +6,21 @@
 // Lifted bound. For a node with origin o (its box centre), site j at
 // u_j = x_j - o with weight w_j, and a point v = o + z:
 //   pow_j(v) = |v - x_j|^2 - w_j = |z|^2 - 2 z.u_j + gamma_j,  gamma_j = |u_j|^2 - w_j.
-// With any slope b and floor = min_j (gamma_j - b.u_j) over the node,
-//   pow_j(v) >= |z|^2 + floor + (b - 2z).u_j >= |z|^2 + floor + sum_a min(g_a lo_a, g_a hi_a),
-// g = b - 2z, [lo, hi] the box of the u_j; and that sum is at least
-// -sum_a |g_a| half_a, half_a = max(|lo_a|, |hi_a|) (the origin is the box's centre,
-// so this is the same to rounding, for fewer operations). The bound holds for every b; the
-// slope is the least-squares fit of gamma on u, which makes it tight where the
-// lifted points (x_j, |x_j|^2 - w_j) lie near a plane: unweighted points
-// (gamma ~ |u|^2 over a small box), and also affine images of such sets, the
-// squashed generators of stretched cells whose sites lie far from their cells.
+// With any slope b, any curvatures kappa_a >= 0 and
+// floor = min_j (gamma_j - b.u_j - sum_a kappa_a u_ja^2) over the node,
+//   pow_j(v) >= |z|^2 + floor + sum_a (g_a u_ja + kappa_a u_ja^2),  g = b - 2z,
+//            >= |z|^2 + floor + sum_a q_a,  q_a = min over |u| <= half_a of g_a u + kappa_a u^2,
+// half_a = max(|lo_a|, |hi_a|), [lo, hi] the box of the u_j. In closed form
+// q_a = s (kappa_a s - |g_a|) with s = min(|g_a| / (2 kappa_a), half_a) (s = half_a
+// when kappa_a = 0: the plane's -|g_a| half_a). The bound holds for every b and
+// kappa >= 0; they are the least-squares fit of gamma on u and u_a^2, which makes
+// it tight where the lifted points (x_j, |x_j|^2 - w_j) lie near such a
+// quadric: unweighted points (gamma = |u|^2, exactly), and also affine images
+// of such sets, the squashed generators of stretched cells whose sites lie far
+// from their cells (gamma = u^T M u + affine, M = A A^T for the stretch A,
+// axis-aligned or nearly so per node). A plane alone left a slack of
+// kappa_a half_a^2 per axis: the width of a leaf squared, against power gaps of
+// a cell's size squared.
 #pragma once
 
 #include <cmath>
@@ -38,7 +44,9 @@ class LiftedTree {
     Vec<D> origin;  // world coordinates
     Vec<D> half;    // max(|lo|, |hi|) per axis, [lo, hi] the box of the node's sites relative to origin
     Vec<D> slope;
-    double floor;   // min_j (gamma_j - slope.u_j), lowered by its rounding error
+    Vec<D> kappa;        // curvatures, >= 0
+    Vec<D> inverse_2kappa;  // 1 / (2 kappa_a), the largest double where kappa_a = 0
+    double floor;   // min_j (gamma_j - slope.u_j - sum_a kappa_a u_ja^2), lowered by its rounding error
     int begin, end; // entries [begin, end)
     int child;      // children child and child + 1; -1 for a leaf
   };
@@ -57,7 +65,7 @@ class LiftedTree {
   // pow_j(v) - pow_i(v), minus a rounding allowance: > 0 proves that no site
   // of the node has a lower power than site i at any of these points. With
   // z = y + t, |z|^2 - |y|^2 = |t|^2 + 2 y.t, so per point
-  //   bound = |t|^2 + floor + w_i + sum_a (2 y_a t_a - |g_a| half_a),  g = slope - 2t - 2y.
+  //   bound = |t|^2 + floor + w_i + sum_a (2 y_a t_a + q_a),  g = slope - 2t - 2y.
   static double margin(const Node& node, const Vec<D>& t, double w_i, const Vec<D>* y, int count, double radius) {
     const double base = t.squaredNorm() + node.floor + w_i;
     const Vec<D> c = node.slope - 2 * t;
@@ -65,8 +73,11 @@ class LiftedTree {
     for (int k = 0; k < count; ++k) {
       double bound = base;
       for (int a = 0; a < D; ++a) {
-        const double g = c[a] - 2 * y[k][a];
-        bound += 2 * y[k][a] * t[a] - std::abs(g) * node.half[a];
+        const double y2 = 2 * y[k][a];
+        const double abs_g = std::abs(c[a] - y2);
+        const double p = abs_g * node.inverse_2kappa[a];
+        const double s = p < node.half[a] ? p : node.half[a];
+        bound += y2 * t[a] + s * (node.kappa[a] * s - abs_g);
       }
       low = low < bound ? low : bound;
     }
@@ -80,11 +91,13 @@ class LiftedTree {
 #if defined(__SSE2__)
     const Vec<D> c0 = n0.slope - 2 * t0, c1 = n1.slope - 2 * t1;
     const __m128d base = _mm_set_pd(t1.squaredNorm() + n1.floor + w_i, t0.squaredNorm() + n0.floor + w_i);
-    __m128d c[D], t[D], half[D];
+    __m128d c[D], t[D], half[D], kappa[D], inverse[D];
     for (int a = 0; a < D; ++a) {
       c[a] = _mm_set_pd(c1[a], c0[a]);
       t[a] = _mm_set_pd(t1[a], t0[a]);
       half[a] = _mm_set_pd(n1.half[a], n0.half[a]);
+      kappa[a] = _mm_set_pd(n1.kappa[a], n0.kappa[a]);
+      inverse[a] = _mm_set_pd(n1.inverse_2kappa[a], n0.inverse_2kappa[a]);
     }
     const __m128d sign = _mm_set1_pd(-0.0);
     __m128d low = _mm_set1_pd(std::numeric_limits<double>::infinity());
@@ -93,7 +106,9 @@ class LiftedTree {
       for (int a = 0; a < D; ++a) {
         const __m128d y2 = _mm_set1_pd(2 * y[k][a]);
         const __m128d abs_g = _mm_andnot_pd(sign, _mm_sub_pd(c[a], y2));
-        bound = _mm_add_pd(bound, _mm_sub_pd(_mm_mul_pd(y2, t[a]), _mm_mul_pd(abs_g, half[a])));
+        const __m128d s = _mm_min_pd(_mm_mul_pd(abs_g, inverse[a]), half[a]);  // p < half ? p : half
+        const __m128d q = _mm_mul_pd(s, _mm_sub_pd(_mm_mul_pd(kappa[a], s), abs_g));
+        bound = _mm_add_pd(bound, _mm_add_pd(_mm_mul_pd(y2, t[a]), q));
       }
       low = _mm_min_pd(low, bound);
     }
@@ -162,7 +177,7 @@ class LiftedTree {
     double scale = t.squaredNorm() + std::abs(node.floor) + std::abs(w_i);
     for (int a = 0; a < D; ++a)
       scale += 2 * radius * std::abs(t[a]) +
-               (std::abs(c[a]) + 2 * radius) * node.half[a];
+               (std::abs(c[a]) + 2 * radius + node.kappa[a] * node.half[a]) * node.half[a];
     return 1e-12 * scale;
   }
 
