@@ -10,6 +10,15 @@
 // of 2 MiB: that much is resident once it is touched where huge pages are
 // granted (a 300 KiB array then holds 2 MiB of memory).
 //
+// Freed blocks are kept for reuse, like a heap keeps freed memory: a new
+// diagram then writes memory that is already resident instead of faulting in
+// fresh pages (a virtual machine that hands freed memory back to its host
+// pays the host's faults again on every fresh 1e6-site diagram: docs/kernel.md).
+// At most large_page_cache_limit() bytes are kept (default: an eighth of the
+// physical memory), so a process may stay up to that much above its live
+// arrays; release_large_page_cache() unmaps them. Reused memory holds old
+// contents (containers initialize what they construct).
+//
 // Stateless: any two instances compare equal, so containers using it copy,
 // move and swap like std::allocator's. Thread-safe as operator new is.
 // allocate throws std::bad_alloc when the memory cannot be mapped.
@@ -25,6 +34,13 @@ constexpr std::size_t kLargePageBytes = std::size_t(1) << 18;
 
 void* allocate_large_pages(std::size_t bytes);               // bytes >= kLargePageBytes
 void free_large_pages(void* pointer, std::size_t bytes) noexcept;  // the same bytes
+
+// The most bytes of freed blocks kept for reuse; setting it unmaps kept
+// blocks beyond the new limit (0: keep none). Returns the previous limit.
+std::size_t set_large_page_cache_limit(std::size_t bytes) noexcept;
+std::size_t large_page_cache_limit() noexcept;
+std::size_t large_page_cache_bytes() noexcept;  // bytes kept now
+void release_large_page_cache() noexcept;       // unmaps every kept block
 
 template <class T>
 struct LargePageAllocator {
