@@ -20,7 +20,7 @@ void PowerCell2::reserve(int capacity) {
 
 void PowerCell2::set_radius(double radius2) {
   radius2_ = radius2;
-  on_line_ = kOnLine * std::sqrt(radius2);
+  on_line2_ = kOnLine * kOnLine * radius2;
 }
 
 void PowerCell2::reset(const Vec2& lo, const Vec2& hi, const int* face_tag) {
@@ -54,8 +54,8 @@ bool PowerCell2::clip_scaled(const Vec2& direction, double level, double scale2,
   // A vertex within rounding of the line counts as on it: the line then passes
   // through the vertex instead of cutting off a sliver edge of length ~1e-16
   // (which would make the vertex list, and the fan over it, flicker).
-  if (!(highest > 0) || highest * highest <= on_line_ * on_line_ * scale2) return false;
-  const double on_line = on_line_ * std::sqrt(scale2);
+  if (!(highest > 0) || highest * highest <= on_line2_ * scale2) return false;
+  const double on_line = std::sqrt(on_line2_ * scale2);
   int outside = 0;
   for (int k = 0; k < n; ++k) {
     if (std::abs(side[k]) <= on_line) side[k] = 0;

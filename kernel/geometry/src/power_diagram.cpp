@@ -261,12 +261,21 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   bool track_reach = true;
   auto update_reach = [&] {
     const double r2 = cell.max_squared_radius();
-    radius = std::sqrt(r2);
-    if (!track_reach) return;
-    reach = radius + std::sqrt(r2 + (w_max - w_i));
-    reach2 = reach * reach * (1 + 1e-10);
+    if constexpr (D == 2) {
+      // (R + sqrt(R^2 + s))^2 <= 4 R^2 + 2 s: no square root per clip (2D
+      // clips are cheap enough for it to show), the same reach when s = 0.
+      if (track_reach) reach2 = (4 * r2 + 2 * (w_max - w_i)) * (1 + 1e-10);
+    } else {
+      radius = std::sqrt(r2);
+      if (!track_reach) return;
+      reach = radius + std::sqrt(r2 + (w_max - w_i));
+      reach2 = reach * reach * (1 + 1e-10);
+    }
   };
   update_reach();
+  // The reach and the radius as they stand (2D keeps only reach2).
+  const auto current_reach = [&] { return D == 2 ? std::sqrt(reach2) : reach * (1 + 1e-10); };
+  const auto current_radius = [&] { return D == 2 ? std::sqrt(cell.max_squared_radius()) : radius; };
   const Vec<D>* point = &grid.point(0);
   const std::uint8_t* hidden = slots.hidden.data();
   // Clips by the site in `slot` (at squared distance d2); false once the cell is empty.
@@ -321,7 +330,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   // reach (its current value) but those done, until visit returns false.
   auto scan = [&](int first, int last, auto&& visit) {
     bool more = true;
-    grid.for_each_run(x, center, first, last, reach * (1 + 1e-10), [&](int begin, int end) {
+    grid.for_each_run(x, center, first, last, current_reach(), [&](int begin, int end) {
       if (!more) return;
       // The run's sites to visit are gathered without a branch (Fig. 9b: 43%
       // of them within reach, half of those hints: branches mispredicted half
@@ -346,7 +355,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   // (and, when some site is hidden or done, not those).
   const bool marks = hinted || slots.any_hidden;
   auto collect = [&](int first, int last) {
-    grid.for_each_run(x, center, first, last, reach * (1 + 1e-10), [&](int begin, int end) {
+    grid.for_each_run(x, center, first, last, current_reach(), [&](int begin, int end) {
       std::size_t count = s.candidate_count;
       if (s.candidates.size() < count + (end - begin)) s.candidates.resize(2 * (count + (end - begin)));
       CandidateKey* out = s.candidates.data();
@@ -366,7 +375,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       s.candidate_count = count;
     });
   };
-  if (hinted && reach <= kHintedReachBuckets * grid.bucket_size()) {
+  if (hinted && current_reach() <= kHintedReachBuckets * grid.bucket_size()) {
     // Clipped as found: reach only shrinks, and no order shrinks it faster now.
     scan(0, 1 << 28, clip_by);
     return;
@@ -431,7 +440,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   if (nodes.empty()) return;
   const auto margin = [&](int at) {
     const typename LiftedTree<D>::Node& node = nodes[at];
-    return LiftedTree<D>::margin(node, x - node.origin, w_i, &cell.vertex(0), cell.vertex_count(), radius);
+    return LiftedTree<D>::margin(node, x - node.origin, w_i, &cell.vertex(0), cell.vertex_count(), current_radius());
   };
   struct Pending {
     int node, changes;  // the cell's clip count when `margin` was computed
@@ -457,7 +466,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     double m[2];
     const auto& n0 = nodes[node.child];
     const auto& n1 = nodes[node.child + 1];
-    LiftedTree<D>::margins(n0, n1, x - n0.origin, x - n1.origin, w_i, &cell.vertex(0), cell.vertex_count(), radius, m);
+    LiftedTree<D>::margins(n0, n1, x - n0.origin, x - n1.origin, w_i, &cell.vertex(0), cell.vertex_count(), current_radius(), m);
     const double m0 = m[0], m1 = m[1];
     const int near = m0 <= m1 ? node.child : node.child + 1;
     const double near_margin = std::min(m0, m1), far_margin = std::max(m0, m1);

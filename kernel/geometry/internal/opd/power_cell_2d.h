@@ -36,7 +36,7 @@ class PowerCell2 {
   int lowest_neighbor_edge() const;
   void make_empty() {
     size_ = 0;
-    radius2_ = on_line_ = 0;
+    radius2_ = on_line2_ = 0;
   }
 
   bool empty() const { return size_ == 0; }
@@ -67,7 +67,7 @@ class PowerCell2 {
   std::vector<double> side_;  // signed distance of each vertex to the clip line
   int size_ = 0;
   double radius2_ = 0;
-  double on_line_ = 0;  // distance to a clip line below which a vertex is on it
+  double on_line2_ = 0;  // squared distance to a clip line below which a vertex is on it
 };
 
 }  // namespace opd
