@@ -136,10 +136,11 @@ void LiftedTree<D>::build_node(int at, int begin, int end, const Vec<D>* point, 
     node.child = -1;
   }
   if (m <= kLeafSize) return;
-  // Split where the bound is loosest: the sites' spread in the fitted
-  // quadric's metric, kappa_a extent_a^2 along axis a (1 for unweighted sites:
-  // the longest axis; 100 along y for generators squashed 100 times in y,
-  // whose boxes must then be 10 times thinner in y than in x).
+  // Split along the largest kappa_a extent_a^2: the extent in the frame where
+  // the lifted points are a round paraboloid, so boxes stay compact there,
+  // where relaxing the sites to their box costs least (kappa = 1 for
+  // unweighted sites: the longest axis; 1e4 along y for generators squashed
+  // 100 times in y, whose boxes must then be 100 times thinner in y).
   if (!(curvature.maxCoeff() > 0)) curvature.setOnes();
   int axis = 0;
   double worst = -1;
