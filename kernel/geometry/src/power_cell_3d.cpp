@@ -40,11 +40,13 @@ Vec3 PowerCell3::edge_point(int a, int b, int t) const {
   const Plane &A = planes_[a], &B = planes_[b];
   const Vec3& normal = planes_[p].normal;
   const double offset = planes_[p].offset;
-  const Vec3 bp = B.normal.cross(normal);
+  // cross_new_[q] = n_q x normal for the zone's boundary planes (cut): each is
+  // the start of one boundary edge and the end of another. normal x n_a is
+  // exactly -(n_a x normal).
+  const Vec3& bp = cross_new_[b];
   const double det = A.normal.dot(bp);
   if (std::abs(det) > kWellConditioned)
-    return (A.offset * bp + B.offset * normal.cross(A.normal) + offset * A.normal.cross(B.normal)) /
-           det;
+    return (A.offset * bp - B.offset * cross_new_[a] + offset * A.normal.cross(B.normal)) / det;
   const int n = vertex_count();
   for (int u = 0; u < n; ++u) {
     const int* q = triangle_[u].plane;
@@ -153,6 +155,7 @@ bool PowerCell3::cut(const Vec3& normal, double offset, int tag) {
   // that the zone is no longer a disk; then vertices within a wider band of the
   // plane are kept, which restores a disk at a cost of at most that band.
   double band = kOnPlane * std::sqrt(radius2_);
+  bool disk = false;
   for (int attempt = 0;; ++attempt) {
     // Branch-free scan into a buffer sized for the worst case.
     if (int(conflict_buffer_.size()) < n) conflict_buffer_.resize(2 * n);
@@ -171,7 +174,10 @@ bool PowerCell3::cut(const Vec3& normal, double offset, int tag) {
       make_empty();
       return true;
     }
-    if (find_zone_boundary()) break;
+    if (find_zone_boundary()) {
+      disk = true;
+      break;
+    }
     if (attempt == 2) {
       ++degenerate_clips_;
       break;
@@ -184,6 +190,11 @@ bool PowerCell3::cut(const Vec3& normal, double offset, int tag) {
   const int new_plane = int(planes_.size());
   planes_.push_back({normal, offset, tag});
   new_point_.clear();
+  if (cross_new_.size() < planes_.size()) cross_new_.resize(2 * planes_.size());
+  // A disk's boundary is one cycle: every plane that ends an edge starts one.
+  for (const BoundaryEdge& e : boundary_) cross_new_[e.a] = planes_[e.a].normal.cross(normal);
+  if (!disk)
+    for (const BoundaryEdge& e : boundary_) cross_new_[e.b] = planes_[e.b].normal.cross(normal);
   for (const BoundaryEdge& e : boundary_) new_point_.push_back(edge_point(e.a, e.b, e.t));
   const int reused = int(std::min(conflict_.size(), boundary_.size()));
   for (int k = 0; k < reused; ++k) {

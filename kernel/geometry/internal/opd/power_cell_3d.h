@@ -95,6 +95,7 @@ class PowerCell3 {
   std::vector<BoundaryEdge> boundary_;   // boundary of the conflict zone
   std::vector<BoundaryEdge> edge_buffer_;
   std::vector<Vec3> new_point_;
+  std::vector<Vec3> cross_new_;          // per plane, its normal x the new plane's (see edge_point)
   std::vector<std::uint64_t> out_mask_;  // per plane, the conflict edges leaving it (<= 64 planes)
   std::vector<int> next_plane_;          // per plane, the next plane along the zone boundary, or -1
   struct Corner {
