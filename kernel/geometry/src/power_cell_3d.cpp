@@ -225,6 +225,14 @@ bool PowerCell3::find_zone_boundary() {
   // its reverse (b, a) is not an edge of another conflict triangle.
   boundary_.clear();
   const int np = int(planes_.size());
+  if (conflict_.size() == 1) {  // a corner cut off (17% of random cells' cuts): its three edges, a disk
+    const int t = conflict_[0];
+    const int* p = triangle_[t].plane;
+    boundary_.push_back({p[0], p[1], t});
+    boundary_.push_back({p[1], p[2], t});
+    boundary_.push_back({p[2], p[0], t});
+    return true;
+  }
   if (np <= 64) {
     // One bit per plane: out_mask_[a] has bit b iff (a, b) is a conflict edge.
     out_mask_.resize(np);
