@@ -233,6 +233,24 @@ bool PowerCell3::find_zone_boundary() {
     boundary_.push_back({p[2], p[0], t});
     return true;
   }
+  if (conflict_.size() == 2) {  // 24% of the cuts: a disk iff the two share an edge
+    const int t = conflict_[0], u = conflict_[1];
+    const int* p = triangle_[t].plane;
+    const int* q = triangle_[u].plane;
+    for (int k = 0; k < 3; ++k)
+      for (int m = 0; m < 3; ++m) {
+        const int k1 = k == 2 ? 0 : k + 1, k2 = k1 == 2 ? 0 : k1 + 1;
+        const int m1 = m == 2 ? 0 : m + 1, m2 = m1 == 2 ? 0 : m1 + 1;
+        if (q[m] != p[k1] || q[m1] != p[k] || p[k2] == q[m2]) continue;
+        // Edge k of t is edge m of u reversed; the other four, in the general
+        // path's order (t's edges, then u's), are one cycle.
+        for (int e = 0; e < 3; ++e)
+          if (e != k) boundary_.push_back({p[e], p[e == 2 ? 0 : e + 1], t});
+        for (int e = 0; e < 3; ++e)
+          if (e != m) boundary_.push_back({q[e], q[e == 2 ? 0 : e + 1], u});
+        return true;
+      }
+  }
   if (np <= 64) {
     // One bit per plane: out_mask_[a] has bit b iff (a, b) is a conflict edge.
     out_mask_.resize(np);
