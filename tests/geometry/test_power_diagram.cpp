@@ -788,8 +788,12 @@ void check_scaled(double s, int n) {
   CHECK(compared > n / 2);
 }
 
-TEST_CASE("a diagram scaled by 1e25 or 1e-25 (squared distances beyond the float range) is the unit one scaled") {
-  for (double s : {1e25, 1e-25}) {
+// 1e100 and 1e-100: a clip's squared tolerance (the cell's radius squared
+// times the bisector's squared length) leaves the double range; compared
+// squared, every clip looked within rounding of its line and cut nothing (the
+// domain-spec fuzzer's box:0,1e100,0,1e102).
+TEST_CASE("a diagram scaled by 1e25, 1e-25, 1e100 or 1e-100 (squares beyond the float and double ranges) is the unit one scaled") {
+  for (double s : {1e25, 1e-25, 1e100, 1e-100}) {
     CAPTURE(s);
     check_scaled<2>(s, 300);
     check_scaled<3>(s, 120);
