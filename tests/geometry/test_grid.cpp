@@ -1,0 +1,83 @@
+// The neighbour grid's ring scan (grid.h) against brute force: for_each_run
+// visits every point of the requested rings that lies within the reach of the
+// query point, and no slot twice, on uniform, squashed and clustered points,
+// for reaches from 0 to unbounded.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "opd/grid.h"
+
+using namespace opd;
+
+namespace {
+
+template <int D>
+void check_runs(int kind) {
+  std::mt19937_64 rng(77 + kind);
+  std::uniform_real_distribution<double> u(0, 1);
+  const int n = 3000;
+  Points<D> points(D, n);
+  for (int i = 0; i < n; ++i) {
+    for (int a = 0; a < D; ++a) points(a, i) = u(rng);
+    if (kind == 1) points(D - 1, i) *= 1e-3;                           // squashed along the last axis
+    if (kind == 2 && i % 3 == 0) points.col(i) = points.col(i / 3);    // duplicates
+    if (kind == 2 && i % 5 == 0) points.col(i) *= 0.01;                // a dense cluster at the origin
+  }
+  const Grid<D> grid(points, 2.0);
+  const double h = grid.bucket_size();
+  const double infinity = std::numeric_limits<double>::infinity();
+  const double reaches[] = {0.0, 0.3 * h, h, 2.5 * h, 10 * h, infinity};
+  const int rings[][2] = {{0, 0}, {0, 1}, {2, 2}, {1, 3}, {0, 1 << 28}};
+  std::vector<int> seen(n, -1);
+  int visits = 0, stamp = 0, pruned = 0;
+  for (int query = 0; query < 60; ++query) {
+    const int slot_p = int(u(rng) * n);
+    Vec<D> p = grid.point(slot_p);
+    if (query % 2) p += Vec<D>::Constant(0.3 * h * (u(rng) - 0.5));  // not a grid point
+    const auto center = grid.bucket_of(p);
+    for (const double reach : reaches)
+      for (const auto& ring : rings) {
+        ++stamp;
+        int scanned = 0;
+        grid.for_each_run(p, center, ring[0], ring[1], reach, [&](int begin, int end) {
+          CHECK(0 <= begin);
+          CHECK(begin <= end);
+          CHECK(end <= n);
+          for (int s = begin; s < end; ++s) {
+            CHECK(seen[s] != stamp);  // no slot twice
+            seen[s] = stamp;
+            ++scanned;
+          }
+        });
+        int wanted = 0;
+        for (int s = 0; s < n; ++s) {
+          const auto b = grid.bucket_of(grid.point(s));
+          int chebyshev = 0;
+          for (int a = 0; a < D; ++a) chebyshev = std::max(chebyshev, std::abs(b[a] - center[a]));
+          if (chebyshev < ring[0] || chebyshev > ring[1]) continue;
+          if (!((grid.point(s) - p).norm() <= reach)) continue;
+          ++wanted;
+          CHECK(seen[s] == stamp);
+        }
+        visits += wanted;
+        pruned += scanned < n && reach < infinity;
+      }
+  }
+  CHECK(visits > 1000);  // the checks saw points within reach
+  CHECK(pruned > 0);
+}
+
+}  // namespace
+
+TEST_CASE("grid: ring runs hold every point within reach, no slot twice") {
+  for (int kind = 0; kind < 3; ++kind) {
+    CAPTURE(kind);
+    check_runs<2>(kind);
+    check_runs<3>(kind);
+  }
+}
