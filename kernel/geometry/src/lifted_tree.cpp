@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 #include <Eigen/Dense>
 
@@ -57,7 +58,9 @@ void LiftedTree<D>::build_node(int at, int begin, int end, const Vec<D>* point, 
   Vec<D> scale;
   for (int a = 0; a < D; ++a) scale[a] = half[a] > 0 ? 1 / half[a] : 0.0;
   constexpr int K = 2 * D + 1;
-  const auto fit = [&](bool with_curvature) {
+  // Least squares of gamma - fixed.(u_a^2) on 1, u_a and, unless `fixed`, u_a^2;
+  // returns the slope and the curvatures (`fixed`'s when given).
+  const auto fit = [&](const Vec<D>* fixed) {
     // The normal equations' upper triangle, accumulated in plain arrays.
     double upper[K][K] = {}, moment[K] = {};
     for (int e = begin; e < end; e += stride) {
@@ -66,9 +69,9 @@ void LiftedTree<D>::build_node(int at, int begin, int end, const Vec<D>* point, 
       row[0] = 1;
       for (int a = 0; a < D; ++a) {
         row[1 + a] = u[a] * scale[a];
-        row[1 + D + a] = with_curvature ? row[1 + a] * row[1 + a] : 0.0;
+        row[1 + D + a] = fixed ? 0.0 : row[1 + a] * row[1 + a];
       }
-      const double g = u.squaredNorm() - weight[id_[e]];
+      const double g = u.squaredNorm() - weight[id_[e]] - (fixed ? fixed->dot(u.cwiseAbs2()) : 0.0);
       for (int i = 0; i < K; ++i) {
         moment[i] += g * row[i];
         for (int j = i; j < K; ++j) upper[i][j] += row[i] * row[j];
@@ -80,40 +83,23 @@ void LiftedTree<D>::build_node(int at, int begin, int end, const Vec<D>* point, 
       rhs[i] = moment[i];
       for (int j = i; j < K; ++j) normal(i, j) = normal(j, i) = upper[i][j];
     }
-    // Unused or degenerate columns (no curvature, no extent along an axis)
-    // get a unit diagonal and a zero coefficient.
+    // Unused or degenerate columns (fixed curvatures, no extent along an
+    // axis) get a unit diagonal and a zero coefficient.
     for (int k = 0; k < K; ++k)
       if (!(normal(k, k) > 0)) normal(k, k) = 1;
-    Eigen::Matrix<double, K, 1> c = normal.ldlt().solve(rhs);
-    Vec<D> slope = Vec<D>::Zero(), kappa = Vec<D>::Zero();
+    const Eigen::Matrix<double, K, 1> c = normal.ldlt().solve(rhs);
+    Vec<D> slope = Vec<D>::Zero(), kappa = fixed ? *fixed : Vec<D>::Zero();
     if (c.allFinite() && m > K)
       for (int a = 0; a < D; ++a) {
         slope[a] = c[1 + a] * scale[a];
-        kappa[a] = with_curvature ? c[1 + D + a] * scale[a] * scale[a] : 0.0;
+        if (!fixed) kappa[a] = c[1 + D + a] * scale[a] * scale[a];
       }
     return std::make_pair(slope, kappa);
   };
-  auto [slope, curvature] = fit(true);
-  if (!(curvature.minCoeff() >= 0)) {
-    // Fit the slope again with the curvatures kept (those >= 0) taken out.
+  auto [slope, curvature] = fit(nullptr);
+  if (!(curvature.minCoeff() >= 0)) {  // the slope again, with the curvatures >= 0 kept
     const Vec<D> kept = curvature.cwiseMax(0.0);
-    Eigen::Matrix<double, D + 1, D + 1> normal = Eigen::Matrix<double, D + 1, D + 1>::Zero();
-    Eigen::Matrix<double, D + 1, 1> rhs = Eigen::Matrix<double, D + 1, 1>::Zero();
-    for (int e = begin; e < end; e += stride) {
-      const Vec<D> u = point[id_[e]] - origin;
-      Eigen::Matrix<double, D + 1, 1> row;
-      row[0] = 1;
-      for (int a = 0; a < D; ++a) row[1 + a] = u[a] * scale[a];
-      normal += row * row.transpose();
-      rhs += (u.squaredNorm() - weight[id_[e]] - kept.dot(u.cwiseAbs2())) * row;
-    }
-    for (int k = 0; k <= D; ++k)
-      if (!(normal(k, k) > 0)) normal(k, k) = 1;
-    const Eigen::Matrix<double, D + 1, 1> c = normal.ldlt().solve(rhs);
-    slope.setZero();
-    if (c.allFinite())
-      for (int a = 0; a < D; ++a) slope[a] = c[1 + a] * scale[a];
-    curvature = kept;
+    std::tie(slope, curvature) = fit(&kept);
   }
   double floor = std::numeric_limits<double>::infinity(), magnitude = 0;
   for (int e = begin; e < end; ++e) {
