@@ -35,11 +35,10 @@ class Grid {
 
   // Calls visit(begin, end) for runs of consecutive slots that together hold
   // the points of every bucket at Chebyshev distance first..last from bucket
-  // `center` (the bucket of p) that may lie within `reach` of p: rows of
-  // buckets farther than `reach` from p are left out, and a row's buckets are
-  // only those within reach along axis 0 given the row's distance across it.
-  // A run is a row of buckets along axis 0: their points are consecutive
-  // slots, so the caller scans plain memory instead of bucket after bucket.
+  // `center` (the bucket of p), leaving out rows and columns of buckets
+  // farther than `reach` from p along an axis. A run is a row of buckets along
+  // axis 0: their points are consecutive slots, so the caller scans plain
+  // memory instead of bucket after bucket.
   template <class Visit>
   void for_each_run(const Vec<D>& p, const Index& center, int first, int last, double reach,
                     Visit&& visit) const;
@@ -76,29 +75,12 @@ void Grid<D>::for_each_run(const Vec<D>& p, const Index& center, int first, int 
   }
   // A row at Chebyshev distance `rest` over axes 1.. is wholly in the rings
   // if rest >= first, else only its two ends are.
-  const double reach2 = reach * reach;
   auto row = [&](Index b, int rest) {
-    // The row's distance from p across axis 0 (the first and last buckets of
-    // an axis reach out to infinity, as the clamped bucket_of assigns them;
-    // a margin of 1e-9 bucket widths covers the rounding of the bounds).
-    double across2 = 0;
-    for (int a = 1; a < D; ++a) {
-      const double low = origin_[a] + b[a] * bucket_size_, high = low + bucket_size_;
-      double gap = 0;
-      if (b[a] > 0 && p[a] < low) gap = low - p[a];
-      if (b[a] < resolution_[a] - 1 && p[a] > high) gap = p[a] - high;
-      gap -= 1e-9 * bucket_size_;
-      if (gap > 0) across2 += gap * gap;
-    }
-    if (across2 > reach2) return;
-    const double along = std::sqrt(reach2 - across2);
-    const int row_lo = std::max(lo[0], index_along(0, p[0] - along));
-    const int row_hi = std::min(hi[0], index_along(0, p[0] + along));
     b[0] = 0;
     const int base = linear(b);
     auto run = [&](int x0, int x1) {
-      x0 = std::max(x0, row_lo);
-      x1 = std::min(x1, row_hi);
+      x0 = std::max(x0, lo[0]);
+      x1 = std::min(x1, hi[0]);
       if (x0 <= x1) visit(bucket_start_[base + x0], bucket_start_[base + x1 + 1]);
     };
     if (rest >= first) {
