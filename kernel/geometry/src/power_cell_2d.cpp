@@ -57,10 +57,11 @@ bool PowerCell2::clip_scaled(const Vec2& direction, double level, double scale2,
   // The tolerance squared is on_line2_ * scale2; where that product leaves the
   // normal range (coordinates beyond ~1e80 or below ~1e-80), the unsquared
   // comparison, its factors apart.
+  if (!(highest > 0)) return false;
   const double tolerance2 = on_line2_ * scale2;
   const bool normal = tolerance2 >= std::numeric_limits<double>::min() && tolerance2 <= std::numeric_limits<double>::max();
   const auto unsquared = [&] { return std::sqrt(on_line2_) * std::sqrt(scale2); };
-  if (!(highest > 0) || (normal ? highest * highest <= tolerance2 : !(highest > unsquared()))) return false;
+  if (highest * highest <= tolerance2 && (normal || !(highest > unsquared()))) return false;
   const double on_line = normal ? std::sqrt(tolerance2) : unsquared();
   int outside = 0;
   for (int k = 0; k < n; ++k) {

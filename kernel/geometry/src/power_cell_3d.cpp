@@ -135,9 +135,12 @@ bool PowerCell3::clip_scaled(const Vec3& direction, double level, double scale2,
   const double band = kOnPlane * std::sqrt(radius2_);
   // Squared where band^2 scale2 stays in the normal range (coordinates within
   // ~1e-80..1e80), else unsquared with its factors apart.
+  if (!(above > 0)) return false;
   const double tolerance2 = band * band * scale2;
-  const bool normal = tolerance2 >= std::numeric_limits<double>::min() && tolerance2 <= std::numeric_limits<double>::max();
-  if (!(above > 0) || (normal ? above * above <= tolerance2 : !(above > band * std::sqrt(scale2)))) return false;
+  if (above * above <= tolerance2 &&
+      ((tolerance2 >= std::numeric_limits<double>::min() && tolerance2 <= std::numeric_limits<double>::max()) ||
+       !(above > band * std::sqrt(scale2))))
+    return false;
   const double length = std::sqrt(scale2);
   return cut(direction / length, level / length, tag);
 }
