@@ -25,6 +25,7 @@
 #include "opd/ovt.h"
 #include "opd/reference_energy.h"
 #include "opd/site_operations.h"
+#include "opd/spatial_order.h"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -183,6 +184,43 @@ class Mesher {
       if (!s.diagram.cell(i).empty) s.shapes[i].metric_axis = metric_long_axis<D>(s.shapes[i], hessian_matrix<D>(&h[6 * i]));
   }
 
+  // Renumbers the state's sites along a space-filling curve (spatial_order.h),
+  // so that the per-site arrays of its diagrams and energies are read in runs
+  // (docs/optimizer.md: a 1e5-site evaluation is ~2x faster than in the order
+  // the batches inserted them). Between searches only: the diagram, energy and
+  // shapes are stale after it.
+  static void renumber(State<D>& s) {
+    const std::vector<int> order = spatial_order<D>(s.sites);
+    permute_columns(s.sites, order);
+    permute(s.weights, order);
+  }
+  // The same for an analyzed state, its energy and shapes renumbered with it
+  // (not recomputed: the objective stays what it was to the bit) and its
+  // diagram recomputed (the new numbering's).
+  void renumber_analyzed(State<D>& s, int threads) const {
+    const std::vector<int> order = spatial_order<D>(s.sites);
+    permute_columns(s.sites, order);
+    permute(s.weights, order);
+    permute(s.energy.cell_energy, order);
+    permute(s.energy.fit, order);
+    permute(s.shapes, order);
+    s.diagram.compute(s.sites, s.weights, domain_, DiagramOptions{threads, 2.0});
+    ++s.evaluations;
+  }
+  // v[k] = old v[order[k]].
+  template <class Vector>
+  static void permute(Vector& v, const std::vector<int>& order) {
+    if (std::size_t(v.size()) != order.size()) return;  // not computed (empty)
+    Vector out = v;
+    for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
+    std::swap(v, out);
+  }
+  static void permute_columns(Points<D>& p, const std::vector<int>& order) {
+    Points<D> out(D, p.cols());
+    for (std::size_t k = 0; k < order.size(); ++k) out.col(k) = p.col(order[k]);
+    p.swap(out);
+  }
+
   // Indices sorted by cell error, largest first (ties by index: deterministic).
   static std::vector<int> by_error_descending(const State<D>& s) {
     std::vector<int> order(s.energy.cell_energy.size());
@@ -295,6 +333,7 @@ class Mesher {
       s.sites.resize(D, o_.n_sites);
       for (int i = 0; i < o_.n_sites; ++i) s.sites.col(i) = random_point<D>(domain_, random_);
       s.weights = Eigen::VectorXd::Zero(o_.n_sites);
+      renumber(s);
       energy_value_ = search(s, false, threads).energy;
       report(0);
     }
@@ -344,6 +383,7 @@ class Mesher {
     }
     // Cancelled during the iterations: their last diagram is the result.
     if (cancel_.load()) throw Cancelled();
+    renumber(s);
     energy_value_ = search(s, true, threads_).energy;
     report(0);
   }
@@ -356,6 +396,7 @@ class Mesher {
     s.sites.resize(D, batch);
     for (int i = 0; i < batch; ++i) s.sites.col(i) = random_point<D>(domain_, random_);
     s.weights = Eigen::VectorXd::Zero(batch);
+    renumber(s);
     energy_value_ = search(s, false, threads).energy;
     report(0);
     for (int round = 1; s.sites.cols() < n; ++round) {
@@ -376,6 +417,7 @@ class Mesher {
         s.shapes[old + k] = s.shapes[host];
       }
       perturb_positions<D>(s.sites, s.shapes, o_.lambda, domain_.bounding_box(), random_);
+      renumber(s);  // the new sites were appended
       if (s.sites.cols() < n) {
         energy_value_ = search(s, false, threads, o_.batch_lbfgs_iterations).energy;
       } else if (o_.polish || *o_.mcm.position_iterations > 0 || *o_.mcm.weight_iterations > 0) {
@@ -399,6 +441,7 @@ class Mesher {
     State<D>& s = state_;
     const Points<D> sites = s.sites;
     const Eigen::VectorXd weights = s.weights;
+    renumber(s);  // the Monte-Carlo moves placed some sites out of order
     search(s, true, threads);
     if (s.sites != sites || s.weights != weights) {
       PowerDiagram<D> diagram = s.diagram;
@@ -612,6 +655,7 @@ class Mesher {
     // The state was analyzed by the stage before (initialize, or settle of an
     // accepted trial); analyzing it again could move its energy by rounding.
     energy_value_ = state_.energy.energy;
+    if (cap > 0) renumber_analyzed(state_, requested);  // the previous stage's moves placed sites out of order
     trials_.resize(o_.mcm.trials);
     int rejections = 0;
     double scale = 1;

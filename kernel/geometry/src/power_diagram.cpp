@@ -255,7 +255,11 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   // only if |v-x_j|^2 - w_j < |v-x_i|^2 - w_i; with R = max |v - x_i| and
   // |v - x_j| >= |x_j - x_i| - R this needs |x_j - x_i| < R + sqrt(R^2 + w_max - w_i).
   // A relative margin keeps rounding on the safe side (extra clips are no-ops).
-  double reach = 0, reach2 = 0, radius = 0;
+  // Site j itself can cut only if |x_j - x_i|^2 < (R + sqrt(R^2 + w_j - w_i))^2
+  // <= 4 R^2 + 2 (w_j - w_i) = own_reach2(j): the candidates are filtered by
+  // their own weight (Fig. 7's optimized weights span 2.6 h^2: with w_max
+  // alone, most sites a scan gathers were too light to cut).
+  double reach = 0, reach2 = 0, radius = 0, reach2_base = 0;
   int changes = 0;  // clips that changed the cell
   // The hints' clips need only the radius; the reach is updated once after them.
   bool track_reach = true;
@@ -271,6 +275,13 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       reach = radius + std::sqrt(r2 + (w_max - w_i));
       reach2 = reach * reach * (1 + 1e-10);
     }
+    reach2_base = 4 * r2 * (1 + 1e-10);
+  };
+  const double* weight = slots.weight.data();
+  constexpr double kWeightReach = 2 * (1 + 1e-10);
+  // Whether the site in `slot`, at squared distance d2, is within its own reach.
+  const auto within_own_reach = [&](int slot, double d2) {
+    return d2 <= reach2_base + kWeightReach * (weight[slot] - w_i);
   };
   update_reach();
   // The reach and the radius as they stand (2D keeps only reach2).
@@ -341,11 +352,11 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       for (int slot = begin; slot < end; ++slot) {
         const double d2 = (point[slot] - x).squaredNorm();
         near[count] = {d2, slot};
-        count += (d2 <= reach2) & (hidden[slot] == 0) & (done[slot] != stamp);
+        count += (d2 <= reach2) & within_own_reach(slot, d2) & (hidden[slot] == 0) & (done[slot] != stamp);
       }
       for (int k = 0; k < count && more; ++k) {
         const auto [d2, slot] = near[k];
-        if (d2 > reach2) continue;
+        if (d2 > reach2 || !within_own_reach(slot, d2)) continue;
         more = visit(slot, d2);
       }
     });
@@ -363,13 +374,13 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
         for (int slot = begin; slot < end; ++slot) {
           const double d2 = (point[slot] - x).squaredNorm();
           out[count] = candidate_key(d2, slot);
-          count += (d2 <= reach2) & (hidden[slot] == 0) & (done[slot] != stamp);
+          count += (d2 <= reach2) & within_own_reach(slot, d2) & (hidden[slot] == 0) & (done[slot] != stamp);
         }
       } else {
         for (int slot = begin; slot < end; ++slot) {
           const double d2 = (point[slot] - x).squaredNorm();
           out[count] = candidate_key(d2, slot);
-          count += (d2 <= reach2) & (slot != slot_i);
+          count += (d2 <= reach2) & within_own_reach(slot, d2) & (slot != slot_i);
         }
       }
       s.candidate_count = count;
@@ -409,7 +420,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       }
       const int slot = key_slot(key);
       const double d2 = (point[slot] - x).squaredNorm();
-      if (d2 > reach2 || (marks && done[slot] == stamp)) continue;
+      if (d2 > reach2 || !within_own_reach(slot, d2) || (marks && done[slot] == stamp)) continue;
       if (!clip_by(slot, d2)) return;
     }
     const double clearance = grid.ring_clearance(x, center, ring);

@@ -34,8 +34,10 @@ double EnergyResult<D>::gradient_norm() const {
   return std::sqrt(position_gradient.squaredNorm() + weight_gradient.squaredNorm());
 }
 
+// On cache lines of its own: a thread writes its scratch's counters for every
+// cell, and two scratches sharing a line made 2 threads no faster than one.
 template <int D>
-struct EnergyEvaluator<D>::Scratch {
+struct alignas(64) EnergyEvaluator<D>::Scratch {
   QuadraturePoints points;
   SampleBuffer f, rho;
   std::vector<int> facet_end;  // end of each facet's points in `points`
@@ -233,7 +235,7 @@ void EnergyEvaluator<D>::for_each_cell(const std::vector<int>& order, int thread
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
     Scratch& s = *scratch_[omp_get_thread_num()];
-#pragma omp for schedule(dynamic, 64)
+#pragma omp for schedule(static)
     for (int at = 0; at < n; ++at) body(s, order[at]);
   }
 #else
