@@ -3,6 +3,8 @@
 // for a built-in f and the same f as a muparser formula, 1 and 2 threads.
 // Prints cells/s of the integration alone (diagram given) and of a whole
 // evaluation (diagram + integration, what the optimizer pays per step), medians.
+// The built-in rows again with the sites in Morton order (spatial_order.h, as
+// the optimizer numbers them) against the random order they are drawn in.
 //
 // usage: bench_energy [--quick] [--runs R]
 #include <cstdio>
@@ -14,6 +16,7 @@
 #include "opd/builtin_fields.h"
 #include "opd/energy.h"
 #include "opd/formula_field.h"
+#include "opd/spatial_order.h"
 
 using namespace opd;
 using namespace opd::bench;
@@ -25,8 +28,16 @@ struct Rates {
 };
 
 template <int D>
-Rates measure(long n, const ScalarField& f, int threads, int runs) {
-  const SiteSet s = random_sites(D, n, -1, 1, true, 777);
+Rates measure(long n, const ScalarField& f, int threads, int runs, bool spatial = false) {
+  SiteSet s = random_sites(D, n, -1, 1, true, 777);
+  if (spatial) {
+    const std::vector<int> order = spatial_order<D>(Points<D>(s.positions));
+    Eigen::MatrixXd positions = s.positions;
+    Eigen::VectorXd weights = s.weights;
+    for (long k = 0; k < n; ++k) positions.col(k) = s.positions.col(order[k]), weights[k] = s.weights[order[k]];
+    s.positions = positions;
+    s.weights = weights;
+  }
   const Points<D> sites = s.positions;
   const Domain<D> domain = Domain<D>::box(Vec<D>::Constant(-1), Vec<D>::Constant(1));
   PowerDiagram<D> diagram;
@@ -81,6 +92,10 @@ int main(int argc, char** argv) {
         std::printf("| %d | %ld | %s (formula) | %d | %.3g | %.3g | %.3g | %.3g | %.2f | %.10g |\n", dim, n,
                     builtin_formula(name).c_str(), threads, f.integrate, f.integrate / threads, f.total,
                     f.total / threads, b.integrate / f.integrate, f.energy);
+        const Rates m = dim == 2 ? measure<2>(n, *builtin, threads, runs, true) : measure<3>(n, *builtin, threads, runs, true);
+        std::printf("| %d | %ld | %s (built-in, Morton order) | %d | %.3g | %.3g | %.3g | %.3g | | %.10g |\n", dim, n,
+                    builtin_formula(name).c_str(), threads, m.integrate, m.integrate / threads, m.total,
+                    m.total / threads, m.energy);
         std::fflush(stdout);
       }
   }

@@ -226,7 +226,10 @@ void facet_moments(const QuadraturePoints& p, const double* f, int begin, int en
 }  // namespace
 
 // Runs body(scratch, i) for every cell i, in the diagram's build order, in
-// parallel with one reusable scratch per thread.
+// parallel with one reusable scratch per thread. Statically: a thread keeps
+// its range of cells in every pass, so what one pass writes for a cell (its
+// fit) the next reads on the same core (chunks handed out dynamically made
+// 2-thread evaluations 1.45x slower, docs/optimizer.md "Site numbering").
 template <int D>
 template <class Body>
 void EnergyEvaluator<D>::for_each_cell(const std::vector<int>& order, int threads, Body&& body) {

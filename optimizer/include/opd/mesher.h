@@ -120,7 +120,10 @@ struct MeshStage {
 
 template <int D>
 struct MeshResult {
-  WeightedSites<D> sites;        // the optimized sites and weights, in the domain's coordinates
+  // The optimized sites and weights, in the domain's coordinates, numbered
+  // along a space-filling curve (the run renumbers them as it goes: not a
+  // given start's order).
+  WeightedSites<D> sites;
   double energy = 0;             // what the optimizer minimized: the working quadrature rule's (after a cancel: as the optimizer last evaluated it, equal up to rounding)
   // The energy with the reference rule (reference_energy.h) and an estimate of
   // its quadrature error: what to report. NaN if cancelled (it costs several
