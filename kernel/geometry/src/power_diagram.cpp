@@ -102,7 +102,13 @@ struct SlotData {
   LargeVector<double>& weight;
   LargeVector<std::uint8_t>& hidden;  // hidden by an exact duplicate (see fill_slots)
   bool any_hidden = false;
+  // Candidates are filtered by their own weight (see clip_by_sites) only where
+  // the weights spread over more than kWeightFilterSpread squared bucket
+  // widths: below, the filter rejects few and its per-site test costs more
+  // (weights r^2, r ~ U[h/4, h/2]: 4-5% slower in 2D and 3D).
+  bool filter_by_weight = false;
 };
+constexpr double kWeightFilterSpread = 0.5;
 
 // A cell's neighbours in the previous diagram (site ids, possibly stale or
 // out of range: any set of sites is a correct start, see clip_by_sites).
@@ -247,7 +253,7 @@ bool beyond_rings_cannot_cut(const Grid<D>& grid, const Vec<D>& x, const typenam
 // trial box around the site (else from the domain's box). Clipping by any
 // sites leaves a superset of the cell, so wrong or stale hints cost time,
 // never correctness.
-template <int D>
+template <int D, bool kByWeight>
 void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid, const SlotData& slots,
                    double w_max, const Hints& hints, bool from_trial, LazyTree<D>& lazy_tree, Scratch<D>& s) {
   auto& cell = s.cell;
@@ -281,7 +287,9 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   constexpr double kWeightReach = 2 * (1 + 1e-10);
   // Whether the site in `slot`, at squared distance d2, is within its own reach.
   const auto within_own_reach = [&](int slot, double d2) {
-    return d2 <= reach2_base + kWeightReach * (weight[slot] - w_i);
+    if constexpr (kByWeight) return d2 <= reach2_base + kWeightReach * (weight[slot] - w_i);
+    (void)slot, (void)d2;
+    return true;
   };
   update_reach();
   // The reach and the radius as they stand (2D keeps only reach2).
@@ -486,6 +494,16 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   }
 }
 
+// clip_by_sites with the weight filter as the slots ask.
+template <int D>
+void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid, const SlotData& slots,
+                   double w_max, const Hints& hints, bool from_trial, LazyTree<D>& lazy_tree, Scratch<D>& s) {
+  if (slots.filter_by_weight)
+    clip_by_sites<D, true>(slot_i, x, w_i, grid, slots, w_max, hints, from_trial, lazy_tree, s);
+  else
+    clip_by_sites<D, false>(slot_i, x, w_i, grid, slots, w_max, hints, from_trial, lazy_tree, s);
+}
+
 // A ball inside a convex piece: a cell within it needs none of the piece's
 // half-spaces (a 128-gon disk made 500 cells' diagram 57% slower than a box's
 // by testing every cell against every side). Centred at the piece's box centre,
@@ -547,7 +565,7 @@ bool build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
       std::fill(face_tag, face_tag + 2 * D, kDomainBoundary);
     }
     cell.reset(lo, hi, face_tag);
-    clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, true, lazy_tree, s);
+    clip_by_sites(slot_i, x, w_i, grid, slots, w_max, hints, true, lazy_tree, s);
   } else {
     cell.make_empty();
   }
@@ -570,7 +588,7 @@ bool build_cell(int slot_i, const Grid<D>& grid, const SlotData& slots, double w
     // diagonals).
     cell.reset(piece.box.lo - x, piece.box.hi - x, nullptr);
     if (piece.halfspaces.size() <= kAllPlanesFirst) clip_by_piece<D>(x, piece, false, cell);
-    if (!cell.empty()) clip_by_sites<D>(slot_i, x, w_i, grid, slots, w_max, hints, false, lazy_tree, s);
+    if (!cell.empty()) clip_by_sites(slot_i, x, w_i, grid, slots, w_max, hints, false, lazy_tree, s);
     clip_by_piece<D>(x, piece, false, cell, ball);
   }
   return try_trial && redo;
@@ -706,6 +724,8 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   const double w_max = weights.size() ? weights.maxCoeff() : 0.0;
   const Grid<D> grid(sites, options.points_per_bucket);
   SlotData slots{slot_weight_, slot_hidden_};
+  const double w_min = weights.size() ? weights.minCoeff() : 0.0;
+  slots.filter_by_weight = w_max - w_min > kWeightFilterSpread * grid.bucket_size() * grid.bucket_size();
   // No more threads than blocks; by default few enough that each has work
   // worth waking it for (thread_count.h).
   const int threads = thread_count<D>(options.threads, n, (n + kBlock - 1) / kBlock);
