@@ -23,14 +23,18 @@ from ._opd import (  # noqa: F401
     __version__,
     builtin_formula,
     builtins,
+    cached_memory,
     energy,
     power_diagram,
+    release_cached_memory,
+    set_cached_memory_limit,
 )
 from . import _opd
 from ._types import Neighbors  # noqa: F401
 
 __all__ = ["Domain", "Energy", "Field", "MeshResult", "Neighbors", "PowerDiagram", "builtin_formula",
-           "builtins", "energy", "mesh", "plot", "power_diagram"]
+           "builtins", "cached_memory", "energy", "mesh", "plot", "power_diagram", "release_cached_memory",
+           "set_cached_memory_limit"]
 
 
 class Field:

@@ -23,6 +23,7 @@
 #include "opd/builtin_fields.h"
 #include "opd/domain_spec.h"
 #include "opd/formula_field.h"
+#include "opd/large_page_allocator.h"
 #include "opd/polygon_reader.h"
 #include "py_field.h"
 #include "save.h"
@@ -896,6 +897,22 @@ each whole or not at all. Returns the file names written.
   m.def("builtins", [] { return builtin_field_names(); },
         "The names of the built-in fields (f or rho by name: compiled, with exact derivatives).");
   m.def("builtin_formula", &builtin_formula, py::arg("name"), "A built-in field's formula, e.g. for \"sincos\".");
+  m.def("cached_memory", [] { return opd::large_page_cache_bytes(); },
+        R"doc(Bytes of freed diagram and energy arrays opd keeps mapped for reuse.
+
+Large arrays (diagrams of many sites) are not handed back to the system when
+freed: the next diagram reuses them instead of paying page faults again
+(docs/kernel.md). At most set_cached_memory_limit() bytes are kept.)doc");
+  m.def("release_cached_memory", [] {
+          const std::size_t kept = opd::large_page_cache_bytes();
+          opd::release_large_page_cache();
+          return kept;
+        },
+        "Unmaps the freed arrays opd keeps for reuse; returns how many bytes that was.");
+  m.def("set_cached_memory_limit", [](std::size_t bytes) { return opd::set_large_page_cache_limit(bytes); },
+        py::arg("nbytes"),
+        "The most bytes of freed arrays kept for reuse (0: none; default an eighth of the physical memory). "
+        "Unmaps what is kept beyond it; returns the previous limit.");
   m.def("_set_whole_passes", &set_whole_passes, py::arg("on"),
         "Bench only: False evaluates Python fields once per cell instead of once per pass.");
   m.attr("__version__") = OPD_VERSION;

@@ -80,3 +80,30 @@ def test_keyboard_interrupt_returns_best_so_far():
         os.kill(os.getpid(), signal.SIGINT)
         for _ in range(1000):
             sum(range(100))
+
+
+def test_cached_memory_is_released_to_the_system(rng):
+    # A 2e5-site diagram's arrays are mapped blocks; freed, opd keeps them
+    # (cached_memory) until release_cached_memory hands them back: the
+    # process's resident memory, read from the kernel, drops by about that much.
+    sites = rng.uniform(-1, 1, size=(200000, 2))
+    d = opd.power_diagram(sites)
+    del d
+    gc.collect()
+    kept = opd.cached_memory()
+    assert kept > 8 * 2**20, "a freed 2e5-site diagram left %d bytes kept" % kept
+    before = rss_kib()
+    assert opd.release_cached_memory() == kept
+    assert opd.cached_memory() == 0
+    dropped = before - rss_kib()
+    assert dropped * 1024 > kept / 2, "RSS fell by %d KiB, %d bytes were released" % (dropped, kept)
+    # With no cache, nothing is kept after the next diagram either.
+    previous = opd.set_cached_memory_limit(0)
+    try:
+        d = opd.power_diagram(sites)
+        del d
+        gc.collect()
+        assert opd.cached_memory() == 0
+    finally:
+        opd.set_cached_memory_limit(previous)
+    assert opd.set_cached_memory_limit(previous) == previous
