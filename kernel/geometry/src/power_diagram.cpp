@@ -22,6 +22,7 @@
 #include "opd/lifted_tree.h"
 #include "opd/power_cell_2d.h"
 #include "opd/power_cell_3d.h"
+#include "opd/prefetch.h"
 #include "convex_cell_output.h"
 
 namespace opd {
@@ -780,6 +781,10 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
       int useless_trials = 0;
       for (int at = b * kBlock, end = std::min(n, (b + 1) * kBlock); at < end; ++at) {
         const int i = order[at];
+        // The next cell's record, fetched while this one is built: for sites
+        // in no spatial order each record is a cache miss (1e6 random sites
+        // in 2D: 10% of the time, docs/kernel.md "Fifth round").
+        if (at + 1 < n) prefetch_for_write(&info_[order[at + 1]]);
         Hints hints;
         if (kUseHints<D> && i < hinted_cells) {
           hints.site = hint_.data() + hint_start_[i];
