@@ -232,18 +232,25 @@ void facet_moments(const QuadraturePoints& p, const double* f, int begin, int en
 // 2-thread evaluations 1.45x slower, docs/optimizer.md "Site numbering").
 template <int D>
 template <class Body>
-void EnergyEvaluator<D>::for_each_cell(const std::vector<int>& order, int threads, Body&& body) {
+void EnergyEvaluator<D>::for_each_cell(const PowerDiagram<D>& diagram, int threads, Body&& body) {
+  const std::vector<int>& order = diagram.build_order();
   const int n = int(order.size());
+  // The next cell's record is fetched while a cell is integrated: for sites in
+  // no spatial order the records are read at random.
+  const auto visit = [&](Scratch& s, int at) {
+    if (at + 1 < n) diagram.prefetch(order[at + 1]);
+    body(s, order[at]);
+  };
 #ifdef _OPENMP
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
     Scratch& s = *scratch_[omp_get_thread_num()];
 #pragma omp for schedule(static)
-    for (int at = 0; at < n; ++at) body(s, order[at]);
+    for (int at = 0; at < n; ++at) visit(s, at);
   }
 #else
   (void)threads;
-  for (int at = 0; at < n; ++at) body(*scratch_[0], order[at]);
+  for (int at = 0; at < n; ++at) visit(*scratch_[0], at);
 #endif
 }
 
@@ -253,13 +260,13 @@ void EnergyEvaluator<D>::for_each_cell(const std::vector<int>& order, int thread
 // only the concatenation in memory.
 template <int D>
 template <class CellPoints>
-void EnergyEvaluator<D>::sample_whole_pass(int n, const std::vector<int>& order, int threads,
+void EnergyEvaluator<D>::sample_whole_pass(int n, const PowerDiagram<D>& diagram, int threads,
                                            CellPoints&& cell_points, const ScalarField& f,
                                            const ScalarField* rho) {
   if (!whole_) whole_ = std::make_unique<WholePass>();
   WholePass& w = *whole_;
   w.start.assign(n + 1, 0);
-  for_each_cell(order, threads, [&](Scratch& s, int i) {
+  for_each_cell(diagram, threads, [&](Scratch& s, int i) {
     cell_points(s, i);
     w.start[i + 1] = s.points.size();
   });
@@ -270,7 +277,7 @@ void EnergyEvaluator<D>::sample_whole_pass(int n, const std::vector<int>& order,
   w.x.resize(total);
   w.y.resize(total);
   w.z.resize(total);
-  for_each_cell(order, threads, [&](Scratch& s, int i) {
+  for_each_cell(diagram, threads, [&](Scratch& s, int i) {
     cell_points(s, i);
     const int count = s.points.size();
     std::copy_n(s.points.x.data(), count, w.x.data() + w.start[i]);
@@ -329,8 +336,7 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
   const SimplexRule& facet_rule = triangle_rule(options.facet_degree());
   const SegmentRule& segment_rule = gauss_legendre((options.facet_degree() + 2) / 2);  // degree 2n - 1
 
-  // Cells in the diagram's build order: neighbours are near in memory.
-  const std::vector<int>& order = diagram.build_order();
+  // Cells are visited in the diagram's build order (for_each_cell): neighbours are near in memory.
   result.cell_energy.resize(n);
   result.fit.resize(n);
   result.position_gradient.setZero(D, options.gradient ? n : 0);
@@ -365,8 +371,8 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
     s.points.clear();
     if (!cell.empty) append_cell_points<D>(cell, cell_rule, s.points, map);
   };
-  if (whole) sample_whole_pass(n, order, threads, cell_points, *field, density);
-  for_each_cell(order, threads, [&](Scratch& s, int i) {
+  if (whole) sample_whole_pass(n, diagram, threads, cell_points, *field, density);
+  for_each_cell(diagram, threads, [&](Scratch& s, int i) {
     const CellView<D> cell = diagram.cell(i);
     result.cell_energy[i] = 0;
     result.fit[i] = LinearFit<D>{cell.centroid, 0.0, Vec<D>::Zero()};
@@ -446,8 +452,8 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
       s.facet_end.push_back(s.points.size());
     }
   };
-  if (whole) sample_whole_pass(n, order, threads, facet_points, *field, density);
-  for_each_cell(order, threads, [&](Scratch& s, int i) {
+  if (whole) sample_whole_pass(n, diagram, threads, facet_points, *field, density);
+  for_each_cell(diagram, threads, [&](Scratch& s, int i) {
     const CellView<D> cell = diagram.cell(i);
     if (cell.empty || i > s.bad_cell) return;
     facet_points(s, i);
@@ -487,7 +493,7 @@ void EnergyEvaluator<D>::evaluate(const PowerDiagram<D>& diagram, const Points<D
     }
   });
   throw_first_bad("on a facet of ");
-  for_each_cell(order, threads, [&](Scratch&, int i) {
+  for_each_cell(diagram, threads, [&](Scratch&, int i) {
     Vec<D> dx = Vec<D>::Zero();
     double dw = 0;
     for (int g = facet_start_[i]; g < facet_start_[i + 1]; ++g) {

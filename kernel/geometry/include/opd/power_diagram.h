@@ -130,6 +130,10 @@ class PowerDiagram {
   CellView<D> cell(int i) const;
   bool empty(int i) const { return info_[i].vertex_count == 0; }  // cell(i).empty, cheaply
   int facet_count(int i) const { return info_[i].facet_count; }   // cell(i).facet_count
+  // A hint, no effect on any result: cell(i) will be read soon (its record is
+  // fetched into the cache meanwhile). For loops over cells in an order that
+  // is not the sites' (build_order() of sites in no spatial order).
+  void prefetch(int i) const;
   int n_empty() const;       // cells with CellView::empty set
   int n_degenerate() const;  // cells with CellView::degenerate set
   // The order in which cells were built (spatially coherent: neighbouring cells
@@ -191,6 +195,15 @@ inline CellView<D> PowerDiagram<D>::cell(int i) const {
   view.part_count = info.part_count;
   view.parts = info.part_count > 1 ? block.part.data() + info.first_part : nullptr;
   return view;
+}
+
+template <int D>
+inline void PowerDiagram<D>::prefetch(int i) const {
+#if defined(__GNUC__) || defined(__clang__)
+  __builtin_prefetch(&info_[i], 0);
+#else
+  (void)i;
+#endif
 }
 
 using PowerDiagram2 = PowerDiagram<2>;

@@ -92,10 +92,10 @@ class EnergyEvaluator {
   struct Scratch;
   void throw_first_bad(const char* where) const;
   template <class Body>
-  void for_each_cell(const std::vector<int>& order, int threads, Body&& body);
+  void for_each_cell(const PowerDiagram<D>& diagram, int threads, Body&& body);
   struct WholePass;
   template <class CellPoints>
-  void sample_whole_pass(int n, const std::vector<int>& order, int threads, CellPoints&& cell_points,
+  void sample_whole_pass(int n, const PowerDiagram<D>& diagram, int threads, CellPoints&& cell_points,
                          const ScalarField& f, const ScalarField* rho);
   std::vector<std::unique_ptr<Scratch>> scratch_;  // one per thread, reused
   // The samples of a whole pass, for fields that prefer them
