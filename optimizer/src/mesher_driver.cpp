@@ -186,9 +186,9 @@ class Mesher {
 
   // Renumbers the state's sites along a space-filling curve (spatial_order.h),
   // so that the per-site arrays of its diagrams and energies are read in runs
-  // (docs/optimizer.md: a 1e5-site evaluation is ~2x faster than in the order
-  // the batches inserted them). Between searches only: the diagram, energy and
-  // shapes are stale after it.
+  // instead of at random (measurements: docs/optimizer.md "Site numbering").
+  // Between searches only: the diagram, energy and shapes are stale after it
+  // (a cancel before the next analyze is fine: run() analyzes at the end).
   static void renumber(State<D>& s) {
     const std::vector<int> order = spatial_order<D>(s.sites);
     permute_columns(s.sites, order);
