@@ -106,7 +106,7 @@ struct SlotData {
   // Candidates are filtered by their own weight (see clip_by_sites) only where
   // the weights spread over more than kWeightFilterSpread squared bucket
   // widths: below, the filter rejects few and its per-site test costs more
-  // (weights r^2, r ~ U[h/4, h/2]: 4-5% slower in 2D and 3D).
+  // than it saves (docs/kernel.md "Fifth round").
   bool filter_by_weight = false;
 };
 constexpr double kWeightFilterSpread = 0.5;
@@ -263,9 +263,9 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   // |v - x_j| >= |x_j - x_i| - R this needs |x_j - x_i| < R + sqrt(R^2 + w_max - w_i).
   // A relative margin keeps rounding on the safe side (extra clips are no-ops).
   // Site j itself can cut only if |x_j - x_i|^2 < (R + sqrt(R^2 + w_j - w_i))^2
-  // <= 4 R^2 + 2 (w_j - w_i) = own_reach2(j): the candidates are filtered by
-  // their own weight (Fig. 7's optimized weights span 2.6 h^2: with w_max
-  // alone, most sites a scan gathers were too light to cut).
+  // <= 4 R^2 + 2 (w_j - w_i): where weights spread (an optimizer's do), the
+  // candidates are filtered by their own weight too (within_own_reach), most
+  // sites within the reach of w_max being too light to cut.
   double reach = 0, reach2 = 0, radius = 0, reach2_base = 0;
   int changes = 0;  // clips that changed the cell
   // The hints' clips need only the radius; the reach is updated once after them.
@@ -782,8 +782,8 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
       for (int at = b * kBlock, end = std::min(n, (b + 1) * kBlock); at < end; ++at) {
         const int i = order[at];
         // The next cell's record, fetched while this one is built: for sites
-        // in no spatial order each record is a cache miss (1e6 random sites
-        // in 2D: 10% of the time, docs/kernel.md "Fifth round").
+        // in no spatial order each record is a cache miss (docs/kernel.md
+        // "Fifth round").
         if (at + 1 < n) prefetch_for_write(&info_[order[at + 1]]);
         Hints hints;
         if (kUseHints<D> && i < hinted_cells) {

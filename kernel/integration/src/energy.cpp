@@ -35,7 +35,7 @@ double EnergyResult<D>::gradient_norm() const {
 }
 
 // On cache lines of its own: a thread writes its scratch's counters for every
-// cell, and two scratches sharing a line made 2 threads no faster than one.
+// cell, so no two threads' scratches share a line.
 template <int D>
 struct alignas(64) EnergyEvaluator<D>::Scratch {
   QuadraturePoints points;
