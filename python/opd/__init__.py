@@ -28,13 +28,14 @@ from ._opd import (  # noqa: F401
     power_diagram,
     release_cached_memory,
     set_cached_memory_limit,
+    spatial_order,
 )
 from . import _opd
 from ._types import Neighbors  # noqa: F401
 
 __all__ = ["Domain", "Energy", "Field", "MeshResult", "Neighbors", "PowerDiagram", "builtin_formula",
            "builtins", "cached_memory", "energy", "mesh", "plot", "power_diagram", "release_cached_memory",
-           "set_cached_memory_limit"]
+           "set_cached_memory_limit", "spatial_order"]
 
 
 class Field:

@@ -25,6 +25,7 @@
 #include "opd/formula_field.h"
 #include "opd/large_page_allocator.h"
 #include "opd/polygon_reader.h"
+#include "opd/spatial_order.h"
 #include "py_field.h"
 #include "save.h"
 
@@ -239,6 +240,22 @@ DiagramHandle power_diagram(const py::object& sites, const py::object& weights, 
     constexpr int D = decltype(k)::value;
     Points<D> x = points_from<D>(sites, "sites");
     return make_diagram<D>(x, vector_from(weights, x.cols(), "weights"), d, threads_of(threads));
+  });
+}
+
+py::array_t<long> spatial_order_of(const py::object& sites) {
+  const int dim = dim_of_points(sites);
+  return with_dim(dim, [&](auto k) {
+    constexpr int D = decltype(k)::value;
+    const Points<D> x = points_from<D>(sites, "sites");
+    std::vector<int> order;
+    {
+      py::gil_scoped_release release;
+      order = spatial_order<D>(x);
+    }
+    py::array_t<long> out(py::ssize_t(order.size()));
+    for (std::size_t k2 = 0; k2 < order.size(); ++k2) out.mutable_at(k2) = order[k2];
+    return out;
   });
 }
 
@@ -897,6 +914,14 @@ each whole or not at all. Returns the file names written.
   m.def("builtins", [] { return builtin_field_names(); },
         "The names of the built-in fields (f or rho by name: compiled, with exact derivatives).");
   m.def("builtin_formula", &builtin_formula, py::arg("name"), "A built-in field's formula, e.g. for \"sincos\".");
+  m.def("spatial_order", &spatial_order_of, py::arg("sites"),
+        R"doc(spatial_order(sites (n, d)) -> (n,) int: a permutation along a Morton curve.
+
+sites[order] puts sites near each other in space near each other in index.
+Number sites so once when their diagram or energy is evaluated many times
+(your own optimizer): a 2D energy of 1e5 sites in random order is ~1.5x
+slower on 1 thread, 2x on 2 (docs/optimizer.md). opd.mesh does it itself.
+Deterministic (ties by index).)doc");
   m.def("cached_memory", [] { return opd::large_page_cache_bytes(); },
         R"doc(Bytes of freed diagram and energy arrays opd keeps mapped for reuse.
 
