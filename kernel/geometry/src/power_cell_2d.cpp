@@ -1,5 +1,7 @@
 #include "opd/power_cell_2d.h"
 
+#include "opd/clip_tolerance.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -54,15 +56,9 @@ bool PowerCell2::clip_scaled(const Vec2& direction, double level, double scale2,
   // A vertex within rounding of the line counts as on it: the line then passes
   // through the vertex instead of cutting off a sliver edge of length ~1e-16
   // (which would make the vertex list, and the fan over it, flicker).
-  // The tolerance squared is on_line2_ * scale2; where that product leaves the
-  // normal range (coordinates beyond ~1e80 or below ~1e-80), the unsquared
-  // comparison, its factors apart.
-  if (!(highest > 0)) return false;
-  const double tolerance2 = on_line2_ * scale2;
-  const bool normal = tolerance2 >= std::numeric_limits<double>::min() && tolerance2 <= std::numeric_limits<double>::max();
-  const auto unsquared = [&] { return std::sqrt(on_line2_) * std::sqrt(scale2); };
-  if (highest * highest <= tolerance2 && (normal || !(highest > unsquared()))) return false;
-  const double on_line = normal ? std::sqrt(tolerance2) : unsquared();
+  // (clip_tolerance.h: the tolerance without a square root on this path.)
+  if (!(highest > 0) || within_clip_tolerance(highest, on_line2_, scale2)) return false;
+  const double on_line = clip_tolerance(on_line2_, scale2);
   int outside = 0;
   for (int k = 0; k < n; ++k) {
     if (std::abs(side[k]) <= on_line) side[k] = 0;

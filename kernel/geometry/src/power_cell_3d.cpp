@@ -1,5 +1,7 @@
 #include "opd/power_cell_3d.h"
 
+#include "opd/clip_tolerance.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -133,14 +135,7 @@ bool PowerCell3::clip_scaled(const Vec3& direction, double level, double scale2,
   // The same test as clip's first one, scaled by |direction|.
   const double above = highest_dot(direction) - level;
   const double band = kOnPlane * std::sqrt(radius2_);
-  // Squared where band^2 scale2 stays in the normal range (coordinates within
-  // ~1e-80..1e80), else unsquared with its factors apart.
-  if (!(above > 0)) return false;
-  const double tolerance2 = band * band * scale2;
-  if (above * above <= tolerance2 &&
-      ((tolerance2 >= std::numeric_limits<double>::min() && tolerance2 <= std::numeric_limits<double>::max()) ||
-       !(above > band * std::sqrt(scale2))))
-    return false;
+  if (!(above > 0) || within_clip_tolerance(above, band * band, scale2)) return false;
   const double length = std::sqrt(scale2);
   return cut(direction / length, level / length, tag);
 }
