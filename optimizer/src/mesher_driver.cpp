@@ -189,18 +189,18 @@ class Mesher {
   // instead of at random (measurements: docs/optimizer.md "Site numbering").
   // Between searches only: the diagram, energy and shapes are stale after it
   // (a cancel before the next analyze is fine: run() analyzes at the end).
-  static void renumber(State<D>& s) {
-    const std::vector<int> order = spatial_order<D>(s.sites);
+  // Returns the new order (order[k]: the old index of site k).
+  static std::vector<int> renumber(State<D>& s) {
+    std::vector<int> order = spatial_order<D>(s.sites);
     permute_columns(s.sites, order);
     permute(s.weights, order);
+    return order;
   }
   // The same for an analyzed state, its energy and shapes renumbered with it
   // (not recomputed: the objective stays what it was to the bit) and its
   // diagram recomputed (the new numbering's).
   void renumber_analyzed(State<D>& s, int threads) const {
-    const std::vector<int> order = spatial_order<D>(s.sites);
-    permute_columns(s.sites, order);
-    permute(s.weights, order);
+    const std::vector<int> order = renumber(s);
     permute(s.energy.cell_energy, order);
     permute(s.energy.fit, order);
     permute(s.shapes, order);
