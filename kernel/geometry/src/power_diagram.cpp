@@ -117,6 +117,7 @@ struct Hints {
   const int* site = nullptr;
   int count = 0;
   const std::vector<int>* slot_of = nullptr;  // site id -> slot
+  double radius2 = 0;  // the cell's max squared radius in the previous diagram
 };
 
 // The lifted tree over the grid's slots (lifted_tree.h), built the first time a
@@ -158,10 +159,18 @@ constexpr int kTreeStack = 128;
 template <int D>
 constexpr bool kUseHints = D == 2;
 
-// After its hints, a cell whose reach is within this many bucket widths takes
-// the sites within reach in one unsorted scan: it is (nearly) final, so the
-// order of the remaining clips does not shrink it further.
+// After its hints, a cell whose reach is within kHintedReachBuckets bucket
+// widths takes the sites within reach in one unsorted scan: it is (nearly)
+// final, so the order of the remaining clips does not shrink it further. So
+// does a cell every hint of which cut it (the hints were its neighbours: the
+// cell is most likely final) whose reach is within kExactHintsReachBuckets:
+// the reach of a stretched cell (its radius) or of spread weights (w_max -
+// w_i) is wide, but few sites in it can cut, and a scan finds them for less
+// than the rings' sorting. Stale hints (some did not cut) keep the rings:
+// their cell may still be far from final, and nearest first shrinks it faster.
 constexpr double kHintedReachBuckets = 2.0;
+constexpr double kExactHintsReachBuckets = 6.0;
+constexpr double kHintedRadiusGrowth = 1.5;
 
 // A candidate site as one sortable integer: its squared distance as a float
 // rounded down in the high half (order is monotone in the distance, and a key
@@ -331,6 +340,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   const int stamp = s.done_stamp;
   done[slot_i] = stamp;
   bool hinted = false;
+  int hint_clips = 0;
   if (hints.count > 0) {
     track_reach = false;
     for (int h = 0; h < hints.count; ++h) {
@@ -340,17 +350,18 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       if (hidden[slot] || done[slot] == stamp) continue;
       done[slot] = stamp;
       hinted = true;
+      ++hint_clips;
       if (!clip_by(slot, (point[slot] - x).squaredNorm())) return;
     }
     track_reach = true;
     update_reach();
   }
   const auto center = grid.bucket_of(x);
-  // Calls visit(slot, d2) for every visible site of rings first..last within
-  // reach (its current value) but those done, until visit returns false.
-  auto scan = [&](int first, int last, auto&& visit) {
+  // Calls visit(slot, d2) for every visible site within reach (its current
+  // value) but those done, until visit returns false.
+  auto scan = [&](auto&& visit) {
     bool more = true;
-    grid.for_each_run(x, center, first, last, current_reach(), [&](int begin, int end) {
+    grid.for_each_run(x, center, 0, 1 << 28, current_reach(), [&](int begin, int end) {
       if (!more) return;
       // The run's sites to visit are gathered without a branch (Fig. 9b: 43%
       // of them within reach, half of those hints: branches mispredicted half
@@ -395,10 +406,14 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       s.candidate_count = count;
     });
   };
-  if (hinted && current_reach() <= kHintedReachBuckets * grid.bucket_size()) {
-    // Clipped as found: reach only shrinks, and no order shrinks it faster now.
-    scan(0, 1 << 28, clip_by);
-    return;
+  const bool exact_hints =
+      hinted && changes == hint_clips && cell.max_squared_radius() <= kHintedRadiusGrowth * hints.radius2;
+  if constexpr (D == 2) {
+    if (hinted && current_reach() <= (exact_hints ? kExactHintsReachBuckets : kHintedReachBuckets) * grid.bucket_size()) {
+      // Clipped as found: reach only shrinks, and no order shrinks it faster now.
+      scan(clip_by);
+      return;
+    }
   }
   // Whether the reach, as it stands, exceeds rings 0..kMaxRings: then the
   // rings will not prove the cell final, the tree will.
@@ -790,6 +805,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
           hints.site = hint_.data() + hint_start_[i];
           hints.count = hint_start_[i + 1] - hint_start_[i];
           hints.slot_of = &slot_of_;
+          hints.radius2 = info_[i].radius2;
         }
         const bool try_trial = useless_trials < kUselessTrials || (at - b * kBlock) % kTrialRetry == 0;
         const bool useless = build_cell<D>(at, grid, slots, w_max, shell, ball, hints, try_trial, lazy_tree, s);
@@ -805,6 +821,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
         const Vec<D> x = grid.point(at);  // site i, read in slot order
         info.centroid = x;
         info.degenerate = false;
+        info.radius2 = s.cell.empty() ? 0.0f : float(s.cell.max_squared_radius());
         if constexpr (D == 3) info.degenerate = s.cell.degenerate_clips() > 0;
         if (s.cell.empty()) continue;
         CellPart<D> part;

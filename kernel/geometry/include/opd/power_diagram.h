@@ -155,6 +155,7 @@ class PowerDiagram {
     Vec<D> centroid;
     int lane, first_vertex, vertex_count, first_facet, facet_count, first_loop;
     int first_part, part_count;  // part records only for cells of >= 2 parts
+    float radius2;  // max |v - x_i|^2 over the convex cell's vertices (0 if empty): a hint for the next compute()
     bool degenerate;
   };
   struct alignas(64) Lane {  // a cache line of its own: each thread writes its lane's ends
