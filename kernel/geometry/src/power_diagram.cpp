@@ -162,12 +162,14 @@ constexpr bool kUseHints = D == 2;
 // After its hints, a cell whose reach is within kHintedReachBuckets bucket
 // widths takes the sites within reach in one unsorted scan: it is (nearly)
 // final, so the order of the remaining clips does not shrink it further. So
-// does a cell every hint of which cut it (the hints were its neighbours: the
-// cell is most likely final) whose reach is within kExactHintsReachBuckets:
-// the reach of a stretched cell (its radius) or of spread weights (w_max -
-// w_i) is wide, but few sites in it can cut, and a scan finds them for less
-// than the rings' sorting. Stale hints (some did not cut) keep the rings:
-// their cell may still be far from final, and nearest first shrinks it faster.
+// does a cell whose hints look exact, whose reach is within
+// kExactHintsReachBuckets: every hint cut it (a hint that cuts nothing is no
+// longer a neighbour) and its squared radius is at most kHintedRadiusGrowth times
+// that in the previous diagram (a missing neighbour leaves it too
+// large). The reach of a stretched cell (its radius) or of spread weights
+// (w_max - w_i) is wide, but few sites in it can cut, and a scan finds them
+// for less than the rings' sorting. Stale hints keep the rings: their cell
+// may be far from final, and nearest first shrinks it faster.
 constexpr double kHintedReachBuckets = 2.0;
 constexpr double kExactHintsReachBuckets = 6.0;
 constexpr double kHintedRadiusGrowth = 1.5;
