@@ -303,6 +303,12 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     (void)slot, (void)d2;
     return true;
   };
+  // Whether the site in `slot` is within the reach and its own: in 2D the
+  // own reach alone (it is within the reach: w_j <= w_max).
+  const auto within_reach = [&](int slot, double d2) -> bool {
+    if constexpr (kByWeight && D == 2) return within_own_reach(slot, d2);
+    return (d2 <= reach2) & within_own_reach(slot, d2);
+  };
   update_reach();
   // The reach and the radius as they stand (2D keeps only reach2).
   const auto current_reach = [&] { return D == 2 ? std::sqrt(reach2) : reach * (1 + 1e-10); };
@@ -374,11 +380,11 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       for (int slot = begin; slot < end; ++slot) {
         const double d2 = (point[slot] - x).squaredNorm();
         near[count] = {d2, slot};
-        count += (d2 <= reach2) & within_own_reach(slot, d2) & (hidden[slot] == 0) & (done[slot] != stamp);
+        count += within_reach(slot, d2) & (hidden[slot] == 0) & (done[slot] != stamp);
       }
       for (int k = 0; k < count && more; ++k) {
         const auto [d2, slot] = near[k];
-        if (d2 > reach2 || !within_own_reach(slot, d2)) continue;
+        if (!within_reach(slot, d2)) continue;
         more = visit(slot, d2);
       }
     });
@@ -396,13 +402,13 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
         for (int slot = begin; slot < end; ++slot) {
           const double d2 = (point[slot] - x).squaredNorm();
           out[count] = candidate_key(d2, slot);
-          count += (d2 <= reach2) & within_own_reach(slot, d2) & (hidden[slot] == 0) & (done[slot] != stamp);
+          count += within_reach(slot, d2) & (hidden[slot] == 0) & (done[slot] != stamp);
         }
       } else {
         for (int slot = begin; slot < end; ++slot) {
           const double d2 = (point[slot] - x).squaredNorm();
           out[count] = candidate_key(d2, slot);
-          count += (d2 <= reach2) & within_own_reach(slot, d2) & (slot != slot_i);
+          count += within_reach(slot, d2) & (slot != slot_i);
         }
       }
       s.candidate_count = count;
@@ -446,7 +452,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       }
       const int slot = key_slot(key);
       const double d2 = (point[slot] - x).squaredNorm();
-      if (d2 > reach2 || !within_own_reach(slot, d2) || (marks && done[slot] == stamp)) continue;
+      if (!within_reach(slot, d2) || (marks && done[slot] == stamp)) continue;
       if (!clip_by(slot, d2)) return;
     }
     const double clearance = grid.ring_clearance(x, center, ring);
