@@ -347,7 +347,6 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   int* done = s.done_mark.data();
   const int stamp = s.done_stamp;
   done[slot_i] = stamp;
-  bool hinted = false;
   int hint_clips = 0;
   if (hints.count > 0) {
     track_reach = false;
@@ -357,13 +356,13 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       const int slot = (*hints.slot_of)[j];
       if (hidden[slot] || done[slot] == stamp) continue;
       done[slot] = stamp;
-      hinted = true;
       ++hint_clips;
       if (!clip_by(slot, (point[slot] - x).squaredNorm())) return;
     }
     track_reach = true;
     update_reach();
   }
+  const bool hinted = hint_clips > 0;
   const auto center = grid.bucket_of(x);
   // Calls visit(slot, d2) for every visible site within reach (its current
   // value) but those done, until visit returns false.
@@ -416,8 +415,9 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   };
   const bool exact_hints =
       hinted && changes == hint_clips && cell.max_squared_radius() <= kHintedRadiusGrowth * hints.radius2;
+  const double scan_buckets = exact_hints ? kExactHintsReachBuckets : kHintedReachBuckets;
   if constexpr (D == 2) {
-    if (hinted && current_reach() <= (exact_hints ? kExactHintsReachBuckets : kHintedReachBuckets) * grid.bucket_size()) {
+    if (hinted && current_reach() <= scan_buckets * grid.bucket_size()) {
       // Clipped as found: reach only shrinks, and no order shrinks it faster now.
       scan(clip_by);
       return;
