@@ -53,12 +53,19 @@ void validate(const Points<D>& sites, const Eigen::VectorXd& weights) {
   }
 }
 
+// Working arrays of order_nearest_first (candidate keys and their bins).
+struct OrderScratch {
+  std::vector<std::uint64_t> copy;
+  std::vector<std::uint8_t> bin;
+};
+
 // Per-thread working memory, reused from cell to cell.
 template <int D>
 struct Scratch : FacetScratch {
   CellOf<D> cell, part;
   std::vector<std::uint64_t> candidates;  // CandidateKey; the first candidate_count are in use
   std::size_t candidate_count = 0;
+  OrderScratch order;  // see order_nearest_first
   std::vector<std::pair<double, int>> near;  // (squared distance, slot) of one grid run, see scan
   std::vector<int> found;  // pieces or boundary faces near the cell
   std::vector<int> leaf;   // entries of a lifted-tree leaf that may cut the cell
@@ -198,18 +205,22 @@ inline double key_lower_d2(CandidateKey key) {
 }
 
 // Orders candidates so the nearest come first, and returns how many lead in
-// sorted order: all of a short list, else the kNearestSorted nearest, the
-// rest after them in no particular order (each at least as far as any of the
-// sorted ones). Clipping by the nearest sites first is what shrinks the
-// security radius; the order of the far ones matters little. A few dozen
-// entries, placed by rank (the number of entries before each), which has no
-// branch to mispredict; a short list ranks by the distances alone, equal
-// ones in gather order, in 32-bit lanes the compiler vectorizes.
-constexpr std::size_t kNearestSorted = 16;
-std::size_t order_nearest_first(CandidateKey* c, std::size_t count) {
-  CandidateKey copy[2 * kNearestSorted];
-  if (count <= 2 * kNearestSorted) {
-    std::int32_t distance[2 * kNearestSorted];  // a key's high half: a non-negative float's bits
+// sorted order. Clipping by the nearest sites first is what shrinks the
+// security radius; the order among far ones matters little. Neither way has a
+// branch to mispredict:
+// - a short list (at most kRankedAtMost, the usual 2D case) is sorted: each
+//   entry placed by its rank (the number of entries before it), by distance
+//   alone, equal ones in gather order, in 32-bit lanes the compiler vectorizes;
+//   returns the count;
+// - a longer one (3D: 60 or so) is placed by a counting sort into
+//   kDistanceBins bins of equal width in the squared distance, in gather order
+//   within a bin; returns 0 (a later entry may be nearer than an earlier one).
+constexpr std::size_t kRankedAtMost = 32;
+constexpr int kDistanceBins = 64;
+std::size_t order_nearest_first(CandidateKey* c, std::size_t count, OrderScratch& scratch) {
+  if (count <= kRankedAtMost) {
+    CandidateKey copy[kRankedAtMost];
+    std::int32_t distance[kRankedAtMost];  // a key's high half: a non-negative float's bits
     const int m = int(count);
     for (int i = 0; i < m; ++i) {
       copy[i] = c[i];
@@ -223,14 +234,32 @@ std::size_t order_nearest_first(CandidateKey* c, std::size_t count) {
     }
     return count;
   }
-  std::nth_element(c, c + kNearestSorted, c + count);
-  std::copy(c, c + kNearestSorted, copy);
-  for (std::size_t i = 0; i < kNearestSorted; ++i) {
-    std::size_t rank = 0;
-    for (std::size_t j = 0; j < kNearestSorted; ++j) rank += copy[j] < copy[i];
-    c[rank] = copy[i];
+  if (scratch.copy.size() < count) {
+    scratch.copy.resize(2 * count);
+    scratch.bin.resize(2 * count);
   }
-  return kNearestSorted;
+  CandidateKey* copy = scratch.copy.data();
+  std::uint8_t* bin = scratch.bin.data();
+  std::uint32_t highest = 0;  // the largest high half: the largest distance
+  for (std::size_t i = 0; i < count; ++i) {
+    copy[i] = c[i];
+    highest = std::max(highest, std::uint32_t(c[i] >> 32));
+  }
+  float top;
+  std::memcpy(&top, &highest, sizeof top);
+  const double scale = top > 0 ? kDistanceBins / double(top) : 0.0;  // finite: top >= the least float
+  int start[kDistanceBins + 1] = {};
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::uint32_t bits = std::uint32_t(copy[i] >> 32);
+    float d;
+    std::memcpy(&d, &bits, sizeof d);
+    const int b = std::min(kDistanceBins - 1, int(d * scale));
+    bin[i] = std::uint8_t(b);
+    ++start[b + 1];
+  }
+  for (int b = 0; b < kDistanceBins; ++b) start[b + 1] += start[b];
+  for (std::size_t i = 0; i < count; ++i) c[start[bin[i]]++] = copy[i];
+  return 0;
 }
 
 // Whether no site outside rings 0..ring can cut `cell` (local coordinates
@@ -443,7 +472,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     // them: a cell far from its site).
     const bool tree_next = (!from_trial || ring >= kFreeRings) && beyond_max_rings();
     const std::size_t sorted =
-        ring_begin + (tree_next ? 0 : order_nearest_first(candidates + ring_begin, s.candidate_count - ring_begin));
+        ring_begin + (tree_next ? 0 : order_nearest_first(candidates + ring_begin, s.candidate_count - ring_begin, s.order));
     for (std::size_t k = ring_begin; k < s.candidate_count; ++k) {
       const CandidateKey key = candidates[k];
       if (key_lower_d2(key) > reach2) {
