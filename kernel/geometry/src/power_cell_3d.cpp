@@ -105,6 +105,29 @@ void PowerCell3::update_radius_and_coordinates() {
   radius2_ = r2;
 }
 
+// From the coordinate arrays, two vertices at a time, each |v|^2 summed in
+// squaredNorm's order (x^2 + y^2) + z^2: the same value.
+void PowerCell3::update_radius() {
+  const int n = vertex_count();
+  const double* x = px_.data();
+  const double* y = py_.data();
+  const double* z = pz_.data();
+  double r2 = 0;
+  int t = 0;
+#if defined(__SSE2__)
+  __m128d h = _mm_setzero_pd();
+  for (; t + 2 <= n; t += 2) {
+    const __m128d a = _mm_loadu_pd(x + t), b = _mm_loadu_pd(y + t), c = _mm_loadu_pd(z + t);
+    h = _mm_max_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(a, a), _mm_mul_pd(b, b)), _mm_mul_pd(c, c)), h);
+  }
+  double pair[2];
+  _mm_storeu_pd(pair, h);
+  r2 = std::max(pair[0], pair[1]);
+#endif
+  for (; t < n; ++t) r2 = std::max(r2, (x[t] * x[t] + y[t] * y[t]) + z[t] * z[t]);
+  radius2_ = r2;
+}
+
 // Two vertices at a time (SSE2 is part of x86-64), with the same products
 // and sums, in the same order, as direction.dot(v).
 double PowerCell3::highest_dot(const Vec3& direction) const {
@@ -199,13 +222,28 @@ bool PowerCell3::cut(const Vec3& normal, double offset, int tag) {
     for (const BoundaryEdge& e : boundary_) cross_new_[e.b] = planes_[e.b].normal.cross(normal);
   for (const BoundaryEdge& e : boundary_) new_point_.push_back(edge_point(e.a, e.b, e.t));
   const int reused = int(std::min(conflict_.size(), boundary_.size()));
+  // The coordinate arrays follow point_ slot by slot (only the slots written).
+  const int most = n + int(boundary_.size());
+  if (int(px_.size()) < most) {
+    px_.resize(2 * most);
+    py_.resize(2 * most);
+    pz_.resize(2 * most);
+  }
+  const auto mirror = [this](int t) {
+    const Vec3& q = point_[t];
+    px_[t] = q.x();
+    py_[t] = q.y();
+    pz_[t] = q.z();
+  };
   for (int k = 0; k < reused; ++k) {
     triangle_[conflict_[k]] = Triangle{{boundary_[k].a, boundary_[k].b, new_plane}};
     point_[conflict_[k]] = new_point_[k];
+    mirror(conflict_[k]);
   }
   for (std::size_t k = reused; k < boundary_.size(); ++k) {
     triangle_.push_back(Triangle{{boundary_[k].a, boundary_[k].b, new_plane}});
     point_.push_back(new_point_[k]);
+    mirror(vertex_count() - 1);
   }
   // Leftover conflict slots (ascending): fill each from the end, largest first,
   // so the element moved in is never itself a leftover.
@@ -214,11 +252,12 @@ bool PowerCell3::cut(const Vec3& normal, double offset, int tag) {
     if (hole != vertex_count() - 1) {
       triangle_[hole] = triangle_.back();
       point_[hole] = point_.back();
+      mirror(hole);
     }
     triangle_.pop_back();
     point_.pop_back();
   }
-  update_radius_and_coordinates();
+  update_radius();
   return true;
 }
 

@@ -88,6 +88,7 @@ class PowerCell3 {
   // the plane tests' vectorized loops; rewritten with radius2_.
   std::vector<double> px_, py_, pz_;
   void update_radius_and_coordinates();
+  void update_radius();  // radius2_ from px_, py_, pz_
   double highest_dot(const Vec3& direction) const;  // max over the vertices of direction . v
   // Scratch, kept to avoid allocation in the clipping loop.
   std::vector<int> conflict_;            // triangles whose vertex violates the new plane, ascending
