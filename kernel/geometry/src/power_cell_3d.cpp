@@ -93,6 +93,7 @@ void PowerCell3::update_radius_and_coordinates() {
     px_.resize(2 * n);
     py_.resize(2 * n);
     pz_.resize(2 * n);
+    side_.resize(2 * n);
   }
   double r2 = 0;
   for (int t = 0; t < n; ++t) {
@@ -129,50 +130,56 @@ void PowerCell3::update_radius() {
 }
 
 // Two vertices at a time (SSE2 is part of x86-64), with the same products
-// and sums, in the same order, as direction.dot(v).
-double PowerCell3::highest_dot(const Vec3& direction) const {
+// and sums, in the same order, as direction.dot(v) - level.
+double PowerCell3::highest_side(const Vec3& direction, double level) {
   const int n = vertex_count();
   const double* x = px_.data();
   const double* y = py_.data();
   const double* z = pz_.data();
+  double* side = side_.data();
   double highest = -std::numeric_limits<double>::infinity();
   int t = 0;
 #if defined(__SSE2__)
   const __m128d dx = _mm_set1_pd(direction.x()), dy = _mm_set1_pd(direction.y()), dz = _mm_set1_pd(direction.z());
+  const __m128d l = _mm_set1_pd(level);
   __m128d h = _mm_set1_pd(highest);
   for (; t + 2 <= n; t += 2) {
     const __m128d d = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, _mm_loadu_pd(x + t)), _mm_mul_pd(dy, _mm_loadu_pd(y + t))),
                                  _mm_mul_pd(dz, _mm_loadu_pd(z + t)));
-    h = _mm_max_pd(h, d);
+    const __m128d s = _mm_sub_pd(d, l);
+    _mm_storeu_pd(side + t, s);
+    h = _mm_max_pd(s, h);
   }
   double pair[2];
   _mm_storeu_pd(pair, h);
   highest = std::max(pair[0], pair[1]);
 #endif
-  for (; t < n; ++t) highest = std::max(highest, direction.x() * x[t] + direction.y() * y[t] + direction.z() * z[t]);
+  for (; t < n; ++t) {
+    side[t] = (direction.x() * x[t] + direction.y() * y[t] + direction.z() * z[t]) - level;
+    highest = std::max(highest, side[t]);
+  }
   return highest;
 }
 
 bool PowerCell3::clip_scaled(const Vec3& direction, double level, double scale2, int tag) {
   if (empty()) return false;
   // The same test as clip's first one, scaled by |direction|.
-  const double above = highest_dot(direction) - level;
+  const double above = highest_side(direction, level);
   const double band = kOnPlane * std::sqrt(radius2_);
   if (!(above > 0) || within_clip_tolerance(above, band * band, scale2)) return false;
   const double length = std::sqrt(scale2);
-  return cut(direction / length, level / length, tag);
+  return cut(direction / length, level / length, tag, length);
 }
 
 bool PowerCell3::clip(const Vec3& normal, double offset, int tag) {
   if (empty()) return false;
   // Most planes tested cut nothing (43.9 tests for 16.2 cuts per random
   // cell): a plain maximum of the dot products, a loop without stores, tells so.
-  if (!(highest_dot(normal) - offset > kOnPlane * std::sqrt(radius2_)))
-    return false;
-  return cut(normal, offset, tag);
+  if (!(highest_side(normal, offset) > kOnPlane * std::sqrt(radius2_))) return false;
+  return cut(normal, offset, tag, 1.0);
 }
 
-bool PowerCell3::cut(const Vec3& normal, double offset, int tag) {
+bool PowerCell3::cut(const Vec3& normal, double offset, int tag, double length) {
   const int n = vertex_count();
   // Vertices outside by more than rounding (kOnPlane of the radius) are in
   // conflict. When the plane passes through a vertex or an edge (regular
@@ -186,12 +193,11 @@ bool PowerCell3::cut(const Vec3& normal, double offset, int tag) {
     if (int(conflict_buffer_.size()) < n) conflict_buffer_.resize(2 * n);
     int* out = conflict_buffer_.data();
     int conflicts = 0;
-    const double* x = px_.data();
-    const double* y = py_.data();
-    const double* z = pz_.data();
+    const double* side = side_.data();  // length times the distances
+    const double scaled_band = band * length;
     for (int t = 0; t < n; ++t) {
       out[conflicts] = t;
-      conflicts += normal.x() * x[t] + normal.y() * y[t] + normal.z() * z[t] - offset > band;
+      conflicts += side[t] > scaled_band;
     }
     if (conflicts == 0) return false;
     conflict_.assign(out, out + conflicts);
@@ -228,6 +234,7 @@ bool PowerCell3::cut(const Vec3& normal, double offset, int tag) {
     px_.resize(2 * most);
     py_.resize(2 * most);
     pz_.resize(2 * most);
+    side_.resize(2 * most);
   }
   const auto mirror = [this](int t) {
     const Vec3& q = point_[t];

@@ -72,7 +72,9 @@ class PowerCell3 {
   };
   Vec3 intersect(int a, int b, int c) const;
   // clip once some vertex is known to be outside by more than the band.
-  bool cut(const Vec3& normal, double offset, int tag);
+  // `length`: |direction| of the clip_scaled call (1 for clip); side_ holds
+  // length times the vertices' distances to the plane.
+  bool cut(const Vec3& normal, double offset, int tag, double length);
   struct BoundaryEdge {
     int a, b, t;  // directed edge (a, b) of conflict triangle t
   };
@@ -89,7 +91,9 @@ class PowerCell3 {
   std::vector<double> px_, py_, pz_;
   void update_radius_and_coordinates();
   void update_radius();  // radius2_ from px_, py_, pz_
-  double highest_dot(const Vec3& direction) const;  // max over the vertices of direction . v
+  // Writes side_[t] = direction . v_t - level for every vertex; returns the largest.
+  double highest_side(const Vec3& direction, double level);
+  std::vector<double> side_;
   // Scratch, kept to avoid allocation in the clipping loop.
   std::vector<int> conflict_;            // triangles whose vertex violates the new plane, ascending
   std::vector<int> conflict_buffer_;
