@@ -174,7 +174,8 @@ bool PowerCell3::clip_scaled(const Vec3& direction, double level, double scale2,
 bool PowerCell3::clip(const Vec3& normal, double offset, int tag) {
   if (empty()) return false;
   // Most planes tested cut nothing (43.9 tests for 16.2 cuts per random
-  // cell): a plain maximum of the dot products, a loop without stores, tells so.
+  // cell): one vectorized pass of the vertices' sides tells so (and a cut
+  // reuses the sides).
   if (!(highest_side(normal, offset) > kOnPlane * std::sqrt(radius2_))) return false;
   return cut(normal, offset, tag, 1.0);
 }

@@ -87,7 +87,8 @@ class PowerCell3 {
   std::vector<Triangle> triangle_;   // one per cell vertex
   std::vector<Vec3> point_;          // the vertex of each triangle
   // point_ as three coordinate arrays (at least vertex_count() long), for
-  // the plane tests' vectorized loops; rewritten with radius2_.
+  // the plane tests' vectorized loops: written by reset, then slot by slot
+  // as cut writes point_.
   std::vector<double> px_, py_, pz_;
   void update_radius_and_coordinates();
   void update_radius();  // radius2_ from px_, py_, pz_
