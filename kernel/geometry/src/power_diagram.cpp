@@ -442,10 +442,10 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       s.candidate_count = count;
     });
   };
-  const bool exact_hints =
-      hinted && changes == hint_clips && cell.max_squared_radius() <= kHintedRadiusGrowth * hints.radius2;
-  const double scan_buckets = exact_hints ? kExactHintsReachBuckets : kHintedReachBuckets;
   if constexpr (D == 2) {
+    const bool exact_hints =
+        hinted && changes == hint_clips && cell.max_squared_radius() <= kHintedRadiusGrowth * hints.radius2;
+    const double scan_buckets = exact_hints ? kExactHintsReachBuckets : kHintedReachBuckets;
     if (hinted && current_reach() <= scan_buckets * grid.bucket_size()) {
       // Clipped as found: reach only shrinks, and no order shrinks it faster now.
       scan(clip_by);
