@@ -38,6 +38,18 @@ inline int fan_apex(const PowerCell3& c, FacetScratch& s) {
   return apex;
 }
 
+// Writes the facet's fields in place: a Facet built on the stack and copied
+// was read back as one 16-byte load of two smaller stores, which the CPU
+// cannot forward (a stall per facet).
+template <class Block>
+void append_facet(Block& block, int neighbor, int first, int size, double measure) {
+  Facet& f = block.facet.emplace_back();
+  f.neighbor = neighbor;
+  f.first = first;
+  f.size = size;
+  f.measure = measure;
+}
+
 // Appends the convex cell `c` (local coordinates around x) to `block`: its
 // vertices, facets and loops, indices relative to its own first vertex / loop.
 // 2D: from vertex 0, or with from_lowest_neighbor from the edge of the lowest
@@ -64,7 +76,7 @@ bool append_convex(const CellOf<D>& c, const Vec<D>& x, Block& block, FacetScrat
       const Vec2& a = c.vertex(k);
       const Vec2& b = c.vertex(k1);
       block.vertex.push_back(a + x);
-      block.facet.push_back(Facet{c.edge_tag(k), e, 2, (b - a).norm()});
+      append_facet(block, c.edge_tag(k), e, 2, (b - a).norm());
       if (e >= 1 && e + 1 < m) {
         const Vec2 p = a - base, q = b - base;
         const double t = p.x() * q.y() - p.y() * q.x();
@@ -104,7 +116,7 @@ bool append_convex(const CellOf<D>& c, const Vec<D>& x, Block& block, FacetScrat
         volume += v6;
         moment += v6 * (apex + p0 + p1 + p2);
       }
-      block.facet.push_back(Facet{c.planes()[s.facet_plane[f]].tag, at, size, 0.5 * area_vector.norm()});
+      append_facet(block, c.planes()[s.facet_plane[f]].tag, at, size, 0.5 * area_vector.norm());
       at += size;
     }
     part.vertex_count = nv;

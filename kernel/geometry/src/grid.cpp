@@ -67,20 +67,6 @@ typename Grid<D>::Index Grid<D>::bucket_of(const Vec<D>& p) const {
 }
 
 template <int D>
-int Grid<D>::index_along(int axis, double coordinate) const {
-  // Truncating the clamped quotient is its floor: the clamp keeps it >= 0.
-  const double c = (coordinate - origin_[axis]) / bucket_size_;
-  return int(std::clamp(c, 0.0, double(resolution_[axis] - 1)));
-}
-
-template <int D>
-int Grid<D>::linear(const Index& b) const {
-  int k = b[D - 1];
-  for (int a = D - 2; a >= 0; --a) k = k * resolution_[a] + b[a];
-  return k;
-}
-
-template <int D>
 double Grid<D>::ring_clearance(const Vec<D>& p, const Index& center, int ring) const {
   double clearance = std::numeric_limits<double>::infinity();
   for (int a = 0; a < D; ++a) {

@@ -52,8 +52,17 @@ class Grid {
   void side_clearances(const Vec<D>& p, const Index& center, int ring, Vec<D>& below, Vec<D>& above) const;
 
  private:
-  int linear(const Index& b) const;
-  int index_along(int axis, double coordinate) const;  // bucket index, clamped like bucket_of
+  // Inline: the ring scans call them per row of buckets.
+  int linear(const Index& b) const {
+    int k = b[D - 1];
+    for (int a = D - 2; a >= 0; --a) k = k * resolution_[a] + b[a];
+    return k;
+  }
+  int index_along(int axis, double coordinate) const {  // bucket index, clamped like bucket_of
+    // Truncating the clamped quotient is its floor: the clamp keeps it >= 0.
+    const double c = (coordinate - origin_[axis]) / bucket_size_;
+    return int(std::clamp(c, 0.0, double(resolution_[axis] - 1)));
+  }
 
   Vec<D> origin_;
   double bucket_size_ = 1;
@@ -74,10 +83,10 @@ void Grid<D>::for_each_run(const Vec<D>& p, const Index& center, int first, int 
     hi[a] = std::min(center[a] + last, index_along(a, p[a] + reach));
   }
   // A row at Chebyshev distance `rest` over axes 1.. is wholly in the rings
-  // if rest >= first, else only its two ends are.
-  auto row = [&](Index b, int rest) {
-    b[0] = 0;
-    const int base = linear(b);
+  // if rest >= first, else only its two ends are. `base`: the linear index of
+  // the row's bucket 0 (rows are passed as integers: an Index copied right
+  // after one of its coordinates was stored is a load the CPU cannot forward).
+  auto row = [&](int base, int rest) {
     auto run = [&](int x0, int x1) {
       x0 = std::max(x0, lo[0]);
       x1 = std::min(x1, hi[0]);
@@ -90,13 +99,12 @@ void Grid<D>::for_each_run(const Vec<D>& p, const Index& center, int first, int 
       run(center[0] + first, center[0] + last);
     }
   };
-  Index b = center;
   if constexpr (D == 2) {
-    for (b[1] = lo[1]; b[1] <= hi[1]; ++b[1]) row(b, std::abs(b[1] - center[1]));
+    for (int y = lo[1]; y <= hi[1]; ++y) row(y * resolution_[0], std::abs(y - center[1]));
   } else {
-    for (b[2] = lo[2]; b[2] <= hi[2]; ++b[2])
-      for (b[1] = lo[1]; b[1] <= hi[1]; ++b[1])
-        row(b, std::max(std::abs(b[2] - center[2]), std::abs(b[1] - center[1])));
+    for (int z = lo[2]; z <= hi[2]; ++z)
+      for (int y = lo[1]; y <= hi[1]; ++y)
+        row((z * resolution_[1] + y) * resolution_[0], std::max(std::abs(z - center[2]), std::abs(y - center[1])));
   }
 }
 
