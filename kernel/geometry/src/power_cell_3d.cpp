@@ -21,6 +21,17 @@ constexpr double kOnPlane = 1e-14;
 // |det| of three unit normals above which intersecting the planes is accurate.
 constexpr double kWellConditioned = 1e-4;
 
+// A range over the first `size` entries of a buffer.
+template <class T>
+struct Span {
+  T* first;
+  int size;
+  T* begin() const { return first; }
+  T* end() const { return first + size; }
+};
+template <class T>
+Span(T*, int) -> Span<T>;
+
 }  // namespace
 
 Vec3 PowerCell3::intersect(int a, int b, int c) const {
@@ -191,8 +202,8 @@ bool PowerCell3::cut(const Vec3& normal, double offset, int tag, double length) 
   bool disk = false;
   for (int attempt = 0;; ++attempt) {
     // Branch-free scan into a buffer sized for the worst case.
-    if (int(conflict_buffer_.size()) < n) conflict_buffer_.resize(2 * n);
-    int* out = conflict_buffer_.data();
+    if (int(conflict_.size()) < n) conflict_.resize(2 * n);
+    int* out = conflict_.data();
     int conflicts = 0;
     const double* side = side_.data();  // length times the distances
     const double scaled_band = band * length;
@@ -201,7 +212,7 @@ bool PowerCell3::cut(const Vec3& normal, double offset, int tag, double length) 
       conflicts += side[t] > scaled_band;
     }
     if (conflicts == 0) return false;
-    conflict_.assign(out, out + conflicts);
+    conflict_count_ = conflicts;
     if (conflicts == n) {
       make_empty();
       return true;
@@ -224,13 +235,15 @@ bool PowerCell3::cut(const Vec3& normal, double offset, int tag, double length) 
   new_point_.clear();
   if (cross_new_.size() < planes_.size()) cross_new_.resize(2 * planes_.size());
   // A disk's boundary is one cycle: every plane that ends an edge starts one.
-  for (const BoundaryEdge& e : boundary_) cross_new_[e.a] = planes_[e.a].normal.cross(normal);
+  const BoundaryEdge* boundary = boundary_.data();
+  const int edges = boundary_count_;
+  for (int k = 0; k < edges; ++k) cross_new_[boundary[k].a] = planes_[boundary[k].a].normal.cross(normal);
   if (!disk)
-    for (const BoundaryEdge& e : boundary_) cross_new_[e.b] = planes_[e.b].normal.cross(normal);
-  for (const BoundaryEdge& e : boundary_) new_point_.push_back(edge_point(e.a, e.b, e.t));
-  const int reused = int(std::min(conflict_.size(), boundary_.size()));
+    for (int k = 0; k < edges; ++k) cross_new_[boundary[k].b] = planes_[boundary[k].b].normal.cross(normal);
+  for (int k = 0; k < edges; ++k) new_point_.push_back(edge_point(boundary[k].a, boundary[k].b, boundary[k].t));
+  const int reused = std::min(conflict_count_, edges);
   // The coordinate arrays follow point_ slot by slot (only the slots written).
-  const int most = n + int(boundary_.size());
+  const int most = n + edges;
   if (int(px_.size()) < most) {
     px_.resize(2 * most);
     py_.resize(2 * most);
@@ -244,18 +257,18 @@ bool PowerCell3::cut(const Vec3& normal, double offset, int tag, double length) 
     pz_[t] = q.z();
   };
   for (int k = 0; k < reused; ++k) {
-    triangle_[conflict_[k]] = Triangle{{boundary_[k].a, boundary_[k].b, new_plane}};
+    triangle_[conflict_[k]] = Triangle{{boundary[k].a, boundary[k].b, new_plane}};
     point_[conflict_[k]] = new_point_[k];
     mirror(conflict_[k]);
   }
-  for (std::size_t k = reused; k < boundary_.size(); ++k) {
-    triangle_.push_back(Triangle{{boundary_[k].a, boundary_[k].b, new_plane}});
+  for (int k = reused; k < edges; ++k) {
+    triangle_.push_back(Triangle{{boundary[k].a, boundary[k].b, new_plane}});
     point_.push_back(new_point_[k]);
     mirror(vertex_count() - 1);
   }
   // Leftover conflict slots (ascending): fill each from the end, largest first,
   // so the element moved in is never itself a leftover.
-  for (int k = int(conflict_.size()) - 1; k >= reused; --k) {
+  for (int k = conflict_count_ - 1; k >= reused; --k) {
     const int hole = conflict_[k];
     if (hole != vertex_count() - 1) {
       triangle_[hole] = triangle_.back();
@@ -272,18 +285,23 @@ bool PowerCell3::cut(const Vec3& normal, double offset, int tag, double length) 
 bool PowerCell3::find_zone_boundary() {
   // A directed edge (a, b) of a conflict triangle is on the zone's boundary iff
   // its reverse (b, a) is not an edge of another conflict triangle.
-  boundary_.clear();
   const int np = int(planes_.size());
-  if (conflict_.size() == 1) {  // a corner cut off (17% of random cells' cuts): its three edges, a disk
-    const int t = conflict_[0];
+  const int conflicts = conflict_count_;
+  const int* conflict = conflict_.data();
+  if (int(boundary_.size()) < 3 * conflicts) boundary_.resize(6 * conflicts);
+  BoundaryEdge* out = boundary_.data();  // a conflict triangle has 3 edges
+  int count = 0;
+  if (conflicts == 1) {  // a corner cut off (17% of random cells' cuts): its three edges, a disk
+    const int t = conflict[0];
     const int* p = triangle_[t].plane;
-    boundary_.push_back({p[0], p[1], t});
-    boundary_.push_back({p[1], p[2], t});
-    boundary_.push_back({p[2], p[0], t});
+    out[count++] = {p[0], p[1], t};
+    out[count++] = {p[1], p[2], t};
+    out[count++] = {p[2], p[0], t};
+    boundary_count_ = count;
     return true;
   }
-  if (conflict_.size() == 2) {  // 24% of the cuts: a disk iff the two share an edge
-    const int t = conflict_[0], u = conflict_[1];
+  if (conflicts == 2) {  // 24% of the cuts: a disk iff the two share an edge
+    const int t = conflict[0], u = conflict[1];
     const int* p = triangle_[t].plane;
     const int* q = triangle_[u].plane;
     for (int k = 0; k < 3; ++k)
@@ -294,27 +312,25 @@ bool PowerCell3::find_zone_boundary() {
         // Edge k of t is edge m of u reversed; the other four, in the general
         // path's order (t's edges, then u's), are one cycle.
         for (int e = 0; e < 3; ++e)
-          if (e != k) boundary_.push_back({p[e], p[e == 2 ? 0 : e + 1], t});
+          if (e != k) out[count++] = {p[e], p[e == 2 ? 0 : e + 1], t};
         for (int e = 0; e < 3; ++e)
-          if (e != m) boundary_.push_back({q[e], q[e == 2 ? 0 : e + 1], u});
+          if (e != m) out[count++] = {q[e], q[e == 2 ? 0 : e + 1], u};
+        boundary_count_ = count;
         return true;
       }
   }
   if (np <= 64) {
     // One bit per plane: out_mask_[a] has bit b iff (a, b) is a conflict edge.
     out_mask_.resize(np);
-    for (int t : conflict_)
+    for (const int t : Span{conflict, conflicts})
       for (int k = 0; k < 3; ++k) out_mask_[triangle_[t].plane[k]] = 0;
-    for (int t : conflict_) {
+    for (const int t : Span{conflict, conflicts}) {
       const int* p = triangle_[t].plane;
       for (int k = 0; k < 3; ++k) out_mask_[p[k]] |= std::uint64_t(1) << p[(k + 1) % 3];
     }
     // Written without a branch (whether an edge is on the boundary is not
-    // predictable), then copied.
-    if (edge_buffer_.size() < 3 * conflict_.size()) edge_buffer_.resize(6 * conflict_.size());
-    BoundaryEdge* out = edge_buffer_.data();
-    int count = 0;
-    for (int t : conflict_) {
+    // predictable).
+    for (const int t : Span{conflict, conflicts}) {
       const int* p = triangle_[t].plane;
       for (int k = 0; k < 3; ++k) {
         const int a = p[k], b = p[k == 2 ? 0 : k + 1];
@@ -322,41 +338,41 @@ bool PowerCell3::find_zone_boundary() {
         count += !((out_mask_[b] >> a) & 1);
       }
     }
-    boundary_.assign(out, out + count);
   } else {
-    for (int t : conflict_) {
+    for (const int t : Span{conflict, conflicts}) {
       const int* p = triangle_[t].plane;
       for (int k = 0; k < 3; ++k) {
         const int a = p[k], b = p[(k + 1) % 3];
         bool interior = false;
-        for (int u : conflict_) {
+        for (const int u : Span{conflict, conflicts}) {
           const int* q = triangle_[u].plane;
           if ((q[0] == b && q[1] == a) || (q[1] == b && q[2] == a) || (q[2] == b && q[0] == a)) {
             interior = true;
             break;
           }
         }
-        if (!interior) boundary_.push_back({a, b, t});
+        if (!interior) out[count++] = {a, b, t};
       }
     }
   }
+  boundary_count_ = count;
   // A disk's boundary is one cycle through distinct planes: follow a -> b.
   if (int(next_plane_.size()) < np) next_plane_.resize(np, -1);
-  bool valid = !boundary_.empty();
-  for (const BoundaryEdge& e : boundary_) {
+  bool valid = count > 0;
+  for (const BoundaryEdge& e : Span{out, count}) {
     if (next_plane_[e.a] != -1) valid = false;
     next_plane_[e.a] = e.b;
   }
   if (valid) {
-    const int first = boundary_.front().a;
+    const int first = out[0].a;
     int at = first, steps = 0;
     do {
       at = next_plane_[at];
       ++steps;
-    } while (at >= 0 && at != first && steps <= int(boundary_.size()));
-    valid = at == first && steps == int(boundary_.size());
+    } while (at >= 0 && at != first && steps <= count);
+    valid = at == first && steps == count;
   }
-  for (const BoundaryEdge& e : boundary_) next_plane_[e.a] = -1;
+  for (const BoundaryEdge& e : Span{out, count}) next_plane_[e.a] = -1;
   return valid;
 }
 

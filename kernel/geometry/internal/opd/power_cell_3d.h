@@ -79,7 +79,7 @@ class PowerCell3 {
     int a, b, t;  // directed edge (a, b) of conflict triangle t
   };
   Vec3 edge_point(int a, int b, int t) const;
-  bool find_zone_boundary();  // fills boundary_; false if the zone is not a disk
+  bool find_zone_boundary();  // fills boundary_ (boundary_count_); false if the zone is not a disk
 
   std::vector<Plane> planes_;
   int degenerate_clips_ = 0;
@@ -96,10 +96,14 @@ class PowerCell3 {
   double highest_side(const Vec3& direction, double level);
   std::vector<double> side_;
   // Scratch, kept to avoid allocation in the clipping loop.
-  std::vector<int> conflict_;            // triangles whose vertex violates the new plane, ascending
-  std::vector<int> conflict_buffer_;
-  std::vector<BoundaryEdge> boundary_;   // boundary of the conflict zone
-  std::vector<BoundaryEdge> edge_buffer_;
+  // Buffers written in place (longer than what they hold): the first
+  // conflict_count_ entries of conflict_ are the triangles whose vertex
+  // violates the new plane, ascending; the first boundary_count_ of boundary_
+  // the boundary of that conflict zone.
+  std::vector<int> conflict_;
+  int conflict_count_ = 0;
+  std::vector<BoundaryEdge> boundary_;
+  int boundary_count_ = 0;
   std::vector<Vec3> new_point_;
   std::vector<Vec3> cross_new_;          // per plane, its normal x the new plane's (see edge_point)
   std::vector<std::uint64_t> out_mask_;  // per plane, the conflict edges leaving it (<= 64 planes)
