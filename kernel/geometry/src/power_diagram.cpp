@@ -262,28 +262,33 @@ std::size_t order_nearest_first(CandidateKey* c, std::size_t count, OrderScratch
   return 0;
 }
 
-// Whether no site outside rings 0..ring can cut `cell` (local coordinates
-// around x, the site of weight w_i; spread = w_max - w_i >= 0). Such a site
-// lies beyond one side of the rings' box, at distance >= d from a vertex v
-// the side's distance from v, so its power at v is >= d^2 - w_max: it cannot
-// beat site i's |v|^2 - w_i there if d^2 >= |v|^2 + spread. Tighter than the
-// security radius (one bound for all sides) when the site is off centre in
-// its bucket or the cell leans away from the nearest side.
+// The sides of the box of rings 0..ring through which a site outside it
+// might cut `cell` (local coordinates around x, the site of weight w_i;
+// spread = w_max - w_i >= 0): bit 2a for the lower side along axis a, 2a + 1
+// for the upper; 0 means none can. A site beyond a side lies at distance >= d
+// from a vertex v, d the side's distance from v, so its power at v is >=
+// d^2 - w_max: it cannot beat site i's |v|^2 - w_i there if d^2 >= |v|^2 +
+// spread. Tighter than the security radius (one bound for all sides) when the
+// site is off centre in its bucket or the cell leans away from a side, and it
+// tells which of the next ring's buckets need a look (the row above the box,
+// say, for a cell whose top vertex is near it).
 template <int D>
-bool beyond_rings_cannot_cut(const Grid<D>& grid, const Vec<D>& x, const typename Grid<D>::Index& center,
-                             int ring, const CellOf<D>& cell, double spread) {
+unsigned sides_a_site_beyond_may_cut(const Grid<D>& grid, const Vec<D>& x, const typename Grid<D>::Index& center,
+                                     int ring, const CellOf<D>& cell, double spread) {
   Vec<D> below, above;
   grid.side_clearances(x, center, ring, below, above);
+  unsigned sides = 0;
   const int n = cell.vertex_count();
   for (int k = 0; k < n; ++k) {
     const Vec<D>& v = cell.vertex(k);
     const double need = (v.squaredNorm() + spread) * (1 + 1e-10) + 1e-300;
     for (int a = 0; a < D; ++a) {
       const double lo = below[a] + v[a], hi = above[a] - v[a];
-      if (!(lo > 0 && lo * lo >= need) || !(hi > 0 && hi * hi >= need)) return false;
+      sides |= unsigned(!(lo > 0 && lo * lo >= need)) << (2 * a);
+      sides |= unsigned(!(hi > 0 && hi * hi >= need)) << (2 * a + 1);
     }
   }
-  return true;
+  return sides;
 }
 
 // Clips s.cell (local coordinates) by the bisectors of every site that can
@@ -421,8 +426,12 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   // run is stored, the count advanced only for those within reach but site i
   // (and, when some site is hidden or done, not those).
   const bool marks = hinted || slots.any_hidden;
+  // Rings 0..1 whole; a later ring only beyond the sides of the box before it
+  // that sides_a_site_beyond_may_cut left open (`sides`).
+  constexpr unsigned kAllSides = (1u << (2 * D)) - 1;
+  unsigned sides = kAllSides;
   auto collect = [&](int first, int last) {
-    grid.for_each_run(x, center, first, last, current_reach(), [&](int begin, int end) {
+    const auto gather = [&](int begin, int end) {
       std::size_t count = s.candidate_count;
       if (s.candidates.size() < count + (end - begin)) s.candidates.resize(2 * (count + (end - begin)));
       CandidateKey* out = s.candidates.data();
@@ -440,7 +449,11 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
         }
       }
       s.candidate_count = count;
-    });
+    };
+    if (sides == kAllSides || first != last)
+      grid.for_each_run(x, center, first, last, current_reach(), gather);
+    else
+      grid.for_each_run_beyond(x, center, first, sides, current_reach(), gather);
   };
   if constexpr (D == 2) {
     const bool exact_hints =
@@ -486,7 +499,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     }
     const double clearance = grid.ring_clearance(x, center, ring);
     if (clearance == std::numeric_limits<double>::infinity() || clearance * clearance > reach2 ||
-        beyond_rings_cannot_cut(grid, x, center, ring, cell, w_max - w_i)) {
+        (sides = sides_a_site_beyond_may_cut(grid, x, center, ring, cell, w_max - w_i)) == 0) {
       ring_done = true;
       break;
     }

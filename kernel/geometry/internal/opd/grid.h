@@ -43,6 +43,14 @@ class Grid {
   void for_each_run(const Vec<D>& p, const Index& center, int first, int last, double reach,
                     Visit&& visit) const;
 
+  // The same for the buckets at Chebyshev distance exactly `ring` (>= 1) that
+  // lie beyond the sides of the box of rings 0..ring-1 selected by `sides`
+  // (bit 2a: its lower side along axis a, bit 2a + 1: its upper side), e.g.
+  // the row above the box alone.
+  template <class Visit>
+  void for_each_run_beyond(const Vec<D>& p, const Index& center, int ring, unsigned sides, double reach,
+                           Visit&& visit) const;
+
   // Lower bound on the distance from p (in bucket `center`) to any point not
   // in rings 0..ring; +infinity when those rings cover the whole grid.
   double ring_clearance(const Vec<D>& p, const Index& center, int ring) const;
@@ -105,6 +113,43 @@ void Grid<D>::for_each_run(const Vec<D>& p, const Index& center, int first, int 
     for (int z = lo[2]; z <= hi[2]; ++z)
       for (int y = lo[1]; y <= hi[1]; ++y)
         row((z * resolution_[1] + y) * resolution_[0], std::max(std::abs(z - center[2]), std::abs(y - center[1])));
+  }
+}
+
+template <int D>
+template <class Visit>
+void Grid<D>::for_each_run_beyond(const Vec<D>& p, const Index& center, int ring, unsigned sides, double reach,
+                                  Visit&& visit) const {
+  if (!(reach >= 0)) reach = std::numeric_limits<double>::infinity();
+  Index lo, hi;
+  for (int a = 0; a < D; ++a) {
+    lo[a] = std::max(center[a] - ring, index_along(a, p[a] - reach));
+    hi[a] = std::min(center[a] + ring, index_along(a, p[a] + reach));
+  }
+  const auto on_side = [&](int axis, int coordinate) {
+    return (coordinate == center[axis] - ring && ((sides >> (2 * axis)) & 1)) ||
+           (coordinate == center[axis] + ring && ((sides >> (2 * axis + 1)) & 1));
+  };
+  const auto run = [&](int base, int x0, int x1) {
+    x0 = std::max(x0, lo[0]);
+    x1 = std::min(x1, hi[0]);
+    if (x0 <= x1) visit(bucket_start_[base + x0], bucket_start_[base + x1 + 1]);
+  };
+  // A row on a selected side is wholly beyond it; any other row has only its
+  // end buckets in the ring, beyond the sides along axis 0.
+  const auto row = [&](int base, bool whole) {
+    if (whole) {
+      run(base, center[0] - ring, center[0] + ring);
+    } else {
+      if (sides & 1) run(base, center[0] - ring, center[0] - ring);
+      if (sides & 2) run(base, center[0] + ring, center[0] + ring);
+    }
+  };
+  if constexpr (D == 2) {
+    for (int y = lo[1]; y <= hi[1]; ++y) row(y * resolution_[0], on_side(1, y));
+  } else {
+    for (int z = lo[2]; z <= hi[2]; ++z)
+      for (int y = lo[1]; y <= hi[1]; ++y) row((z * resolution_[1] + y) * resolution_[0], on_side(2, z) || on_side(1, y));
   }
 }
 
