@@ -498,8 +498,15 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       if (!clip_by(slot, d2)) return;
     }
     const double clearance = grid.ring_clearance(x, center, ring);
-    if (clearance == std::numeric_limits<double>::infinity() || clearance * clearance > reach2 ||
-        (sides = sides_a_site_beyond_may_cut(grid, x, center, ring, cell, w_max - w_i)) == 0) {
+    if (clearance == std::numeric_limits<double>::infinity() || clearance * clearance > reach2) {
+      ring_done = true;
+      break;
+    }
+    // The next ring is gathered beyond the open sides only: a site of it beyond
+    // a closed side lies beyond that side of this ring's box, so it cannot cut
+    // the cell now, nor later (the cell only shrinks).
+    sides = sides_a_site_beyond_may_cut(grid, x, center, ring, cell, w_max - w_i);
+    if (sides == 0) {
       ring_done = true;
       break;
     }
