@@ -1,7 +1,8 @@
 // The neighbour grid's ring scan (grid.h) against brute force: for_each_run
 // visits every point of the requested rings that lies within the reach of the
 // query point, and no slot twice, on uniform, squashed and clustered points,
-// for reaches from 0 to unbounded.
+// for reaches from 0 to unbounded; for_each_run_beyond the same for the part
+// of one ring beyond chosen sides of the box inside it, and nothing else.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -72,7 +73,76 @@ void check_runs(int kind) {
   CHECK(pruned > 0);
 }
 
+template <int D>
+void check_runs_beyond(int kind) {
+  std::mt19937_64 rng(91 + kind);
+  std::uniform_real_distribution<double> u(0, 1);
+  const int n = 3000;
+  Points<D> points(D, n);
+  for (int i = 0; i < n; ++i) {
+    for (int a = 0; a < D; ++a) points(a, i) = u(rng);
+    if (kind == 1) points(D - 1, i) *= 1e-3;
+    if (kind == 2 && i % 5 == 0) points.col(i) *= 0.01;
+  }
+  const Grid<D> grid(points, 2.0);
+  const double h = grid.bucket_size();
+  const double reaches[] = {0.5 * h, 2.5 * h, std::numeric_limits<double>::infinity()};
+  const unsigned all = (1u << (2 * D)) - 1;
+  std::vector<int> seen(n, -1);
+  int visits = 0, stamp = 0, skipped = 0;
+  for (int query = 0; query < 60; ++query) {
+    const Vec<D> p = grid.point(int(u(rng) * n));
+    const auto center = grid.bucket_of(p);
+    for (const double reach : reaches)
+      for (int ring = 1; ring <= 3; ++ring) {
+        const unsigned sides = query % 7 == 0 ? all : 1 + unsigned(u(rng) * all) % all;
+        CAPTURE(sides);
+        // Whether bucket b is in the ring, and beyond a chosen side of the box inside it.
+        const auto wanted_bucket = [&](const typename Grid<D>::Index& b) {
+          int chebyshev = 0;
+          bool beyond = false;
+          for (int a = 0; a < D; ++a) {
+            chebyshev = std::max(chebyshev, std::abs(b[a] - center[a]));
+            beyond = beyond || (b[a] == center[a] - ring && ((sides >> (2 * a)) & 1)) ||
+                     (b[a] == center[a] + ring && ((sides >> (2 * a + 1)) & 1));
+          }
+          return chebyshev == ring && beyond;
+        };
+        ++stamp;
+        grid.for_each_run_beyond(p, center, ring, sides, reach, [&](int begin, int end) {
+          CHECK(0 <= begin);
+          CHECK(begin <= end);
+          CHECK(end <= n);
+          for (int s = begin; s < end; ++s) {
+            CHECK(seen[s] != stamp);  // no slot twice
+            CHECK(wanted_bucket(grid.bucket_of(grid.point(s))));  // nothing else
+            seen[s] = stamp;
+          }
+        });
+        for (int s = 0; s < n; ++s) {
+          const bool in_ring = wanted_bucket(grid.bucket_of(grid.point(s)));
+          if (!in_ring || !((grid.point(s) - p).norm() <= reach)) {
+            skipped += in_ring;
+            continue;
+          }
+          ++visits;
+          CHECK(seen[s] == stamp);
+        }
+      }
+  }
+  CHECK(visits > 500);  // the checks saw points in the chosen parts
+  CHECK(skipped > 0);   // and the reach pruned some
+}
+
 }  // namespace
+
+TEST_CASE("grid: runs beyond chosen sides of a ring hold every point there within reach, and nothing else") {
+  for (int kind = 0; kind < 3; ++kind) {
+    CAPTURE(kind);
+    check_runs_beyond<2>(kind);
+    check_runs_beyond<3>(kind);
+  }
+}
 
 TEST_CASE("grid: ring runs hold every point within reach, no slot twice") {
   for (int kind = 0; kind < 3; ++kind) {
