@@ -66,7 +66,8 @@ struct Scratch : FacetScratch {
   std::vector<std::uint64_t> candidates;  // CandidateKey; the first candidate_count are in use
   std::size_t candidate_count = 0;
   OrderScratch order;  // see order_nearest_first
-  std::vector<std::pair<double, int>> near;  // (squared distance, slot) of one grid run, see scan
+  std::vector<std::pair<double, int>> near;  // (squared distance, slot) of the sites within reach, see clip_by_sites
+  std::vector<double> test;  // their bisectors and highest sides (clip_by_sites)
   std::vector<int> found;  // pieces or boundary faces near the cell
   std::vector<int> leaf;   // entries of a lifted-tree leaf that may cut the cell
   // Slots the cell in hand needs no clip by (itself, the hints it was clipped
@@ -398,29 +399,51 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   }
   const bool hinted = hint_clips > 0;
   const auto center = grid.bucket_of(x);
-  // Calls visit(slot, d2) for every visible site within reach (its current
-  // value) but those done, until visit returns false.
-  auto scan = [&](auto&& visit) {
-    bool more = true;
+  // Clips by every visible site within reach but those done, found in one
+  // unsorted scan: the sites within the reach as it stands are gathered
+  // without a branch (Fig. 9b: 43% of a run's sites within reach, half of
+  // those hints: branches mispredicted half the time), then all tested against
+  // the cell at once, two sites per SSE2 lane pair, without the clip's call and
+  // stores (most cut nothing: the cell is nearly final); those that reach past
+  // it are clipped by in gather order, each against the reach as it has shrunk
+  // by then. A site that cuts nothing now cuts nothing later (the cell only
+  // shrinks), so the clips are those of clipping by each site in turn.
+  auto clip_by_sites_within_reach = [&] {
+    std::size_t m = 0;
     grid.for_each_run(x, center, 0, 1 << 28, current_reach(), [&](int begin, int end) {
-      if (!more) return;
-      // The run's sites to visit are gathered without a branch (Fig. 9b: 43%
-      // of them within reach, half of those hints: branches mispredicted half
-      // the time), then visited, each against the reach as it has shrunk by then.
-      if (int(s.near.size()) < end - begin) s.near.resize(end - begin);
+      if (s.near.size() < m + (end - begin)) s.near.resize(2 * (m + (end - begin)));
       std::pair<double, int>* near = s.near.data();
-      int count = 0;
       for (int slot = begin; slot < end; ++slot) {
         const double d2 = (point[slot] - x).squaredNorm();
-        near[count] = {d2, slot};
-        count += within_reach(slot, d2) & (hidden[slot] == 0) & (done[slot] != stamp);
-      }
-      for (int k = 0; k < count && more; ++k) {
-        const auto [d2, slot] = near[k];
-        if (!within_reach(slot, d2)) continue;
-        more = visit(slot, d2);
+        near[m] = {d2, slot};
+        m += within_reach(slot, d2) & (hidden[slot] == 0) & (done[slot] != stamp);
       }
     });
+    if (m == 0) return;
+    if (s.test.size() < 4 * m) s.test.resize(8 * m);
+    double* ex = s.test.data();
+    double* ey = ex + m;
+    double* level = ey + m;
+    double* highest = level + m;
+    const std::pair<double, int>* near = s.near.data();
+    for (std::size_t c = 0; c < m; ++c) {
+      const auto [d2, slot] = near[c];
+      ex[c] = point[slot].x() - x.x();
+      ey[c] = point[slot].y() - x.y();
+      level[c] = 0.5 * (d2 + (w_i - weight[slot]));  // as clip_by computes it
+      highest[c] = -std::numeric_limits<double>::infinity();
+    }
+    const int nv = cell.vertex_count();
+    for (int k = 0; k < nv; ++k) {
+      const double vx = cell.vertex(k).x(), vy = cell.vertex(k).y();
+      for (std::size_t c = 0; c < m; ++c) highest[c] = std::max(highest[c], ex[c] * vx + ey[c] * vy - level[c]);
+    }
+    for (std::size_t c = 0; c < m; ++c) {
+      if (!(highest[c] > 0)) continue;
+      const auto [d2, slot] = near[c];
+      if (!within_reach(slot, d2)) continue;
+      if (!clip_by(slot, d2)) return;
+    }
   };
   // The ring scans' candidates, written without a branch: every site of the
   // run is stored, the count advanced only for those within reach but site i
@@ -460,8 +483,8 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
         hinted && changes == hint_clips && cell.max_squared_radius() <= kHintedRadiusGrowth * hints.radius2;
     const double scan_buckets = exact_hints ? kExactHintsReachBuckets : kHintedReachBuckets;
     if (hinted && current_reach() <= scan_buckets * grid.bucket_size()) {
-      // Clipped as found: reach only shrinks, and no order shrinks it faster now.
-      scan(clip_by);
+      // Unsorted: the reach only shrinks, and no order shrinks it faster now.
+      clip_by_sites_within_reach();
       return;
     }
   }
