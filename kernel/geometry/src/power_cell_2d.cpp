@@ -109,6 +109,58 @@ bool PowerCell2::clip_scaled(const Vec2& direction, double level, double scale2,
   return true;
 }
 
+namespace {
+// Sine of the least turn between consecutive edges set_from_lines accepts: a
+// vertex of two nearly parallel lines is ill-conditioned (clipping places it
+// on the edge it cuts instead).
+constexpr double kMinTurnSine = 1e-3;
+// Edge length, relative to the cell's radius, below which set_from_lines
+// leaves the polygon to clipping (which merges a vertex within rounding of a
+// line into it).
+constexpr double kMinEdge = 1e-9;
+}  // namespace
+
+bool PowerCell2::set_from_lines(const Vec2* direction, const double* level, const int* tag, int n, const Vec2& lo,
+                                const Vec2& hi) {
+  if (n < 3) return false;
+  int crossings = 0;  // of the normal's direction through angle 0: once around
+  for (int k = 0; k < n; ++k) {
+    const Vec2& a = direction[k];
+    const Vec2& b = direction[k + 1 == n ? 0 : k + 1];
+    const double turn = a.x() * b.y() - a.y() * b.x();  // |a| |b| sin(angle from a to b)
+    if (!(turn > 0 && turn * turn > kMinTurnSine * kMinTurnSine * a.squaredNorm() * b.squaredNorm())) return false;
+    crossings += (a.y() < 0) & (b.y() >= 0);
+  }
+  if (crossings != 1) return false;
+  reserve(n + 1);
+  // Vertex k starts edge k: the lines of edges k - 1 and k meet there.
+  Vec2* v = next_vertex_.data();
+  double r2 = 0;
+  bool inside = true;
+  for (int k = 0; k < n; ++k) {
+    const int p = k == 0 ? n - 1 : k - 1;
+    const Vec2& a = direction[p];
+    const Vec2& b = direction[k];
+    const double det = a.x() * b.y() - a.y() * b.x();
+    v[k] = Vec2((level[p] * b.y() - level[k] * a.y()) / det, (a.x() * level[k] - b.x() * level[p]) / det);
+    r2 = std::max(r2, v[k].squaredNorm());
+    inside &= (v[k].x() >= lo.x()) & (v[k].x() <= hi.x()) & (v[k].y() >= lo.y()) & (v[k].y() <= hi.y());
+  }
+  if (!inside) return false;
+  // Edge k runs from vertex k to k + 1 along (-d.y, d.x), d its outward normal.
+  for (int k = 0; k < n; ++k) {
+    const Vec2 e = v[k + 1 == n ? 0 : k + 1] - v[k];
+    const Vec2& d = direction[k];
+    const double along = d.x() * e.y() - d.y() * e.x();  // |d| times the edge's length
+    if (!(along > 0 && along * along > kMinEdge * kMinEdge * d.squaredNorm() * r2)) return false;
+  }
+  vertex_.swap(next_vertex_);
+  std::copy(tag, tag + n, tag_.begin());
+  size_ = n;
+  set_radius(r2);
+  return true;
+}
+
 int PowerCell2::lowest_neighbor_edge() const {
   int lowest = -1;
   for (int k = 0; k < size_; ++k)

@@ -181,6 +181,8 @@ constexpr bool kUseHints = D == 2;
 constexpr double kHintedReachBuckets = 2.0;
 constexpr double kExactHintsReachBuckets = 6.0;
 constexpr double kHintedRadiusGrowth = 1.5;
+// At most this many hints are tried as the cell's polygon directly (a 2D cell has 6 on average).
+constexpr int kDirectHintsAtMost = 16;
 
 // A candidate site as one sortable integer: its squared distance as a float
 // rounded down in the high half (order is monotone in the distance, and a key
@@ -383,7 +385,41 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   const int stamp = s.done_stamp;
   done[slot_i] = stamp;
   int hint_clips = 0;
-  if (hints.count > 0) {
+  // 2D: hints that are the cell's neighbours in counter-clockwise order (the
+  // previous diagram's, when the sites moved a little) give the polygon
+  // directly, a vertex where consecutive bisectors meet, instead of one clip
+  // per hint (PowerCell2::set_from_lines says when they do).
+  if constexpr (D == 2) {
+    // Only from the trial box (a rectangle: the polygon must lie in it).
+    if (from_trial && cell.size() == 4 && hints.count >= 3 && hints.count <= kDirectHintsAtMost) {
+      Vec2 direction[kDirectHintsAtMost];
+      double level[kDirectHintsAtMost];
+      int tag[kDirectHintsAtMost], slot_of_hint[kDirectHintsAtMost];
+      int m = 0;
+      for (int h = 0; h < hints.count; ++h) {
+        const int j = hints.site[h];
+        if (j < 0 || j >= n) break;
+        const int slot = (*hints.slot_of)[j];
+        if (hidden[slot] || done[slot] == stamp) break;
+        const Vec2 e = point[slot] - x;
+        const double d2 = e.squaredNorm();
+        if (d2 == 0) break;
+        done[slot] = stamp;  // undone below if the lines make no polygon
+        direction[m] = e;
+        level[m] = 0.5 * (d2 + (w_i - slots.weight[slot]));  // as clip_by computes it
+        tag[m] = grid.point_index(slot);
+        slot_of_hint[m++] = slot;
+      }
+      const Vec2 lo = cell.vertex(0).cwiseMin(cell.vertex(2)), hi = cell.vertex(0).cwiseMax(cell.vertex(2));
+      if (m == hints.count && cell.set_from_lines(direction, level, tag, m, lo, hi)) {
+        hint_clips = changes = m;
+        update_reach();
+      } else {
+        for (int h = 0; h < m; ++h) done[slot_of_hint[h]] = 0;
+      }
+    }
+  }
+  if (hints.count > 0 && hint_clips == 0) {
     track_reach = false;
     for (int h = 0; h < hints.count; ++h) {
       const int j = hints.site[h];

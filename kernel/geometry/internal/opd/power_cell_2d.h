@@ -28,6 +28,17 @@ class PowerCell2 {
   // (> 0): clip(direction / |direction|, level / |direction|) without the
   // square root and the division when the line cuts nothing.
   bool clip_scaled(const Vec2& direction, double level, double scale2, int tag);
+  // Makes the cell the convex polygon whose edges lie, counter-clockwise in
+  // this order, on the lines { y : direction[k] . y = level[k] } (outward
+  // normals, not unit), edge k tagged tag[k], if the lines make one inside
+  // the rectangle [lo, hi]: each normal turns left from the one before by a
+  // sine above kMinTurnSine (and less than half a turn), once around in all,
+  // every edge is longer than a tolerance, and every vertex lies in the
+  // rectangle. The cell is then the rectangle clipped by the n half-planes
+  // { direction[k] . y <= level[k] }, up to rounding. Otherwise returns false
+  // and leaves the cell as it was.
+  bool set_from_lines(const Vec2* direction, const double* level, const int* tag, int n, const Vec2& lo,
+                      const Vec2& hi);
   // Rotates the vertex list so that edge 0 is the one of the lowest neighbour
   // tag (>= 0), if any: the same polygon then has the same vertex 0 whatever
   // order it was clipped in (a neighbour is one edge of a convex cell).
