@@ -439,11 +439,12 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   // unsorted scan: the sites within the reach as it stands are gathered
   // without a branch (Fig. 9b: 43% of a run's sites within reach, half of
   // those hints: branches mispredicted half the time), then all tested against
-  // the cell at once, two sites per SSE2 lane pair, without the clip's call and
-  // stores (most cut nothing: the cell is nearly final); those that reach past
-  // it are clipped by in gather order, each against the reach as it has shrunk
-  // by then. A site that cuts nothing now cuts nothing later (the cell only
-  // shrinks), so the clips are those of clipping by each site in turn.
+  // the cell at once in a loop over the sites that vectorizes, without the
+  // clip's call and stores (most cut nothing: the cell is nearly final); those
+  // that reach past it are clipped by in gather order, each against the reach
+  // as it has shrunk by then. A site that cuts nothing now cuts nothing later
+  // (the cell only shrinks; rounding's new vertices stay within the clip's
+  // on-line tolerance), so the clips are those of clipping by each in turn.
   auto clip_by_sites_within_reach = [&] {
     std::size_t m = 0;
     grid.for_each_run(x, center, 0, 1 << 28, current_reach(), [&](int begin, int end) {

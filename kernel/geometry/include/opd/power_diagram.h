@@ -115,9 +115,11 @@ class PowerDiagram {
   // all zero) and computes every cell. Throws std::invalid_argument naming the
   // problem. Reusing one PowerDiagram reuses its storage, and in 2D starts
   // each cell from its neighbours of the previous call (when the sites moved
-  // a little, the rest of the search needs no sorted ring scans): the cells
-  // are the same, their coordinates equal to a fresh diagram's up to
-  // rounding (1e-16).
+  // a little, the cell is often its neighbours' bisectors taken in order,
+  // and the rest of the search needs no sorted ring scans): the cells are the
+  // same, their coordinates equal to a fresh diagram's up to rounding (on
+  // 5e4 uniform sites: vertices within 1.3e-13 of the site spacing, areas
+  // within 2e-14 of its square).
   void compute(const WeightedSites<D>& sites, const Domain<D>& domain, const DiagramOptions& options = {}) {
     compute(sites.positions, sites.weights, domain, options);
   }
