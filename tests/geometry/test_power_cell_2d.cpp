@@ -122,10 +122,14 @@ TEST_CASE("set_from_lines gives the rectangle clipped by the lines, when they ma
 
 TEST_CASE("set_from_lines refuses lines that make no polygon, and leaves the cell as it was") {
   const Vec2 lo(-2, -2), hi(2, 2);
-  const auto untouched = [&](const PowerCell2& cell) {
+  // The lines refused from the rectangle [a, b], the cell still that rectangle.
+  const auto check_refused = [](const Lines& lines, const Vec2& a, const Vec2& b) {
+    PowerCell2 cell;
+    cell.reset(a, b);
+    CHECK_FALSE(from_lines(cell, lines, a, b));
     CHECK(cell.size() == 4);
-    CHECK(cell.vertex(0) == lo);
-    CHECK(cell.vertex(2) == hi);
+    CHECK(cell.vertex(0) == a);
+    CHECK(cell.vertex(2) == b);
   };
   // A regular hexagon of edge lines at distance 1 (a valid start).
   Lines hexagon;
@@ -146,10 +150,7 @@ TEST_CASE("set_from_lines refuses lines that make no polygon, and leaves the cel
     Lines lines = hexagon;
     std::swap(lines.direction[1], lines.direction[2]);
     std::swap(lines.level[1], lines.level[2]);
-    PowerCell2 cell;
-    cell.reset(lo, hi);
-    CHECK_FALSE(from_lines(cell, lines, lo, hi));
-    untouched(cell);
+    check_refused(lines, lo, hi);
   }
   SUBCASE("an open fan (a line missing leaves a half-turn gap)") {
     Lines lines;
@@ -158,44 +159,26 @@ TEST_CASE("set_from_lines refuses lines that make no polygon, and leaves the cel
       lines.level.push_back(hexagon.level[k]);
       lines.tag.push_back(k);
     }
-    PowerCell2 cell;
-    cell.reset(lo, hi);
-    CHECK_FALSE(from_lines(cell, lines, lo, hi));
-    untouched(cell);
+    check_refused(lines, lo, hi);
   }
   SUBCASE("a polygon reaching past the rectangle") {
     Lines lines = hexagon;
     for (double& l : lines.level) l *= 3;  // the hexagon at distance 3 > 2
-    PowerCell2 cell;
-    cell.reset(lo, hi);
-    CHECK_FALSE(from_lines(cell, lines, lo, hi));
-    untouched(cell);
+    check_refused(lines, lo, hi);
   }
   SUBCASE("a line that cuts nothing") {
     Lines lines = hexagon;
     lines.level[3] = 5;  // beyond the polygon of the others: its edge would have negative length
-    const Vec2 far_lo(-10, -10), far_hi(10, 10);  // so that the rectangle does not refuse it first
-    PowerCell2 cell;
-    cell.reset(far_lo, far_hi);
-    CHECK_FALSE(from_lines(cell, lines, far_lo, far_hi));
-    CHECK(cell.size() == 4);
-    CHECK(cell.vertex(0) == far_lo);
+    check_refused(lines, Vec2(-10, -10), Vec2(10, 10));  // a rectangle that does not refuse it first
   }
   SUBCASE("lines wound twice around") {
     Lines lines;
-    for (int k = 0; k < 10; ++k) {  // normals 144 degrees apart: a pentagram
-      const Vec2 d(std::cos(k * 0.8 * kPi), std::sin(k * 0.8 * kPi));
-      lines.direction.push_back(d);
+    for (int k = 0; k < 5; ++k) {  // normals 144 degrees apart: a pentagram
+      lines.direction.push_back(Vec2(std::cos(k * 0.8 * kPi), std::sin(k * 0.8 * kPi)));
       lines.level.push_back(1.0);
       lines.tag.push_back(k);
     }
-    lines.direction.resize(5);
-    lines.level.resize(5);
-    lines.tag.resize(5);
-    PowerCell2 cell;
-    cell.reset(lo, hi);
-    CHECK_FALSE(from_lines(cell, lines, lo, hi));
-    untouched(cell);
+    check_refused(lines, lo, hi);
   }
   SUBCASE("nearly parallel neighbours (an ill-conditioned vertex)") {
     Lines lines = hexagon;
@@ -203,9 +186,6 @@ TEST_CASE("set_from_lines refuses lines that make no polygon, and leaves the cel
     lines.direction.insert(lines.direction.begin() + 1, 2 * Vec2(std::cos(a), std::sin(a)));
     lines.level.insert(lines.level.begin() + 1, 2.0);
     lines.tag.insert(lines.tag.begin() + 1, 9);
-    PowerCell2 cell;
-    cell.reset(lo, hi);
-    CHECK_FALSE(from_lines(cell, lines, lo, hi));
-    untouched(cell);
+    check_refused(lines, lo, hi);
   }
 }
