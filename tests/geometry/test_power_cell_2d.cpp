@@ -49,7 +49,7 @@ PowerCell2 clipped(const Lines& lines, const Vec2& lo, const Vec2& hi) {
   PowerCell2 cell;
   cell.reset(lo, hi);
   for (std::size_t k = 0; k < lines.direction.size(); ++k)
-    cell.clip_scaled(lines.direction[k], lines.level[k], lines.direction[k].squaredNorm(), lines.tag[k]);
+    cell.clip(lines.direction[k], lines.level[k], lines.tag[k]);
   return cell;
 }
 

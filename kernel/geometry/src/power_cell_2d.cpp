@@ -1,15 +1,13 @@
 #include "opd/power_cell_2d.h"
 
-#include "opd/clip_tolerance.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 namespace opd {
 namespace {
-// Distance to a clip line, relative to the cell's radius, below which a vertex
-// is taken to lie on the line.
+// Distance to a clip line, relative to the cell's extent along the line's
+// normal, below which a vertex is taken to lie on the line.
 constexpr double kOnLine = 1e-14;
 }  // namespace
 
@@ -20,9 +18,16 @@ void PowerCell2::reserve(int capacity) {
   side_.resize(capacity);
 }
 
-void PowerCell2::set_radius(double radius2) {
-  radius2_ = radius2;
-  on_line2_ = kOnLine * kOnLine * radius2;
+void PowerCell2::set_bounds() {
+  double r2 = 0, ex = 0, ey = 0;
+  for (int k = 0; k < size_; ++k) {
+    const Vec2& p = vertex_[k];
+    r2 = std::max(r2, p.squaredNorm());
+    ex = std::max(ex, std::abs(p.x()));
+    ey = std::max(ey, std::abs(p.y()));
+  }
+  radius2_ = r2;
+  extent_ = Vec2(ex, ey);
 }
 
 void PowerCell2::reset(const Vec2& lo, const Vec2& hi, const int* face_tag) {
@@ -35,12 +40,10 @@ void PowerCell2::reset(const Vec2& lo, const Vec2& hi, const int* face_tag) {
   const int face_of_edge[4] = {2, 1, 3, 0};
   for (int k = 0; k < 4; ++k) tag_[k] = face_tag ? face_tag[face_of_edge[k]] : kDomainBoundary;
   size_ = 4;
-  double r2 = 0;
-  for (int k = 0; k < 4; ++k) r2 = std::max(r2, vertex_[k].squaredNorm());
-  set_radius(r2);
+  set_bounds();
 }
 
-bool PowerCell2::clip_scaled(const Vec2& direction, double level, double scale2, int tag) {
+bool PowerCell2::clip(const Vec2& direction, double level, int tag) {
   const int n = size_;
   if (n == 0) return false;
   // Most clips of a cell cut nothing (5.7 of 12.7 cut, Fig. 9a's optimized
@@ -56,9 +59,9 @@ bool PowerCell2::clip_scaled(const Vec2& direction, double level, double scale2,
   // A vertex within rounding of the line counts as on it: the line then passes
   // through the vertex instead of cutting off a sliver edge of length ~1e-16
   // (which would make the vertex list, and the fan over it, flicker).
-  // (clip_tolerance.h: the tolerance without a square root on this path.)
-  if (!(highest > 0) || within_clip_tolerance(highest, on_line2_, scale2)) return false;
-  const double on_line = clip_tolerance(on_line2_, scale2);
+  if (!(highest > 0)) return false;
+  const double on_line = kOnLine * (std::abs(nx) * extent_.x() + std::abs(ny) * extent_.y());
+  if (highest <= on_line) return false;
   int outside = 0;
   for (int k = 0; k < n; ++k) {
     if (std::abs(side[k]) <= on_line) side[k] = 0;
@@ -77,11 +80,13 @@ bool PowerCell2::clip_scaled(const Vec2& direction, double level, double scale2,
   int* out_tag = next_tag_.data();
   const int* in_tag = tag_.data();
   int m = 0;
-  double r2 = 0;
+  double r2 = 0, ex = 0, ey = 0;
   auto emit = [&](const Vec2& p, int t) {
     out[m] = p;
     out_tag[m++] = t;
     r2 = std::max(r2, p.squaredNorm());
+    ex = std::max(ex, std::abs(p.x()));
+    ey = std::max(ey, std::abs(p.y()));
   };
   for (int k = 0; k < n; ++k) {
     const int k1 = k + 1 == n ? 0 : k + 1;
@@ -104,7 +109,8 @@ bool PowerCell2::clip_scaled(const Vec2& direction, double level, double scale2,
   vertex_.swap(next_vertex_);
   tag_.swap(next_tag_);
   size_ = m;
-  set_radius(r2);
+  radius2_ = r2;
+  extent_ = Vec2(ex, ey);
   if (m < 3) make_empty();
   return true;
 }
@@ -143,7 +149,7 @@ bool PowerCell2::set_from_lines(const Vec2* direction, const double* level, cons
     const Vec2& b = direction[k];
     const double det = a.x() * b.y() - a.y() * b.x();
     v[k] = Vec2((level[p] * b.y() - level[k] * a.y()) / det, (a.x() * level[k] - b.x() * level[p]) / det);
-    r2 = std::max(r2, v[k].squaredNorm());
+    r2 = std::max(r2, v[k].squaredNorm());  // only for the edge test: set_bounds sets the cell's
     inside &= (v[k].x() >= lo.x()) & (v[k].x() <= hi.x()) & (v[k].y() >= lo.y()) & (v[k].y() <= hi.y());
   }
   if (!inside) return false;
@@ -157,7 +163,7 @@ bool PowerCell2::set_from_lines(const Vec2* direction, const double* level, cons
   vertex_.swap(next_vertex_);
   std::copy(tag, tag + n, tag_.begin());
   size_ = n;
-  set_radius(r2);
+  set_bounds();
   return true;
 }
 

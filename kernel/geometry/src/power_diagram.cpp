@@ -364,7 +364,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     if constexpr (D == 2) {
       // Most sites a scan reaches cut nothing (Fig. 9b: ~5 per cell after its
       // hints); the vertices tell so without a square root or a division.
-      changed = cell.clip_scaled(e, level, d2, grid.point_index(slot));
+      changed = cell.clip(e, level, grid.point_index(slot));
     } else {
       // The bisector is at distance level / |e| from the site; the cell lies in
       // the ball of radius R around it, so a bisector beyond R cannot cut.

@@ -21,13 +21,15 @@ class PowerCell2 {
   void reset(const Vec2& lo, const Vec2& hi, const int* face_tag = nullptr);
   bool has_tag(int tag) const;  // some edge carries `tag`
 
-  // Keeps { y : normal . y <= offset }; edges created on the line get `tag`.
-  // Vertices exactly on the line are kept. Returns true if the cell changed.
-  bool clip(const Vec2& normal, double offset, int tag) { return clip_scaled(normal, offset, 1.0, tag); }
-  // The same for { y : direction . y <= level } with |direction|^2 = scale2
-  // (> 0): clip(direction / |direction|, level / |direction|) without the
-  // square root and the division when the line cuts nothing.
-  bool clip_scaled(const Vec2& direction, double level, double scale2, int tag);
+  // Keeps { y : direction . y <= level } (direction non-zero, not necessarily
+  // a unit vector); edges created on the line get `tag`. A vertex counts as on
+  // the line, and is kept, if direction . y - level is within kOnLine of the
+  // cell's extent along `direction`, |direction.x| max|y.x| + |direction.y|
+  // max|y.y| over the vertices y (the scale of the rounding in direction . y;
+  // on a cell 1e5 times longer than wide, a tolerance relative to its radius
+  // would move its long edges by 1e-9 of its width). Returns true if the cell
+  // changed. A clip that cuts nothing costs one pass of dot products.
+  bool clip(const Vec2& direction, double level, int tag);
   // Makes the cell the convex polygon whose edges lie, counter-clockwise in
   // this order, on the lines { y : direction[k] . y = level[k] } (outward
   // normals, not unit), edge k tagged tag[k], if the lines make one inside
@@ -47,7 +49,8 @@ class PowerCell2 {
   int lowest_neighbor_edge() const;
   void make_empty() {
     size_ = 0;
-    radius2_ = on_line2_ = 0;
+    radius2_ = 0;
+    extent_ = Vec2::Zero();
   }
 
   bool empty() const { return size_ == 0; }
@@ -68,17 +71,18 @@ class PowerCell2 {
   double max_squared_radius() const { return radius2_; }  // max |v|^2 over the vertices
 
  private:
-  void set_radius(double radius2);
+  // Sets radius2_ and extent_ from the first size_ vertices.
+  void set_bounds();
   void reserve(int capacity);
 
   // Buffers only grow, all to the same capacity (at least size_ + 1: a clip
   // adds at most one vertex); the first size_ entries are the polygon.
   std::vector<Vec2> vertex_, next_vertex_;
   std::vector<int> tag_, next_tag_;
-  std::vector<double> side_;  // signed distance of each vertex to the clip line
+  std::vector<double> side_;  // direction . y - level of each vertex y for the clip line
   int size_ = 0;
-  double radius2_ = 0;
-  double on_line2_ = 0;  // squared distance to a clip line below which a vertex is on it
+  double radius2_ = 0;            // max |y|^2 over the vertices
+  Vec2 extent_ = Vec2::Zero();    // max |y.x|, max |y.y| over the vertices
 };
 
 }  // namespace opd
