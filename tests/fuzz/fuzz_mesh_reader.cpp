@@ -43,7 +43,20 @@ void check_domain(const opd::Domain<D>& domain) {
     for (int a = 0; a < D; ++a) sites(a, k) = box.lo[a] + (box.hi[a] - box.lo[a]) * (0.2 + 0.3 * ((k + a) % 3));
   opd::PowerDiagram<D> diagram;
   diagram.compute(sites, Eigen::VectorXd(), domain, opd::DiagramOptions{1, 2.0});
-  if (!(std::abs(diagram.total_measure() - measure) <= 1e-9 * measure)) fail("cell measures do not sum to the domain's");
+  // 1e-9 of the measure; in 3D also what the kernel states (power_diagram.h,
+  // accuracy): 1e-14 of the cells' radius, at most the box's diagonal, times
+  // their facets' area (a tetrahedron 9e14 long and 4e8 thick, one vertex 2
+  // off an axis plane: 6e-9 of its volume, 60 times inside that bound).
+  double allowed = 1e-9 * measure;
+  if constexpr (D == 3) {
+    double facet_area = 0;
+    for (int i = 0; i < diagram.size(); ++i) {
+      const opd::CellView<D> cell = diagram.cell(i);
+      for (int f = 0; f < cell.facet_count; ++f) facet_area += cell.facet[f].measure;
+    }
+    allowed += 1e-14 * (box.hi - box.lo).norm() * facet_area;
+  }
+  if (!(std::abs(diagram.total_measure() - measure) <= allowed)) fail("cell measures do not sum to the domain's");
 }
 
 }  // namespace

@@ -14,6 +14,14 @@
 // the restricted cell is the union of these convex parts, possibly
 // disconnected. Facets between two parts of one cell are tagged kInteriorFace.
 //
+// Accuracy: a vertex within rounding of a clipping line or plane is taken to
+// lie on it. In 2D "within rounding" is 1e-14 of the cell's extent along the
+// line's normal, so cells keep their areas to rounding however thin they are.
+// In 3D it is 1e-14 of the cell's radius R (the vertices, intersections of
+// three planes, are rounded at that scale in every direction): a cell's volume
+// may be off by up to 1e-14 R times its facets' area, which on a cell 1e5
+// times longer than thick is a few 1e-9 of its volume.
+//
 // Sites with exactly equal positions: the heavier one keeps the cell; at equal
 // weight the lower index does, the others are empty. An empty cell (hidden by
 // its neighbours' weights, a duplicate, or a site whose cell misses the

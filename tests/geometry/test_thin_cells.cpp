@@ -1,9 +1,11 @@
-// 2D cells far longer than wide: a vertex counts as on a clip line when it is
-// within rounding of it, and rounding scales with the cell's extent along the
-// line's normal, not with its radius. A tolerance relative to the radius
-// (1e-14 R) moved the long edges of a cell 5e5 times longer than wide by
-// 2.5e-9 of its width: the fuzzer's triangle (0, 0), (4e14, 2), (1, 8e8) lost
-// 1.4e-9 of its area between its three cells.
+// Cells far longer than wide, against closed-form measures (power_diagram.h,
+// accuracy). 2D: a vertex counts as on a clip line when it is within rounding
+// of it, and rounding scales with the cell's extent along the line's normal,
+// not with its radius. A tolerance relative to the radius (1e-14 R) moved the
+// long edges of a cell 5e5 times longer than wide by 2.5e-9 of its width: the
+// fuzzer's triangle (0, 0), (4e14, 2), (1, 8e8) lost 1.4e-9 of its area
+// between its three cells. 3D keeps the tolerance relative to the radius
+// (vertices are rounded at that scale): within the bound the header states.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -30,15 +32,21 @@ long double shoelace2(const std::vector<Vec2>& p) {
   return s;
 }
 
+// `n` sites spread over the domain's bounding box.
+template <int D>
+Points<D> box_sites(const Domain<D>& domain, int n, std::mt19937_64& rng) {
+  const Box<D>& box = domain.bounding_box();
+  std::uniform_real_distribution<double> u(0.05, 0.95);
+  Points<D> sites(D, n);
+  for (int k = 0; k < n; ++k)
+    for (int a = 0; a < D; ++a) sites(a, k) = box.lo[a] + (box.hi[a] - box.lo[a]) * u(rng);
+  return sites;
+}
+
 // Sum of the cells' areas of `n` sites spread over the triangle's bounding box.
 double diagram_area(const Domain2& domain, int n, std::mt19937_64& rng) {
-  const Box<2>& box = domain.bounding_box();
-  std::uniform_real_distribution<double> u(0.05, 0.95);
-  Points<2> sites(2, n);
-  for (int k = 0; k < n; ++k)
-    for (int a = 0; a < 2; ++a) sites(a, k) = box.lo[a] + (box.hi[a] - box.lo[a]) * u(rng);
   PowerDiagram2 diagram;
-  diagram.compute(sites, Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
+  diagram.compute(box_sites(domain, n, rng), Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
   return diagram.total_measure();
 }
 
@@ -113,4 +121,43 @@ TEST_CASE("the fuzzer's triangle: its three cells' areas sum to 1.6e23") {
   PowerDiagram2 diagram;
   diagram.compute(sites, Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
   CHECK(std::abs(diagram.total_measure() - area) <= 1e-13 * area);
+}
+
+TEST_CASE("thin tetrahedra: the cells' volumes sum to the tetrahedron's within 1e-14 R times their facets' area") {
+  // The fuzzer's family: a vertex a few units off an axis plane of a
+  // tetrahedron 1e5-1e6 times longer than thick (the same shape turned is
+  // worse, docs/robustness.md).
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> u(0, 1);
+  double worst = 0;  // error over the bound
+  int cases = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const double L = std::pow(10.0, 10 + 5 * u(rng)), w = L / std::pow(10.0, 5 + u(rng));
+    const std::vector<Vec3> p = {Vec3::Zero(), Vec3(L, 4 * u(rng), 0), Vec3(1, w, 0), Vec3(1, 1, w)};
+    const Vec3 a = p[1] - p[0], b = p[2] - p[0], c = p[3] - p[0];
+    const long double volume =  // the reference, in long double
+        ((long double)a.x() * ((long double)b.y() * c.z() - (long double)b.z() * c.y()) -
+         (long double)a.y() * ((long double)b.x() * c.z() - (long double)b.z() * c.x()) +
+         (long double)a.z() * ((long double)b.x() * c.y() - (long double)b.y() * c.x())) / 6;
+    REQUIRE(volume > 0);
+    const Domain3 domain = tetrahedra_domain(p, {{0, 1, 2, 3}}, "thin tetrahedron");
+    for (int n : {3, 12}) {
+      PowerDiagram3 diagram;
+      diagram.compute(box_sites(domain, n, rng), Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
+      double facet_area = 0;
+      for (int i = 0; i < diagram.size(); ++i) {
+        const CellView<3> cell = diagram.cell(i);
+        for (int f = 0; f < cell.facet_count; ++f) facet_area += cell.facet[f].measure;
+      }
+      const Box<3>& box = domain.bounding_box();
+      const double bound = 1e-9 * double(volume) + 1e-14 * (box.hi - box.lo).norm() * facet_area;
+      const double error = double(std::abs(diagram.total_measure() - volume));
+      CHECK(diagram.n_degenerate() == 0);
+      CHECK_MESSAGE(error <= bound, "L " << L << " w " << w << " n " << n << ": relative " << error / double(volume));
+      worst = std::max(worst, error / bound);
+      ++cases;
+    }
+  }
+  MESSAGE("thin tetrahedra: worst error / bound " << worst);
+  CHECK(cases == 80);
 }
