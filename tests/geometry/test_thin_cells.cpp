@@ -8,7 +8,10 @@
 // (vertices are rounded at that scale): within the bound the header states.
 #include <doctest/doctest.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -124,23 +127,34 @@ TEST_CASE("the fuzzer's triangle: its three cells' areas sum to 1.6e23") {
 }
 
 TEST_CASE("thin tetrahedra: the cells' volumes sum to the tetrahedron's within 1e-14 R times their facets' area") {
-  // The fuzzer's family: a vertex a few units off an axis plane of a
-  // tetrahedron 1e5-1e6 times longer than thick (the same shape turned is
-  // worse, docs/robustness.md).
+  // The fuzzer's family: a needle 1e5-1e6 times longer than thick with a
+  // vertex a few units off an axis plane; and the same turned about a random
+  // axis (its faces' planes computed from a needle's far tip, and its volume
+  // as triple products of its long edges, came out 1e-16 aspect^2 off: 6e-6).
   std::mt19937_64 rng(29);
   std::uniform_real_distribution<double> u(0, 1);
-  double worst = 0;  // error over the bound
+  double worst = 0;                       // error over the bound
+  double worst_relative[2] = {0, 0};      // aligned, turned
   int cases = 0;
   for (int trial = 0; trial < 40; ++trial) {
     const double L = std::pow(10.0, 10 + 5 * u(rng)), w = L / std::pow(10.0, 5 + u(rng));
-    const std::vector<Vec3> p = {Vec3::Zero(), Vec3(L, 4 * u(rng), 0), Vec3(1, w, 0), Vec3(1, 1, w)};
+    std::vector<Vec3> p = {Vec3::Zero(), Vec3(L, 4 * u(rng), 0), Vec3(1, w, 0), Vec3(1, 1, w)};
+    if (trial % 2) {
+      const Eigen::Matrix3d turn =
+          Eigen::AngleAxisd(3 * u(rng), Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized()).toRotationMatrix();
+      for (Vec3& q : p) q = turn * q;
+    }
     const Vec3 a = p[1] - p[0], b = p[2] - p[0], c = p[3] - p[0];
-    const long double volume =  // the reference, in long double
+    long double volume =  // the reference, in long double
         ((long double)a.x() * ((long double)b.y() * c.z() - (long double)b.z() * c.y()) -
          (long double)a.y() * ((long double)b.x() * c.z() - (long double)b.z() * c.x()) +
          (long double)a.z() * ((long double)b.x() * c.y() - (long double)b.y() * c.x())) / 6;
-    REQUIRE(volume > 0);
-    const Domain3 domain = tetrahedra_domain(p, {{0, 1, 2, 3}}, "thin tetrahedron");
+    std::array<int, 4> tet{0, 1, 2, 3};
+    if (volume < 0) {
+      std::swap(tet[1], tet[2]);
+      volume = -volume;
+    }
+    const Domain3 domain = tetrahedra_domain(p, {tet}, "thin tetrahedron");
     for (int n : {3, 12}) {
       PowerDiagram3 diagram;
       diagram.compute(box_sites(domain, n, rng), Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
@@ -155,9 +169,12 @@ TEST_CASE("thin tetrahedra: the cells' volumes sum to the tetrahedron's within 1
       CHECK(diagram.n_degenerate() == 0);
       CHECK_MESSAGE(error <= bound, "L " << L << " w " << w << " n " << n << ": relative " << error / double(volume));
       worst = std::max(worst, error / bound);
+      worst_relative[trial % 2] = std::max(worst_relative[trial % 2], error / double(volume));
       ++cases;
     }
   }
-  MESSAGE("thin tetrahedra: worst error / bound " << worst);
+  MESSAGE("thin tetrahedra: worst error / bound " << worst << "; worst relative error aligned " << worst_relative[0]
+                                                   << ", turned " << worst_relative[1]);
+  CHECK(worst_relative[1] <= 1e-9);  // turned: 1e-16 aspect, not aspect^2
   CHECK(cases == 80);
 }

@@ -98,7 +98,12 @@ bool append_convex(const CellOf<D>& c, const Vec<D>& x, Block& block, FacetScrat
     for (int v = 0; v < nv; ++v) block.vertex.push_back(vertex(v) + x);
     for (int& v : s.loop_vertex) v = renamed(v);
     block.loop.insert(block.loop.end(), s.loop_vertex.begin(), s.loop_vertex.end());
-    // Volume and centroid from tetrahedra (apex, facet fan), in local coordinates.
+    // Volume and centroid from tetrahedra (apex, facet fan), in local
+    // coordinates. Each one's volume is its height below the facet's plane
+    // (unit normal n, offset: offset - n . apex) times n . (twice its base's
+    // area vector), not the triple product of its edges: on a needle those are
+    // long and nearly parallel, and the triple product lost 1e-16 times the
+    // aspect ratio squared (6e-6 of a tetrahedron 7e5 times longer than thick).
     const Vec3 apex = vertex(0);
     double volume = 0;
     Vec3 moment = Vec3::Zero();
@@ -106,17 +111,20 @@ bool append_convex(const CellOf<D>& c, const Vec<D>& x, Block& block, FacetScrat
     for (std::size_t f = 0; f < s.facet_plane.size(); ++f) {
       const int size = s.facet_size[f];
       const int* loop = &s.loop_vertex[at];
+      const PowerCell3::Plane& plane = c.planes()[s.facet_plane[f]];
+      const double height = plane.offset - plane.normal.dot(apex);
       const Vec3& p0 = vertex(loop[0]);
       Vec3 area_vector = Vec3::Zero();
       for (int k = 1; k + 1 < size; ++k) {
         const Vec3& p1 = vertex(loop[k]);
         const Vec3& p2 = vertex(loop[k + 1]);
-        area_vector += (p1 - p0).cross(p2 - p0);
-        const double v6 = (p0 - apex).dot((p1 - apex).cross(p2 - apex));
+        const Vec3 twice_area = (p1 - p0).cross(p2 - p0);
+        area_vector += twice_area;
+        const double v6 = height * plane.normal.dot(twice_area);
         volume += v6;
         moment += v6 * (apex + p0 + p1 + p2);
       }
-      append_facet(block, c.planes()[s.facet_plane[f]].tag, at, size, 0.5 * area_vector.norm());
+      append_facet(block, plane.tag, at, size, 0.5 * area_vector.norm());
       at += size;
     }
     part.vertex_count = nv;

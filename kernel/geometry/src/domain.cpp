@@ -410,6 +410,31 @@ Domain2 convex_polygons_domain(const std::vector<Vec2>& points, const std::vecto
   return Domain2::from_pieces(std::move(pieces), std::move(boundary), std::move(description));
 }
 
+namespace {
+// The vertex of triangle (p, q, r) opposite its longest edge: the cross
+// product of the two edges leaving it is the best conditioned of the three
+// (the same vector, twice the area; the shortest edges, so the largest sine).
+// From a needle's far tip instead, the two long edges nearly coincide, and
+// the face's plane tilted by 1e-16 times the aspect ratio: a tetrahedron
+// 7e5 times longer than thick came out 6e-6 too large.
+int face_base_index(const Vec3& p, const Vec3& q, const Vec3& r) {
+  const double qr = (r - q).squaredNorm(), rp = (p - r).squaredNorm(), pq = (q - p).squaredNorm();
+  return qr >= rp && qr >= pq ? 0 : rp >= pq ? 1 : 2;
+}
+const Vec3& face_base(const Vec3& p, const Vec3& q, const Vec3& r) {
+  const int k = face_base_index(p, q, r);
+  return k == 0 ? p : k == 1 ? q : r;
+}
+// (q - p) x (r - p), computed from the best-conditioned vertex.
+Vec3 face_normal(const Vec3& p, const Vec3& q, const Vec3& r) {
+  switch (face_base_index(p, q, r)) {
+    case 0: return (q - p).cross(r - p);
+    case 1: return (r - q).cross(p - q);
+    default: return (p - r).cross(q - r);
+  }
+}
+}  // namespace
+
 Domain3 tetrahedra_domain(const std::vector<Vec3>& points, const std::vector<std::array<int, 4>>& tetrahedra,
                           std::string description, TetrahedraMerge merge, const BoundaryTagger<3>& tagger) {
   const int np = int(points.size());
@@ -472,14 +497,15 @@ Domain3 tetrahedra_domain(const std::vector<Vec3>& points, const std::vector<std
     for (int f = 0; f < 4; ++f) {
       std::array<int, 3> ids{t[kFace[f][0]], t[kFace[f][1]], t[kFace[f][2]]};
       Vec3 p = points[ids[0]], q = points[ids[1]], r = points[ids[2]];
-      Vec3 normal = (q - p).cross(r - p);
-      if (normal.dot(points[t[f]] - p) > 0) {  // point away from the opposite vertex
+      const Vec3 base = face_base(p, q, r);
+      Vec3 normal = face_normal(p, q, r);
+      if (normal.dot(points[t[f]] - base) > 0) {  // point away from the opposite vertex
         normal = -normal;
         std::swap(q, r);
         std::swap(ids[1], ids[2]);
       }
       normal.normalize();
-      const HalfSpace<3> h{normal, normal.dot(p)};
+      const HalfSpace<3> h{normal, normal.dot(base)};
       const bool interior = shared[4 * k + f] == 2;
       cell.plane.push_back(h);
       cell.tag.push_back(interior ? kInteriorFace : kDomainBoundary);
