@@ -20,7 +20,8 @@
 // In 3D it is 1e-14 of the cell's radius R (the vertices, intersections of
 // three planes, are rounded at that scale in every direction): a cell's volume
 // may be off by up to 1e-14 R times its facets' area, which on a cell 1e5
-// times longer than thick is a few 1e-9 of its volume.
+// times longer than thick is a few 1e-9 of its volume when a vertex lies
+// within that of a plane (else to rounding, ~1e-16 of the aspect ratio).
 //
 // Sites with exactly equal positions: the heavier one keeps the cell; at equal
 // weight the lower index does, the others are empty. An empty cell (hidden by
