@@ -86,8 +86,7 @@ TEST_CASE("thin triangles: the cells' areas sum to the triangle's, to the roundi
   std::mt19937_64 rng(17);
   std::uniform_real_distribution<double> u(0, 1);
   int cases = 0;
-  // (Beyond ~1e5, convex_polygon_domain refuses most of these triangles.)
-  for (double aspect : {1e2, 1e4, 1e5}) {
+  for (double aspect : {1e2, 1e4, 1e5, 1e6}) {
     double worst_turned = 0, worst_aligned = 0;
     for (int trial = 0; trial < 20; ++trial) {
       const double L = std::pow(10.0, -3 + 18 * u(rng));
@@ -111,19 +110,26 @@ TEST_CASE("thin triangles: the cells' areas sum to the triangle's, to the roundi
     }
     MESSAGE("aspect " << aspect << ": worst relative error aligned " << worst_aligned << ", turned " << worst_turned);
   }
-  CHECK(cases == 180);
+  CHECK(cases == 240);
 }
 
 TEST_CASE("the fuzzer's triangle: its three cells' areas sum to 1.6e23") {
-  // As polygon_file_domain makes it: Domain2::convex refuses its half-planes
-  // (the fast path), the triangle as a mesh of one polygon does not.
-  const Domain2 domain = convex_polygons_domain({Vec2(0, 0), Vec2(4e14, 2), Vec2(1, 8e8)}, {{0, 1, 2}}, "triangle");
+  // As a convex polygon (Domain2::convex: it used to call these half-planes
+  // unbounded, the tip lying 1e6 times their distances from their
+  // least-squares point away) and as a mesh of one polygon (polygon_file_domain's
+  // fallback, what the fuzzer went through).
+  const std::vector<Vec2> corners = {Vec2(0, 0), Vec2(4e14, 2), Vec2(1, 8e8)};
   const double area = 0.5 * (4e14 * 8e8 - 2.0 * 1);  // exact in double
-  Points<2> sites(2, 3);  // where the fuzz harness puts them: 0.2, 0.5, 0.8 of the box
-  sites << 0.2 * 4e14, 0.5 * 4e14, 0.8 * 4e14, 0.5 * 8e8, 0.8 * 8e8, 0.2 * 8e8;
-  PowerDiagram2 diagram;
-  diagram.compute(sites, Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
-  CHECK(std::abs(diagram.total_measure() - area) <= 1e-13 * area);
+  // (The domain's own measure: the convex path clips it out, to rounding at
+  // 1e-16 of its aspect ratio; the mesh path sums its triangles.)
+  for (const Domain2& domain : {convex_polygon_domain(corners), convex_polygons_domain(corners, {{0, 1, 2}}, "triangle")}) {
+    CHECK_MESSAGE(std::abs(domain.measure() - area) <= 1e-11 * area, "measure " << domain.measure() << " relative " << (domain.measure() - area) / area);
+    Points<2> sites(2, 3);  // where the fuzz harness puts them: 0.2, 0.5, 0.8 of the box
+    sites << 0.2 * 4e14, 0.5 * 4e14, 0.8 * 4e14, 0.5 * 8e8, 0.8 * 8e8, 0.2 * 8e8;
+    PowerDiagram2 diagram;
+    diagram.compute(sites, Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
+    CHECK(std::abs(diagram.total_measure() - area) <= 1e-13 * area);
+  }
 }
 
 TEST_CASE("thin tetrahedra: the cells' volumes sum to the tetrahedron's within 1e-14 R times their facets' area") {

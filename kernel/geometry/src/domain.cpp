@@ -226,7 +226,7 @@ Domain<D> Domain<D>::convex(const std::vector<HalfSpace<D>>& halfspaces) {
   }
   // All planes through x0: a cone (unbounded) or a point (empty); any box tells.
   if (!(spread > 0)) spread = 1;
-  const double big = 1e6 * spread;
+  double big = 1e6 * spread;
   Box<D> box{Vec<D>::Constant(-big), Vec<D>::Constant(big)};
   for (int pass = 0; pass < 2; ++pass) {
     const ConvexPolytope<D> polytope = intersect_halfspaces<D>(box, pass == 0 ? centered : hs);
@@ -243,8 +243,17 @@ Domain<D> Domain<D>::convex(const std::vector<HalfSpace<D>>& halfspaces) {
       hi = hi.cwiseMax(cell.vertex[v]);
     }
     if (pass == 0) {
-      if ((lo.array() <= -0.5 * big).any() || (hi.array() >= 0.5 * big).any())
-        throw std::invalid_argument("convex domain: the half-spaces do not bound a region");
+      const bool reaches_box = (lo.array() <= -0.5 * big).any() || (hi.array() >= 0.5 * big).any();
+      if (reaches_box && big < 1e12 * spread) {
+        // A thin region reaches far past its planes' distances from x0 (the
+        // tip of a triangle 5e5 times longer than wide lies 1e6 spreads
+        // away): once more in a box 1e6 times larger, before calling it unbounded.
+        big = 1e12 * spread;
+        box = Box<D>{Vec<D>::Constant(-big), Vec<D>::Constant(big)};
+        pass = -1;
+        continue;
+      }
+      if (reaches_box) throw std::invalid_argument("convex domain: the half-spaces do not bound a region");
       lo += center;
       hi += center;
       // Half-spaces hold absolute offsets: a region of size s at distance c from the
