@@ -12,6 +12,7 @@
 
 #include "opd/domain_spec.h"
 #include "opd/mesh_reader.h"
+#include "opd/power_diagram.h"
 #include "test_support.h"
 
 using namespace opd;
@@ -365,4 +366,44 @@ TEST_CASE("mesh readers: the shipped meshes pass the overlap checks") {
     CHECK(mesh_file_domain<3>(data(name)).measure() == doctest::Approx(3).epsilon(1e-12));
   const Domain2 holes = mesh_file_domain<2>(data("square_two_holes.msh"));
   CHECK(holes.measure() > 0.85);
+}
+
+TEST_CASE("2D meshes thinner than 1e-6 of their extent are refused; at the limit their cells keep the area to 1e-9") {
+  // A triangle L long along the diagonal, of twice its area `twice`: refused
+  // below 1e-6 L^2 (each side's extent is L / sqrt 2, so the limit is at
+  // twice = 0.5e-6 L^2), with the file's name; just above, partitioned by a
+  // few sites to 1e-9 of its area (the rounding of its turned coordinates).
+  const double L = 1e8, side = L / std::sqrt(2.0);
+  for (double ratio : {0.4e-6, 0.6e-6}) {
+    const double twice = ratio * L * L;
+    // Vertices (0, 0), (side, side) and the apex at distance twice / L off the diagonal.
+    const double off = twice / L / std::sqrt(2.0);
+    char text[256];
+    std::snprintf(text, sizeof text, "3 2 0 0\n1 0 0\n2 %.17g %.17g\n3 %.17g %.17g\n", side, side, 0.3 * side - off,
+                  0.3 * side + off);
+    const std::string node = write_temp("thin.node", text);
+    const std::string ele = write_temp("thin.ele", "1 3 0\n1 1 2 3\n");
+    if (ratio < 0.5e-6) {
+      std::string message;
+      try {
+        mesh_file_domain<2>(node);
+      } catch (const std::invalid_argument& e) {
+        message = e.what();
+      }
+      CHECK(message.rfind(node + ": ", 0) == 0);
+      CHECK(message.find("zero area") != std::string::npos);
+    } else {
+      const Domain2 domain = mesh_file_domain<2>(node);
+      CHECK(std::abs(domain.measure() - twice / 2) <= 1e-12 * twice);
+      const Box<2>& box = domain.bounding_box();
+      Points<2> sites(2, 3);
+      for (int k = 0; k < 3; ++k)
+        for (int a = 0; a < 2; ++a) sites(a, k) = box.lo[a] + (box.hi[a] - box.lo[a]) * (0.2 + 0.3 * ((k + a) % 3));
+      PowerDiagram2 diagram;
+      diagram.compute(sites, Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
+      CHECK(std::abs(diagram.total_measure() - domain.measure()) <= 1e-9 * domain.measure());
+    }
+    std::remove(node.c_str());
+    std::remove(ele.c_str());
+  }
 }

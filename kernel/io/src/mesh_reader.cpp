@@ -73,8 +73,29 @@ Domain2 mesh_domain<2>(SimplexMesh mesh, const std::string& name) {
   check_overlaps<2>(mesh);
   std::vector<Vec2> points;
   for (const Vec3& p : mesh.points) points.emplace_back(p.x(), p.y());
+  if (mesh.cells.empty()) throw std::invalid_argument(name + ": no triangles");
   std::vector<std::vector<int>> triangles;
-  for (const auto& c : mesh.cells) triangles.push_back({c[0], c[1], c[2]});
+  Vec2 lo = points[mesh.cells[0][0]], hi = lo;
+  double twice_area = 0;
+  for (const auto& c : mesh.cells) {
+    triangles.push_back({c[0], c[1], c[2]});
+    const Vec2 &a = points[c[0]], &b = points[c[1]], &d = points[c[2]];
+    twice_area += std::abs((b - a).x() * (d - a).y() - (b - a).y() * (d - a).x());
+    for (const Vec2* p : {&a, &b, &d}) {
+      lo = lo.cwiseMin(*p);
+      hi = hi.cwiseMax(*p);
+    }
+  }
+  // The polygon files' rule (polygon_reader.cpp): cells are cut out with
+  // rounding relative to the coordinates, so their areas err by about
+  // eps * extent^2 / area; a domain thinner than 1e-6 of its extent cannot be
+  // partitioned to 1e-9 (a triangle 1e8 long and 1 wide, turned by 45
+  // degrees: 8.9e-9 off).
+  const double extent = (hi - lo).maxCoeff();
+  if (!(twice_area > 1e-6 * extent * extent))
+    throw std::invalid_argument(name + ": the triangles cover (almost) zero area: " + std::to_string(twice_area / 2) +
+                                " for an extent of " + std::to_string(extent) +
+                                " (a domain thinner than 1e-6 of its extent cannot be partitioned accurately)");
   const FacetGroups<2> groups(mesh);
   return convex_polygons_domain(points, triangles, "mesh " + name, groups.tagger());
 }

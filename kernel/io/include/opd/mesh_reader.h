@@ -20,6 +20,8 @@
 // nodes, and any two elements whose interiors intersect (elements sharing a
 // facet, an edge or a vertex do not). The domain is the union of the elements
 // and its measure their sum, which is only right when they do not overlap.
+// A 2D mesh must cover at least 5e-7 of its extent squared (as polygon files:
+// a thinner domain's cells cannot be cut out to 1e-9 of its area).
 // Errors name FILE:LINE (missing node ids, truncated files, unknown versions,
 // bad numbers, the second of two coincident nodes, both overlapping elements...).
 #pragma once
