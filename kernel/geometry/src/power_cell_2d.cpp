@@ -18,18 +18,6 @@ void PowerCell2::reserve(int capacity) {
   side_.resize(capacity);
 }
 
-void PowerCell2::set_bounds() {
-  double r2 = 0, ex = 0, ey = 0;
-  for (int k = 0; k < size_; ++k) {
-    const Vec2& p = vertex_[k];
-    r2 = std::max(r2, p.squaredNorm());
-    ex = std::max(ex, std::abs(p.x()));
-    ey = std::max(ey, std::abs(p.y()));
-  }
-  radius2_ = r2;
-  extent_ = Vec2(ex, ey);
-}
-
 void PowerCell2::reset(const Vec2& lo, const Vec2& hi, const int* face_tag) {
   reserve(16);
   vertex_[0] = Vec2(lo.x(), lo.y());
@@ -40,7 +28,9 @@ void PowerCell2::reset(const Vec2& lo, const Vec2& hi, const int* face_tag) {
   const int face_of_edge[4] = {2, 1, 3, 0};
   for (int k = 0; k < 4; ++k) tag_[k] = face_tag ? face_tag[face_of_edge[k]] : kDomainBoundary;
   size_ = 4;
-  set_bounds();
+  radius2_ = 0;
+  for (int k = 0; k < 4; ++k) radius2_ = std::max(radius2_, vertex_[k].squaredNorm());
+  extent_ = lo.cwiseAbs().cwiseMax(hi.cwiseAbs());
 }
 
 bool PowerCell2::clip(const Vec2& direction, double level, int tag) {
@@ -141,7 +131,7 @@ bool PowerCell2::set_from_lines(const Vec2* direction, const double* level, cons
   reserve(n + 1);
   // Vertex k starts edge k: the lines of edges k - 1 and k meet there.
   Vec2* v = next_vertex_.data();
-  double r2 = 0;
+  double r2 = 0, ex = 0, ey = 0;
   bool inside = true;
   for (int k = 0; k < n; ++k) {
     const int p = k == 0 ? n - 1 : k - 1;
@@ -149,7 +139,9 @@ bool PowerCell2::set_from_lines(const Vec2* direction, const double* level, cons
     const Vec2& b = direction[k];
     const double det = a.x() * b.y() - a.y() * b.x();
     v[k] = Vec2((level[p] * b.y() - level[k] * a.y()) / det, (a.x() * level[k] - b.x() * level[p]) / det);
-    r2 = std::max(r2, v[k].squaredNorm());  // only for the edge test: set_bounds sets the cell's
+    r2 = std::max(r2, v[k].squaredNorm());
+    ex = std::max(ex, std::abs(v[k].x()));
+    ey = std::max(ey, std::abs(v[k].y()));
     inside &= (v[k].x() >= lo.x()) & (v[k].x() <= hi.x()) & (v[k].y() >= lo.y()) & (v[k].y() <= hi.y());
   }
   if (!inside) return false;
@@ -163,7 +155,8 @@ bool PowerCell2::set_from_lines(const Vec2* direction, const double* level, cons
   vertex_.swap(next_vertex_);
   std::copy(tag, tag + n, tag_.begin());
   size_ = n;
-  set_bounds();
+  radius2_ = r2;
+  extent_ = Vec2(ex, ey);
   return true;
 }
 

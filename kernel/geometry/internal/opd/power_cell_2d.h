@@ -71,8 +71,6 @@ class PowerCell2 {
   double max_squared_radius() const { return radius2_; }  // max |v|^2 over the vertices
 
  private:
-  // Sets radius2_ and extent_ from the first size_ vertices.
-  void set_bounds();
   void reserve(int capacity);
 
   // Buffers only grow, all to the same capacity (at least size_ + 1: a clip
