@@ -46,7 +46,7 @@ void check_domain(const opd::Domain<D>& domain) {
   // 1e-9 of the measure; in 3D also what the kernel states (power_diagram.h,
   // accuracy): 1e-14 of the cells' radius, at most the box's diagonal, times
   // their facets' area (a tetrahedron 9e14 long and 4e8 thick, one vertex 2
-  // off an axis plane: 6e-9 of its volume, 60 times inside that bound).
+  // off an axis plane: 5.7e-9 of its volume, 1/40 of that bound).
   double allowed = 1e-9 * measure;
   if constexpr (D == 3) {
     double facet_area = 0;
