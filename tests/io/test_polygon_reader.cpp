@@ -112,3 +112,22 @@ TEST_CASE("a loop just thicker than the limit is partitioned to 1e-9 (fuzz_polyg
     CHECK(std::abs(diagram.total_measure() - area) <= 1e-9 * area);
   }
 }
+
+TEST_CASE("a reflex vertex 1.3e-14 off its neighbours' segment is not merged into a convex piece (fuzz_polygon_reader)") {
+  // (0, 0), (40000, 2), (1.3e-14, 1), (0, 1): the orientation at (1.3e-14, 1)
+  // rounds to 0, so Hertel–Mehlhorn merged the two triangles into that
+  // quadrilateral, whose edge of length 1.3e-14 has (40000, 2) a unit outside
+  // its line; convex_polygons_domain then refused "polygon 0 is not convex"
+  // (a message without the file's name:line). Its area by hand: twice it is
+  // 40000 * 1 + 1.3e-14 * 1 (the fan from (0, 0)).
+  const std::string path = write_temp("reflex.polygon", "0 0\n0040000 2\n13e-15 1\n0 1\n");
+  const Domain2 domain = polygon_file_domain(path);
+  std::remove(path.c_str());
+  const double area = 0.5 * (40000.0 + 1.3e-14);
+  CHECK(std::abs(domain.measure() - area) <= 1e-15 * area);
+  Points<2> sites(2, 3);
+  sites << 8000, 20000, 32000, 1, 1.6, 0.4;
+  PowerDiagram2 diagram;
+  diagram.compute(sites, Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
+  CHECK(std::abs(diagram.total_measure() - area) <= 1e-12 * area);
+}

@@ -198,6 +198,30 @@ std::vector<std::array<int, 3>> triangulate_polygon(const std::vector<std::vecto
   return triangles;
 }
 
+namespace {
+// Whether the edges of `loop` at its positions k (the edges into and out of
+// vertex loop[k]) have every vertex of the loop on their inner side, within
+// convex_polygons_domain's tolerance (1e-12 of the longest edge, unit
+// normals). A sign test alone can pass a reflex vertex 1e-14 off the segment
+// joining its neighbours (the orientation rounds to 0), and the edge of
+// length 1e-14 there then has the rest of the polygon a whole unit outside
+// its line, which convex_polygons_domain refuses.
+bool convex_at(const std::vector<Vec2>& points, const std::vector<int>& loop, int k) {
+  const int m = int(loop.size());
+  double extent = 0;
+  for (int e = 0; e < m; ++e) extent = std::max(extent, (points[loop[(e + 1) % m]] - points[loop[e]]).norm());
+  for (const int e : {(k + m - 1) % m, k}) {
+    const Vec2& a = points[loop[e]];
+    const Vec2 edge = points[loop[(e + 1) % m]] - a;
+    if (!(edge.norm() > 0)) continue;  // a repeated vertex: no line
+    const Vec2 normal = Vec2(edge.y(), -edge.x()) / edge.norm();
+    for (const int v : loop)
+      if (normal.dot(points[v] - a) > 1e-12 * extent) return false;
+  }
+  return true;
+}
+}  // namespace
+
 std::vector<std::vector<int>> merge_convex(const std::vector<Vec2>& points,
                                            const std::vector<std::array<int, 3>>& triangles) {
   std::vector<std::vector<int>> polygon;
@@ -227,7 +251,8 @@ std::vector<std::vector<int>> merge_convex(const std::vector<Vec2>& points,
     bool convex = true;
     for (int k = 0; k < m && convex; ++k)
       if (merged[k] == u || merged[k] == v)
-        convex = orient(points[merged[(k + m - 1) % m]], points[merged[k]], points[merged[(k + 1) % m]]) >= 0;
+        convex = orient(points[merged[(k + m - 1) % m]], points[merged[k]], points[merged[(k + 1) % m]]) >= 0 &&
+                 convex_at(points, merged, k);
     if (!convex) continue;
     owner.erase({u, v});
     owner.erase({v, u});
