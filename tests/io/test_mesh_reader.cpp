@@ -368,7 +368,7 @@ TEST_CASE("mesh readers: the shipped meshes pass the overlap checks") {
   CHECK(holes.measure() > 0.85);
 }
 
-TEST_CASE("2D meshes thinner than 1e-6 of their extent are refused; at the limit their cells keep the area to 1e-9") {
+TEST_CASE("2D meshes thinner than 1e-6 of their extent are refused, and at the limit their cells keep the area to 1e-9") {
   // A triangle L long along the diagonal, of twice its area `twice`: refused
   // below 1e-6 L^2 (each side's extent is L / sqrt 2, so the limit is at
   // twice = 0.5e-6 L^2), with the file's name; just above, partitioned by a
