@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 #include "opd/domain_spec.h"
@@ -127,6 +128,31 @@ TEST_CASE("a reflex vertex 1.3e-14 off its neighbours' segment is not merged int
   CHECK(std::abs(domain.measure() - area) <= 1e-15 * area);
   Points<2> sites(2, 3);
   sites << 8000, 20000, 32000, 1, 1.6, 0.4;
+  PowerDiagram2 diagram;
+  diagram.compute(sites, Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
+  CHECK(std::abs(diagram.total_measure() - area) <= 1e-12 * area);
+}
+
+TEST_CASE("a reflex vertex 2.7e-12 off its neighbours' segment in a piece 4e14 long (fuzz_polygon_reader)") {
+  // The same reflex vertex (1.3e-14, 1) with (4e14, 0) in the merged piece:
+  // 1e-12 of that piece's extent (400) let (4005001, 210), 209 outside the
+  // line of the edge of length 1.3e-14, pass as convex, and the piece's
+  // half-plane y <= 1 cut away 4e16 of area (2.6e-7 of the domain's).
+  const std::vector<Vec2> loop = {Vec2(0, 0),           Vec2(100, 0),      Vec2(4e14, 0), Vec2(40000001, 8e8),
+                                  Vec2(4005001, 210), Vec2(1.3e-14, 1), Vec2(0, 1)};
+  long double twice = 0;  // the shoelace sum in long double (the reference)
+  for (std::size_t k = 0; k < loop.size(); ++k) {
+    const Vec2 &a = loop[k], &b = loop[(k + 1) % loop.size()];
+    twice += (long double)a.x() * b.y() - (long double)b.x() * a.y();
+  }
+  const double area = double(twice / 2);
+  const std::string path = write_temp("reflex_long.polygon",
+                                      "0 0\n100 0\n400000000000000 0\n40000001 8E08\n4005001 210\n13e-15 1\n0 1\n");
+  const Domain2 domain = polygon_file_domain(path);
+  std::remove(path.c_str());
+  CHECK(std::abs(domain.measure() - area) <= 1e-14 * area);
+  Points<2> sites(2, 3);  // where fuzz_polygon_reader puts them
+  sites << 8e13, 2e14, 3.2e14, 4e8, 6.4e8, 1.6e8;
   PowerDiagram2 diagram;
   diagram.compute(sites, Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
   CHECK(std::abs(diagram.total_measure() - area) <= 1e-12 * area);

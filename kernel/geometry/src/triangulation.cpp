@@ -199,24 +199,25 @@ std::vector<std::array<int, 3>> triangulate_polygon(const std::vector<std::vecto
 }
 
 namespace {
-// Whether the edges of `loop` at its positions k (the edges into and out of
-// vertex loop[k]) have every vertex of the loop on their inner side, within
-// convex_polygons_domain's tolerance (1e-12 of the longest edge, unit
-// normals). A sign test alone can pass a reflex vertex 1e-14 off the segment
-// joining its neighbours (the orientation rounds to 0), and the edge of
-// length 1e-14 there then has the rest of the polygon a whole unit outside
-// its line, which convex_polygons_domain refuses.
+// Whether the edges of `loop` into and out of its vertex loop[k] have every
+// vertex of the loop on their inner side, within 1e-12 of the longer of the
+// two (unit normals). A sign test alone passes a reflex vertex a hair off the
+// segment joining its neighbours (the orientation rounds to 0), and the short
+// edge there may have the rest of the polygon far outside its line: (0, 0),
+// (40000, 2), (1.3e-14, 1), (0, 1) merged into one piece was refused by
+// convex_polygons_domain; with (4e14, 0) in the piece, its 1e-12 of the extent
+// (400) let a vertex 209 outside pass, and the piece's half-planes cut that
+// away. The two edges' own lengths set the tolerance, not the polygon's.
 bool convex_at(const std::vector<Vec2>& points, const std::vector<int>& loop, int k) {
   const int m = int(loop.size());
-  double extent = 0;
-  for (int e = 0; e < m; ++e) extent = std::max(extent, (points[loop[(e + 1) % m]] - points[loop[e]]).norm());
-  for (const int e : {(k + m - 1) % m, k}) {
-    const Vec2& a = points[loop[e]];
-    const Vec2 edge = points[loop[(e + 1) % m]] - a;
+  const Vec2 &prev = points[loop[(k + m - 1) % m]], &at = points[loop[k]], &next = points[loop[(k + 1) % m]];
+  const double tolerance = 1e-12 * std::max((at - prev).norm(), (next - at).norm());
+  for (const auto& [a, b] : {std::pair<const Vec2*, const Vec2*>{&prev, &at}, {&at, &next}}) {
+    const Vec2 edge = *b - *a;
     if (!(edge.norm() > 0)) continue;  // a repeated vertex: no line
     const Vec2 normal = Vec2(edge.y(), -edge.x()) / edge.norm();
     for (const int v : loop)
-      if (normal.dot(points[v] - a) > 1e-12 * extent) return false;
+      if (normal.dot(points[v] - *a) > tolerance) return false;
   }
   return true;
 }
