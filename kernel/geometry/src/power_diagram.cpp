@@ -778,18 +778,10 @@ bool may_cross_boundary(const CellOf<D>& cell, const Vec<D>& x, const Box<D>& bo
   domain.index().boundary_faces.overlapping(box, s.found);
   if (s.found.empty()) return false;
   const int n = cell.vertex_count();
-  Vec<D> extent = Vec<D>::Zero();  // max |v_a| over the vertices, per axis
-  for (int k = 0; k < n; ++k) extent = extent.cwiseMax(cell.vertex(k).cwiseAbs());
+  const double tolerance = 1e-12 * std::sqrt(cell.max_squared_radius());
   for (int f : s.found) {
     const HalfSpace<D>& h = domain.boundary_faces()[f].plane;
     const double offset = h.offset - h.normal.dot(x);
-    // Beyond the rounding of the sides (of n . v, at the cell's extent along
-    // n, and of the offset), not a fraction of the cell's radius: 1e-12 of
-    // the radius of a cell 4e14 long hid a piece 210 thick from it, and the
-    // cell, taken as wholly inside, lost that piece's area. A cell wrongly
-    // taken as crossing is only clipped by the pieces it overlaps.
-    const double tolerance =
-        1e-12 * h.normal.cwiseAbs().dot(extent) + 1e-15 * (std::abs(h.offset) + std::abs(h.normal.dot(x)));
     bool in = false, out = false;
     for (int k = 0; k < n && !(in && out); ++k) {
       const double side = h.normal.dot(cell.vertex(k)) - offset;
