@@ -24,6 +24,7 @@
 #include "opd/power_cell_3d.h"
 #include "opd/prefetch.h"
 #include "convex_cell_output.h"
+#include "opd/neighbour_hints.h"
 
 namespace opd {
 
@@ -124,8 +125,12 @@ constexpr double kWeightFilterSpread = 0.5;
 struct Hints {
   const int* site = nullptr;
   int count = 0;
-  const std::vector<int>* slot_of = nullptr;  // site id -> slot
-  double radius2 = 0;  // the cell's max squared radius in the previous diagram
+  // Site id -> slot; null if `site` holds slots (hints from the cells built
+  // before it, neighbour_hints.h).
+  const int* slot_of = nullptr;
+  // The cell's max squared radius in the previous diagram; for hints from
+  // neighbours (neighbour_hints.h), the farthest one's squared distance.
+  double radius2 = 0;
 };
 
 // The lifted tree over the grid's slots (lifted_tree.h), built the first time a
@@ -174,7 +179,9 @@ constexpr bool kUseHints = D == 2;
 // kExactHintsReachBuckets: every hint cut it (a hint that cuts nothing is no
 // longer a neighbour) and its squared radius is at most kHintedRadiusGrowth times
 // that in the previous diagram (a missing neighbour leaves it too
-// large). The reach of a stretched cell (its radius) or of spread weights
+// large), or, for hints from the cells built before it, times the squared
+// distance of the farthest hint (one open on a side keeps a corner of the
+// trial box). The reach of a stretched cell (its radius) or of spread weights
 // (w_max - w_i) is wide, but few sites in it can cut, and a scan finds them
 // for less than the rings' sorting. Stale hints keep the rings: their cell
 // may be far from final, and nearest first shrinks it faster.
@@ -183,6 +190,13 @@ constexpr double kExactHintsReachBuckets = 6.0;
 constexpr double kHintedRadiusGrowth = 1.5;
 // At most this many hints are tried as the cell's polygon directly (a 2D cell has 6 on average).
 constexpr int kDirectHintsAtMost = 16;
+static_assert(NeighbourHints::kAtMost <= kDirectHintsAtMost, "every cell's known neighbours can make its polygon");
+// 2D blocks are bands of at most this many rows of buckets (neighbour_hints.h;
+// the cells on a band's lower and upper rows learn less from their
+// neighbours), and of at least 2, in at least kBands bands where the grid has
+// the rows for them (the optimizer's few hundred sites still use every core).
+constexpr int kBandRows = 8;
+constexpr int kBands = 16;
 
 // A candidate site as one sortable integer: its squared distance as a float
 // rounded down in the high half (order is monotone in the distance, and a key
@@ -399,7 +413,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       for (int h = 0; h < hints.count; ++h) {
         const int j = hints.site[h];
         if (j < 0 || j >= n) break;
-        const int slot = (*hints.slot_of)[j];
+        const int slot = hints.slot_of ? hints.slot_of[j] : j;
         if (hidden[slot] || done[slot] == stamp) break;
         const Vec2 e = point[slot] - x;
         const double d2 = e.squaredNorm();
@@ -424,7 +438,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     for (int h = 0; h < hints.count; ++h) {
       const int j = hints.site[h];
       if (j < 0 || j >= n) continue;
-      const int slot = (*hints.slot_of)[j];
+      const int slot = hints.slot_of ? hints.slot_of[j] : j;
       if (hidden[slot] || done[slot] == stamp) continue;
       done[slot] = stamp;
       ++hint_clips;
@@ -859,9 +873,24 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   SlotData slots{slot_weight_, slot_hidden_};
   const double w_min = weights.size() ? weights.minCoeff() : 0.0;
   slots.filter_by_weight = w_max - w_min > kWeightFilterSpread * grid.bucket_size() * grid.bucket_size();
+  // The unit of parallel work, fixed by the input (see kBlock): 3D, kBlock
+  // consecutive slots; 2D, bands of band_rows rows of buckets.
+  std::vector<int> block_start;
+  const int band_rows = D == 2 ? std::clamp(grid.resolution()[D - 1] / kBands, 2, kBandRows) : 0;
+  if constexpr (D == 2) {
+    const int nx = grid.resolution()[0], ny = grid.resolution()[1];
+    for (int y = 0; y < ny; y += band_rows) block_start.push_back(grid.bucket_begin((long long)y * nx));
+    block_start.push_back(n);
+  } else {
+    for (int at = 0; at < n; at += kBlock) block_start.push_back(at);
+    block_start.push_back(n);
+  }
+  const int blocks = int(block_start.size()) - 1;
+  int largest_block = 0;
+  for (int b = 0; b < blocks; ++b) largest_block = std::max(largest_block, block_start[b + 1] - block_start[b]);
   // No more threads than blocks; by default few enough that each has work
   // worth waking it for (thread_count.h).
-  const int threads = thread_count<D>(options.threads, n, (n + kBlock - 1) / kBlock);
+  const int threads = thread_count<D>(options.threads, n, blocks);
   fill_slots<D>(weights, grid, n, slots, threads);
   if constexpr (kUseHints<D>) {
     slot_of_.resize(n);
@@ -873,11 +902,10 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   info_.resize(n);
   order_ = grid.bucket_order();
   const std::vector<int>& order = order_;
-  const int blocks = (n + kBlock - 1) / kBlock;
   // Each lane sized up front for its share (with a margin for an uneven
   // schedule): pages reserved but never written cost nothing.
   if (int(lane_.size()) < threads) lane_.resize(threads);
-  const std::size_t share = std::size_t(n) / threads + kBlock;
+  const std::size_t share = std::size_t(n) / threads + largest_block;
   for (Lane& lane : lane_) {
     lane.vertex.clear();
     lane.facet.clear();
@@ -902,31 +930,62 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
     const int t = 0;
 #endif
     Lane& block = lane_[t];
+    std::vector<int> sequence;  // the block's slots in build order
+    NeighbourHints neighbours;  // 2D only
+    int neighbour_hint[NeighbourHints::kAtMost];
 #ifdef _OPENMP
 #pragma omp for schedule(dynamic, 1)
 #endif
     for (int b = 0; b < blocks; ++b) {
+      const int begin = block_start[b], end = block_start[b + 1];
+      // Whether some cell of the block has no hints from the previous diagram
+      // (all of them have when an optimizer moves its sites): only then are
+      // the neighbours' worth recording, in an order that lets them.
+      // Otherwise the slots' order, which reads memory in order.
+      bool learn = false;
+      if constexpr (D == 2)
+        for (int at = begin; at < end && !learn; ++at) {
+          const int i = order[at];
+          learn = i >= hinted_cells || hint_start_[i + 1] == hint_start_[i];
+        }
+      if constexpr (D == 2)
+        if (learn) {
+          band_sequence(grid, b, band_rows, sequence);
+          neighbours.start(begin, end);
+        }
+      if (!learn) {
+        sequence.resize(end - begin);
+        for (int at = begin; at < end; ++at) sequence[at - begin] = at;
+      }
       // Trials of no use in a row: cells far from their sites come in
       // regions, and their trial boxes are a pass for nothing (every cell of
       // a stretched optimal diagram's generators). Counted per block, so a
       // cell's path is a function of the input, whatever the threads.
       int useless_trials = 0;
-      for (int at = b * kBlock, end = std::min(n, (b + 1) * kBlock); at < end; ++at) {
+      for (std::size_t q = 0; q < sequence.size(); ++q) {
+        const int at = sequence[q];
         const int i = order[at];
         // The next cell's record, fetched while this one is built: for sites
         // in no spatial order each record is a cache miss (docs/kernel.md
         // "Fifth round").
-        if (at + 1 < n) prefetch_for_write(&info_[order[at + 1]]);
+        if (q + 1 < sequence.size()) prefetch_for_write(&info_[order[sequence[q + 1]]]);
         Hints hints;
-        if (kUseHints<D> && i < hinted_cells) {
+        if (kUseHints<D> && i < hinted_cells && hint_start_[i + 1] > hint_start_[i]) {
           hints.site = hint_.data() + hint_start_[i];
           hints.count = hint_start_[i + 1] - hint_start_[i];
-          hints.slot_of = &slot_of_;
+          hints.slot_of = slot_of_.data();
           hints.radius2 = info_[i].radius2;
+        } else if constexpr (D == 2) {
+          if (learn) {
+            hints.count = neighbours.ordered(at, grid, neighbour_hint, hints.radius2);
+            hints.site = neighbour_hint;
+          }
         }
-        const bool try_trial = useless_trials < kUselessTrials || (at - b * kBlock) % kTrialRetry == 0;
+        const bool try_trial = useless_trials < kUselessTrials || q % kTrialRetry == 0;
         const bool useless = build_cell<D>(at, grid, slots, w_max, shell, ball, hints, try_trial, lazy_tree, s);
         if (try_trial) useless_trials = useless ? useless_trials + 1 : 0;
+        if constexpr (D == 2)
+          if (learn) neighbours.learn(at, s.cell.edge_tags(), s.cell.size(), slot_of_.data());
         Info& info = info_[i];
         info.lane = t;
         info.first_vertex = int(block.vertex.size());

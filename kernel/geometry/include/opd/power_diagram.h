@@ -147,20 +147,21 @@ class PowerDiagram {
   void prefetch(int i) const;
   int n_empty() const;       // cells with CellView::empty set
   int n_degenerate() const;  // cells with CellView::degenerate set
-  // The order in which cells were built (spatially coherent: neighbouring cells
-  // are close in it). Iterating cells in this order is cache-friendly.
+  // The cells in the grid's bucket order (spatially coherent: neighbouring
+  // cells are close in it). Iterating cells in this order is cache-friendly.
   const std::vector<int>& build_order() const { return order_; }
   double total_measure() const;  // summed in index order
 
  private:
-  // Cells are built in the grid's bucket order (neighbouring cells read the
-  // same memory), in blocks of kBlock consecutive cells of that order, the
-  // unit of parallel work (fixed by the input, not by threads): a 3D cell
-  // costs far more than a 2D one, so 3D blocks are smaller, and a few hundred
-  // 3D sites still use every core. Each thread appends the cells it builds to
-  // its own lane; where a cell is stored depends on the threads, what it is
-  // does not.
-  static constexpr int kBlock = D == 2 ? 256 : 32;
+  // Cells are built in blocks, the unit of parallel work (fixed by the input,
+  // not by threads), of nearby cells (neighbouring cells read the same
+  // memory): in 3D kBlock consecutive cells of the grid's bucket order (a few
+  // hundred 3D sites still use every core); in 2D bands of rows of buckets,
+  // in an order where most cells come after some of their neighbours, which
+  // name the others (power_diagram.cpp). Each thread appends the cells it
+  // builds to its own lane; where a cell is stored depends on the threads,
+  // what it is does not.
+  static constexpr int kBlock = 32;
   struct Info {
     double measure;
     Vec<D> centroid;

@@ -32,6 +32,9 @@ class Grid {
   int point_index(int slot) const { return sorted_index_[slot]; }
   const Vec<D>& point(int slot) const { return sorted_point_[slot]; }
   const std::vector<int>& bucket_order() const { return sorted_index_; }
+  // The first slot of the bucket of linear index `bucket` (axis 0 fastest;
+  // bucket_begin(b + 1) ends it, and b may be the bucket count).
+  int bucket_begin(long long bucket) const { return bucket_start_[bucket]; }
 
   // Calls visit(begin, end) for runs of consecutive slots that together hold
   // the points of every bucket at Chebyshev distance first..last from bucket

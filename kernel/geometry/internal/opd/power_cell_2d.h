@@ -58,6 +58,7 @@ class PowerCell2 {
   int vertex_count() const { return size_; }  // same as size(), the name PowerCell3 uses
   const Vec2& vertex(int k) const { return vertex_[k]; }
   int edge_tag(int k) const { return tag_[k]; }
+  const int* edge_tags() const { return tag_.data(); }  // edge_tag(0 .. size())
 
   // True if some vertex v has v . direction > level (direction need not be a
   // unit vector). False means clip(direction / |direction|, level / |direction|)

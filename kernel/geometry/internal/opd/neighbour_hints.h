@@ -1,0 +1,128 @@
+// A fresh 2D diagram's cells built from what their neighbours already know.
+//
+// A cell i, once built, knows three neighbours of each of its neighbours j:
+// i itself and the two sites across the ends of their common edge (the
+// vertices there are shared by i, j and those sites). So the cells of a block
+// are built in an order where most cells come after several of their
+// neighbours (band_sequence), and each cell's known neighbours, sorted
+// counter-clockwise, usually are all its neighbours: PowerCell2::set_from_lines
+// makes the polygon from them at once, and one scan of the sites within reach
+// proves it final, instead of the sorted ring scans. Hints are only a start (a
+// wrong or missing one costs time, never correctness), and they come from the
+// block alone, so a cell's path does not depend on the threads.
+#pragma once
+
+
+
+
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "opd/grid.h"
+
+namespace opd {
+
+// The slots of band `band` (rows band * rows .. of buckets along axis 1) in
+// build order: four passes over its buckets, (even, even) first, then (odd,
+// even), (even, odd), (odd, odd) by (column, row). A bucket of the last pass
+// comes after all eight around it; one of the second after the two beside it.
+inline void band_sequence(const Grid<2>& grid, int band, int rows, std::vector<int>& sequence) {
+  sequence.clear();
+  const int nx = grid.resolution()[0];
+  const int y0 = band * rows, y1 = std::min(grid.resolution()[1], y0 + rows);
+  for (int pass = 0; pass < 4; ++pass)
+    for (int y = y0 + (pass >> 1); y < y1; y += 2)
+      for (int x = pass & 1; x < nx; x += 2) {
+        const long long bucket = (long long)y * nx + x;
+        for (int slot = grid.bucket_begin(bucket), last = grid.bucket_begin(bucket + 1); slot < last; ++slot)
+          sequence.push_back(slot);
+      }
+}
+
+class NeighbourHints {
+ public:
+  // At most this many known neighbours per cell (a cell has 6 on average).
+  static constexpr int kAtMost = 16;
+
+  // A new block of slots [begin, end): nothing built, nothing known.
+  void start(int begin, int end) {
+    begin_ = begin;
+    end_ = end;
+    count_.assign(end - begin, 0);
+    built_.assign(end - begin, 0);
+    if (known_.size() < std::size_t(end - begin) * kAtMost) known_.resize(std::size_t(end - begin) * kAtMost);
+  }
+
+  // Writes the known neighbours of `slot` (slots), counter-clockwise around
+  // its site, to `out` and returns their count; 0 if fewer than 3 are known.
+  // `farthest2`: the largest squared distance from the site to one of them
+  // (a cell made by all its neighbours is rarely wider; one they leave open
+  // on a side, bounded there by the trial box, is).
+  int ordered(int slot, const Grid<2>& grid, int* out, double& farthest2) const {
+    const int local = slot - begin_;
+    const int count = count_[local];
+    if (count < 3) return 0;
+    const int* list = known_.data() + std::size_t(local) * kAtMost;
+    const Vec2 x = grid.point(slot);
+    double angle[kAtMost];
+    farthest2 = 0;
+    for (int k = 0; k < count; ++k) {
+      // A pseudo-angle in [0, 4): increasing with atan2, without it.
+      const Vec2 e = grid.point(list[k]) - x;
+      farthest2 = std::max(farthest2, e.squaredNorm());
+      const double r = e.y() / (std::abs(e.x()) + std::abs(e.y()) + 1e-300);
+      const double a = e.x() < 0 ? 2 - r : (e.y() < 0 ? 4 + r : r);
+      int m = k;
+      for (; m > 0 && angle[m - 1] > a; --m) {
+        angle[m] = angle[m - 1];
+        out[m] = out[m - 1];
+      }
+      angle[m] = a;
+      out[m] = list[k];
+    }
+    return count;
+  }
+
+  // Cell `slot` is built; its edges, counter-clockwise, lie on the bisectors
+  // of sites tag[0 .. n) (negative: not a site, e.g. the domain's boundary),
+  // whose slots slot_of gives. Each neighbour in the block not built yet
+  // learns of it and of the two across their common edge's ends.
+  void learn(int slot, const int* tag, int n, const int* slot_of) {
+    built_[slot - begin_] = 1;
+    if (n > kAtMost) return;  // (no power cell of a few sites has so many)
+    int neighbour[kAtMost];
+    for (int k = 0; k < n; ++k) neighbour[k] = tag[k] >= 0 ? slot_of[tag[k]] : -1;
+    for (int k = 0; k < n; ++k) {
+      const int j = neighbour[k];
+      const int local = j - begin_;
+      if (j < 0 || local < 0 || j >= end_ || built_[local]) continue;
+      add(local, slot);
+      const int before = neighbour[k == 0 ? n - 1 : k - 1], after = neighbour[k + 1 == n ? 0 : k + 1];
+      if (before >= 0 && before != j) add(local, before);
+      if (after >= 0 && after != j) add(local, after);
+    }
+  }
+
+ private:
+  // Adds `slot` to the list of block slot `local` unless it is there or full,
+  // without a branch (which neighbours repeat is not predictable).
+  void add(int local, int slot) {
+    int* list = known_.data() + std::size_t(local) * kAtMost;
+    const int count = count_[local];
+    bool skip = count >= kAtMost;
+    for (int k = 0; k < count; ++k) skip |= list[k] == slot;
+    const int at = std::min(count, kAtMost - 1);
+    list[at] = skip ? list[at] : slot;
+    count_[local] = std::uint8_t(count + !skip);
+  }
+
+  int begin_ = 0, end_ = 0;
+  std::vector<int> known_;             // kAtMost slots per slot of the block
+  std::vector<std::uint8_t> count_;    // how many of them are in use
+  std::vector<std::uint8_t> built_;    // whether the slot's cell is built
+};
+
+}  // namespace opd

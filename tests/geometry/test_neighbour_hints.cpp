@@ -1,0 +1,182 @@
+// NeighbourHints and band_sequence (neighbour_hints.h), what a fresh 2D
+// diagram's cells start from, against the cells of a diagram: a cell whose
+// neighbours are all built knows exactly its neighbours, counter-clockwise
+// (the diagram's own facet order up to rotation); one built neighbour tells
+// itself and the two beside it in the cell's cycle; the band order visits
+// every slot once, each last-pass bucket after the eight around it.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <random>
+#include <vector>
+
+#include "opd/domain.h"
+#include "opd/grid.h"
+#include "opd/neighbour_hints.h"
+#include "opd/power_diagram.h"
+
+using namespace opd;
+
+namespace {
+
+struct Fixture {
+  Points<2> sites;
+  PowerDiagram<2> diagram;
+  Grid<2> grid;
+  std::vector<int> slot_of;
+  explicit Fixture(Points<2> p) : sites(std::move(p)), grid(sites, 2.0), slot_of(sites.cols()) {
+    diagram.compute(sites, Eigen::VectorXd(), Domain<2>::box(Vec2(0, 0), Vec2(1, 1)));
+    for (int k = 0; k < int(sites.cols()); ++k) slot_of[grid.point_index(k)] = k;
+  }
+  // Site i's neighbour sites counter-clockwise, negative for boundary edges.
+  std::vector<int> tags(int i) const {
+    const CellView<2> c = diagram.cell(i);
+    std::vector<int> t;
+    for (int k = 0; k < c.facet_count; ++k) t.push_back(c.facet[k].neighbor);
+    return t;
+  }
+  void learn(NeighbourHints& hints, int i) const {
+    const std::vector<int> t = tags(i);
+    hints.learn(slot_of[i], t.data(), int(t.size()), slot_of.data());
+  }
+};
+
+Points<2> random_sites(int n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  Points<2> p(2, n);
+  for (int i = 0; i < n; ++i) p.col(i) = Vec2(u(rng), u(rng));
+  return p;
+}
+
+// `got` is `want` rotated.
+bool same_cycle(const std::vector<int>& got, const std::vector<int>& want) {
+  if (got.size() != want.size()) return false;
+  if (want.empty()) return true;
+  const auto start = std::find(got.begin(), got.end(), want[0]);
+  if (start == got.end()) return false;
+  std::vector<int> rotated(start, got.end());
+  rotated.insert(rotated.end(), got.begin(), start);
+  return rotated == want;
+}
+
+}  // namespace
+
+TEST_CASE("a cell whose neighbours are all built knows exactly its neighbours, counter-clockwise") {
+  const Fixture f(random_sites(2000, 3));
+  const int n = int(f.sites.cols());
+  int interior = 0;
+  for (int j = 0; j < n; j += 7) {
+    std::vector<int> want;  // j's neighbours' slots in the diagram's order
+    for (int t : f.tags(j))
+      if (t >= 0) want.push_back(f.slot_of[t]);
+    if (want.size() != f.tags(j).size()) continue;  // a boundary cell: a gap in the cycle
+    NeighbourHints hints;
+    hints.start(0, n);
+    for (int i = 0; i < n; ++i)
+      if (i != j) f.learn(hints, i);
+    int out[NeighbourHints::kAtMost];
+    double farthest2 = -1;
+    const int count = hints.ordered(f.slot_of[j], f.grid, out, farthest2);
+    const std::vector<int> got(out, out + count);
+    CHECK(same_cycle(got, want));
+    double far2 = 0;
+    for (int s : want) far2 = std::max(far2, (f.grid.point(s) - f.sites.col(j)).squaredNorm());
+    CHECK(farthest2 == far2);
+    ++interior;
+  }
+  CHECK(interior > 200);
+}
+
+TEST_CASE("one built neighbour tells a cell of itself and the two beside it in the cell's cycle") {
+  const Fixture f(random_sites(1000, 4));
+  const int n = int(f.sites.cols());
+  int checked = 0;
+  for (int j = 0; j < n; j += 5) {
+    const std::vector<int> cycle = f.tags(j);
+    const int m = int(cycle.size());
+    for (int k = 0; k < m; ++k) {
+      const int i = cycle[k], before = cycle[(k + m - 1) % m], after = cycle[(k + 1) % m];
+      if (i < 0 || before < 0 || after < 0) continue;
+      NeighbourHints hints;
+      hints.start(0, n);
+      f.learn(hints, i);
+      int out[NeighbourHints::kAtMost];
+      double farthest2;
+      const int count = hints.ordered(f.slot_of[j], f.grid, out, farthest2);
+      std::vector<int> got(out, out + count), want{f.slot_of[i], f.slot_of[before], f.slot_of[after]};
+      std::sort(got.begin(), got.end());
+      std::sort(want.begin(), want.end());
+      CHECK(got == want);
+      ++checked;
+    }
+  }
+  CHECK(checked > 500);
+  // Fewer than three known: no hints.
+  NeighbourHints hints;
+  hints.start(0, n);
+  int out[NeighbourHints::kAtMost];
+  double farthest2;
+  CHECK(hints.ordered(0, f.grid, out, farthest2) == 0);
+}
+
+TEST_CASE("whatever the block and the order, a cell's hints are among its neighbours") {
+  const Fixture f(random_sites(1500, 6));
+  const int n = int(f.sites.cols());
+  std::mt19937_64 rng(7);
+  for (const auto& [begin, end] : {std::pair{0, n}, std::pair{200, 700}, std::pair{1000, 1100}}) {
+    std::vector<int> slots;
+    for (int s = begin; s < end; ++s) slots.push_back(s);
+    std::shuffle(slots.begin(), slots.end(), rng);
+    NeighbourHints hints;
+    hints.start(begin, end);
+    int hinted = 0, wrong = 0;
+    for (int s : slots) {
+      const int j = f.grid.point_index(s);
+      int out[NeighbourHints::kAtMost];
+      double farthest2;
+      const int count = hints.ordered(s, f.grid, out, farthest2);
+      const std::vector<int> tags = f.tags(j);
+      for (int k = 0; k < count; ++k)
+        wrong += std::find(tags.begin(), tags.end(), f.grid.point_index(out[k])) == tags.end();
+      hinted += count > 0;
+      f.learn(hints, j);
+    }
+    CHECK(wrong == 0);
+    CHECK(hinted > (end - begin) / 2);
+  }
+}
+
+TEST_CASE("a band's order visits each of its slots once, a last-pass bucket after the eight around it") {
+  const Fixture f(random_sites(3000, 5));
+  const Grid<2>& g = f.grid;
+  const int nx = g.resolution()[0], ny = g.resolution()[1];
+  for (const int rows : {2, 3, 8}) {
+    std::vector<int> seen(f.sites.cols(), 0), at(f.sites.cols(), -1);
+    std::vector<int> sequence;
+    int position = 0;
+    for (int band = 0; band * rows < ny; ++band) {
+      band_sequence(g, band, rows, sequence);
+      const int y0 = band * rows, y1 = std::min(ny, y0 + rows);
+      CHECK(int(sequence.size()) == g.bucket_begin((long long)y1 * nx) - g.bucket_begin((long long)y0 * nx));
+      for (int s : sequence) {
+        ++seen[s];
+        at[s] = position++;
+      }
+      // Buckets (odd, odd) relative to the band: every bucket around them in the band is earlier.
+      for (int y = y0 + 1; y < y1; y += 2)
+        for (int x = 1; x < nx; x += 2) {
+          const int first = g.bucket_begin((long long)y * nx + x), last = g.bucket_begin((long long)y * nx + x + 1);
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int yy = y + dy, xx = x + dx;
+              if ((dx == 0 && dy == 0) || yy < y0 || yy >= y1 || xx < 0 || xx >= nx) continue;
+              const int b = g.bucket_begin((long long)yy * nx + xx), e = g.bucket_begin((long long)yy * nx + xx + 1);
+              for (int s = b; s < e; ++s)
+                for (int t = first; t < last; ++t) CHECK(at[s] < at[t]);
+            }
+        }
+    }
+    CHECK(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; }));
+  }
+}
