@@ -3,7 +3,8 @@
 // neighbours are all built knows exactly its neighbours, counter-clockwise
 // (the diagram's own facet order up to rotation); one built neighbour tells
 // itself and the two beside it in the cell's cycle; the band order visits
-// every slot once, each last-pass bucket after the eight around it.
+// every slot once, each last-pass bucket after the eight around it; a
+// tile's cells learn only of each other.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -147,36 +148,68 @@ TEST_CASE("whatever the block and the order, a cell's hints are among its neighb
   }
 }
 
-TEST_CASE("a band's order visits each of its slots once, a last-pass bucket after the eight around it") {
+TEST_CASE("a tile's order visits each of its slots once, a last-pass bucket after the eight around it") {
   const Fixture f(random_sites(3000, 5));
   const Grid<2>& g = f.grid;
   const int nx = g.resolution()[0], ny = g.resolution()[1];
-  for (const int rows : {2, 3, 8}) {
-    std::vector<int> seen(f.sites.cols(), 0), at(f.sites.cols(), -1);
-    std::vector<int> sequence;
-    int position = 0;
-    for (int band = 0; band * rows < ny; ++band) {
-      band_sequence(g, band, rows, sequence);
-      const int y0 = band * rows, y1 = std::min(ny, y0 + rows);
-      CHECK(int(sequence.size()) == g.bucket_begin((long long)y1 * nx) - g.bucket_begin((long long)y0 * nx));
-      for (int s : sequence) {
-        ++seen[s];
-        at[s] = position++;
-      }
-      // Buckets (odd, odd) relative to the band: every bucket around them in the band is earlier.
-      for (int y = y0 + 1; y < y1; y += 2)
-        for (int x = 1; x < nx; x += 2) {
-          const int first = g.bucket_begin((long long)y * nx + x), last = g.bucket_begin((long long)y * nx + x + 1);
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-              const int yy = y + dy, xx = x + dx;
-              if ((dx == 0 && dy == 0) || yy < y0 || yy >= y1 || xx < 0 || xx >= nx) continue;
-              const int b = g.bucket_begin((long long)yy * nx + xx), e = g.bucket_begin((long long)yy * nx + xx + 1);
-              for (int s = b; s < e; ++s)
-                for (int t = first; t < last; ++t) CHECK(at[s] < at[t]);
+  for (const auto& [rows, columns] : {std::pair{2, nx}, std::pair{3, 7}, std::pair{8, 10}}) {
+    for (const bool passes : {false, true}) {
+      std::vector<int> seen(f.sites.cols(), 0), at(f.sites.cols(), -1);
+      std::vector<int> sequence;
+      int position = 0;
+      for (int y0 = 0; y0 < ny; y0 += rows)
+        for (int x0 = 0; x0 < nx; x0 += columns) {
+          const int y1 = std::min(ny, y0 + rows), x1 = std::min(nx, x0 + columns);
+          tile_sequence(g, y0, y1, x0, x1, passes, sequence);
+          int slots = 0;
+          for (int y = y0; y < y1; ++y) slots += g.bucket_begin((long long)y * nx + x1) - g.bucket_begin((long long)y * nx + x0);
+          CHECK(int(sequence.size()) == slots);
+          for (int s : sequence) {
+            ++seen[s];
+            at[s] = position++;
+          }
+          // Without passes, slot order; with them, buckets (odd, odd) relative to the
+          // tile come after every bucket around them in the tile.
+          if (!passes) CHECK(std::is_sorted(sequence.begin(), sequence.end()));
+          if (!passes) continue;
+          for (int y = y0 + 1; y < y1; y += 2)
+            for (int x = x0 + 1; x < x1; x += 2) {
+              const int first = g.bucket_begin((long long)y * nx + x), last = g.bucket_begin((long long)y * nx + x + 1);
+              for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                  const int yy = y + dy, xx = x + dx;
+                  if ((dx == 0 && dy == 0) || yy < y0 || yy >= y1 || xx < x0 || xx >= x1) continue;
+                  const int b = g.bucket_begin((long long)yy * nx + xx), e = g.bucket_begin((long long)yy * nx + xx + 1);
+                  for (int s = b; s < e; ++s)
+                    for (int t = first; t < last; ++t) CHECK(at[s] < at[t]);
+                }
             }
         }
+      CHECK(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; }));
     }
-    CHECK(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; }));
   }
+}
+
+TEST_CASE("a tile's cells learn only of each other: the rest of its rows count as built") {
+  const Fixture f(random_sites(2000, 8));
+  const Grid<2>& g = f.grid;
+  const int nx = g.resolution()[0];
+  std::vector<int> tile;
+  tile_sequence(g, 4, 6, 0, nx / 2, true, tile);
+  const int begin = g.bucket_begin(4LL * nx), end = g.bucket_begin(6LL * nx);
+  NeighbourHints hints;
+  hints.start(begin, end, &tile);
+  for (int s = begin; s < end; ++s) f.learn(hints, g.point_index(s));  // every cell of the rows
+  std::vector<char> in_tile(f.sites.cols(), 0);
+  for (int s : tile) in_tile[s] = 1;
+  int hinted = 0, outside = 0;
+  for (int s = begin; s < end; ++s) {
+    int out[NeighbourHints::kAtMost];
+    double farthest2;
+    const int count = hints.ordered(s, g, out, farthest2);
+    hinted += count > 0;
+    outside += count > 0 && !in_tile[s];
+  }
+  CHECK(hinted > int(tile.size()) / 2);
+  CHECK(outside == 0);
 }

@@ -191,12 +191,14 @@ constexpr double kHintedRadiusGrowth = 1.5;
 // At most this many hints are tried as the cell's polygon directly (a 2D cell has 6 on average).
 constexpr int kDirectHintsAtMost = 16;
 static_assert(NeighbourHints::kAtMost <= kDirectHintsAtMost, "every cell's known neighbours can make its polygon");
-// 2D blocks are bands of at most this many rows of buckets (neighbour_hints.h;
-// the cells on a band's lower and upper rows learn less from their
-// neighbours), and of at least 2, in at least kBands bands where the grid has
-// the rows for them (the optimizer's few hundred sites still use every core).
+// 2D blocks are tiles of buckets (neighbour_hints.h; the cells on a tile's
+// sides learn less from their neighbours): bands of at most kBandRows rows, at
+// least 2, split along axis 0 into tiles at least kMinTileColumns wide, so
+// that there are kBlocks where the grid has the buckets for them (the
+// optimizer's few hundred sites still use every core, on a grid of any shape).
 constexpr int kBandRows = 8;
-constexpr int kBands = 16;
+constexpr int kBlocks = 16;
+constexpr int kMinTileColumns = 4;
 
 // A candidate site as one sortable integer: its squared distance as a float
 // rounded down in the high half (order is monotone in the distance, and a key
@@ -873,21 +875,31 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   SlotData slots{slot_weight_, slot_hidden_};
   const double w_min = weights.size() ? weights.minCoeff() : 0.0;
   slots.filter_by_weight = w_max - w_min > kWeightFilterSpread * grid.bucket_size() * grid.bucket_size();
-  // The unit of parallel work, fixed by the input (see kBlock): 3D, kBlock
-  // consecutive slots; 2D, bands of band_rows rows of buckets.
-  std::vector<int> block_start;
-  const int band_rows = D == 2 ? std::clamp(grid.resolution()[D - 1] / kBands, 2, kBandRows) : 0;
+  // The units of parallel work, fixed by the input (see kBlock): 3D, kBlock
+  // consecutive slots; 2D, tiles of whole buckets: bands of rows of them,
+  // split along axis 0 where there are too few bands.
+  struct Block {
+    int begin, end;      // the slots of the block (2D: of its rows)
+    int x0, x1, y0, y1;  // 2D: its buckets
+  };
+  std::vector<Block> work;
   if constexpr (D == 2) {
     const int nx = grid.resolution()[0], ny = grid.resolution()[1];
-    for (int y = 0; y < ny; y += band_rows) block_start.push_back(grid.bucket_begin((long long)y * nx));
-    block_start.push_back(n);
+    const int rows = std::clamp(ny / kBlocks, 2, kBandRows);
+    const int bands = (ny + rows - 1) / rows;
+    const int splits = std::clamp((kBlocks + bands - 1) / bands, 1, std::max(1, nx / kMinTileColumns));
+    for (int y = 0; y < ny; y += rows)
+      for (int k = 0; k < splits; ++k) {
+        const int y1 = std::min(ny, y + rows);
+        work.push_back({grid.bucket_begin((long long)y * nx), grid.bucket_begin((long long)y1 * nx),
+                         int((long long)nx * k / splits), int((long long)nx * (k + 1) / splits), y, y1});
+      }
   } else {
-    for (int at = 0; at < n; at += kBlock) block_start.push_back(at);
-    block_start.push_back(n);
+    for (int at = 0; at < n; at += kBlock) work.push_back({at, std::min(n, at + kBlock), 0, 0, 0, 0});
   }
-  const int blocks = int(block_start.size()) - 1;
+  const int blocks = int(work.size());
   int largest_block = 0;
-  for (int b = 0; b < blocks; ++b) largest_block = std::max(largest_block, block_start[b + 1] - block_start[b]);
+  for (const Block& b : work) largest_block = std::max(largest_block, b.end - b.begin);
   // No more threads than blocks; by default few enough that each has work
   // worth waking it for (thread_count.h).
   const int threads = thread_count<D>(options.threads, n, blocks);
@@ -937,23 +949,24 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
 #pragma omp for schedule(dynamic, 1)
 #endif
     for (int b = 0; b < blocks; ++b) {
-      const int begin = block_start[b], end = block_start[b + 1];
+      const int begin = work[b].begin, end = work[b].end;
       // Whether some cell of the block has no hints from the previous diagram
       // (all of them have when an optimizer moves its sites): only then are
       // the neighbours' worth recording, in an order that lets them.
-      // Otherwise the slots' order, which reads memory in order.
+      // Otherwise row by row, which reads memory in order.
       bool learn = false;
-      if constexpr (D == 2)
-        for (int at = begin; at < end && !learn; ++at) {
-          const int i = order[at];
+      if constexpr (D == 2) {
+        const Block& tile = work[b];
+        tile_sequence(grid, tile.y0, tile.y1, tile.x0, tile.x1, false, sequence);
+        for (std::size_t q = 0; q < sequence.size() && !learn; ++q) {
+          const int i = order[sequence[q]];
           learn = i >= hinted_cells || hint_start_[i + 1] == hint_start_[i];
         }
-      if constexpr (D == 2)
         if (learn) {
-          band_sequence(grid, b, band_rows, sequence);
-          neighbours.start(begin, end);
+          tile_sequence(grid, tile.y0, tile.y1, tile.x0, tile.x1, true, sequence);
+          neighbours.start(begin, end, &sequence);
         }
-      if (!learn) {
+      } else {
         sequence.resize(end - begin);
         for (int at = begin; at < end; ++at) sequence[at - begin] = at;
       }

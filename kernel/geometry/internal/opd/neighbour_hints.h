@@ -4,7 +4,7 @@
 // i itself and the two sites across the ends of their common edge (the
 // vertices there are shared by i, j and those sites). So the cells of a block
 // are built in an order where most cells come after several of their
-// neighbours (band_sequence), and each cell's known neighbours, sorted
+// neighbours (tile_sequence), and each cell's known neighbours, sorted
 // counter-clockwise, usually are all its neighbours: PowerCell2::set_from_lines
 // makes the polygon from them at once, and one scan of the sites within reach
 // proves it final, instead of the sorted ring scans. Hints are only a start (a
@@ -25,17 +25,18 @@
 
 namespace opd {
 
-// The slots of band `band` (rows band * rows .. of buckets along axis 1) in
-// build order: four passes over its buckets, (even, even) first, then (odd,
-// even), (even, odd), (odd, odd) by (column, row). A bucket of the last pass
-// comes after all eight around it; one of the second after the two beside it.
-inline void band_sequence(const Grid<2>& grid, int band, int rows, std::vector<int>& sequence) {
+// The slots of the tile of rows y0 .. y1 - 1 and columns x0 .. x1 - 1 of
+// buckets, in build order: with `passes`, four passes over its buckets,
+// (even, even) first, then (odd, even), (even, odd), (odd, odd) by (column,
+// row) relative to the tile (a bucket of the last pass comes after all eight
+// around it, one of the second after the two beside it); else row by row.
+inline void tile_sequence(const Grid<2>& grid, int y0, int y1, int x0, int x1, bool passes, std::vector<int>& sequence) {
   sequence.clear();
   const int nx = grid.resolution()[0];
-  const int y0 = band * rows, y1 = std::min(grid.resolution()[1], y0 + rows);
-  for (int pass = 0; pass < 4; ++pass)
-    for (int y = y0 + (pass >> 1); y < y1; y += 2)
-      for (int x = pass & 1; x < nx; x += 2) {
+  const int step = passes ? 2 : 1;
+  for (int pass = 0; pass < (passes ? 4 : 1); ++pass)
+    for (int y = y0 + (pass >> 1); y < y1; y += step)
+      for (int x = x0 + (pass & 1); x < x1; x += step) {
         const long long bucket = (long long)y * nx + x;
         for (int slot = grid.bucket_begin(bucket), last = grid.bucket_begin(bucket + 1); slot < last; ++slot)
           sequence.push_back(slot);
@@ -47,12 +48,16 @@ class NeighbourHints {
   // At most this many known neighbours per cell (a cell has 6 on average).
   static constexpr int kAtMost = 16;
 
-  // A new block of slots [begin, end): nothing built, nothing known.
-  void start(int begin, int end) {
+  // A new block: the slots `members` (all of [begin, end) if null), within
+  // [begin, end); nothing built, nothing known. The others of [begin, end)
+  // count as built (they learn nothing).
+  void start(int begin, int end, const std::vector<int>* members = nullptr) {
     begin_ = begin;
     end_ = end;
     count_.assign(end - begin, 0);
-    built_.assign(end - begin, 0);
+    built_.assign(end - begin, members ? 1 : 0);
+    if (members)
+      for (int slot : *members) built_[slot - begin] = 0;
     if (known_.size() < std::size_t(end - begin) * kAtMost) known_.resize(std::size_t(end - begin) * kAtMost);
   }
 
