@@ -406,8 +406,14 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   // directly, a vertex where consecutive bisectors meet, instead of one clip
   // per hint (PowerCell2::set_from_lines says when they do).
   if constexpr (D == 2) {
-    // Only from the trial box (a rectangle: the polygon must lie in it).
-    if (from_trial && cell.size() == 4 && hints.count >= 3 && hints.count <= kDirectHintsAtMost) {
+    // Only from a box as reset made it (the trial box or the domain's, a
+    // rectangle: the polygon must lie in it), as for cells far from their
+    // sites, which start from the domain's.
+    const auto is_box = [&] {
+      return cell.size() == 4 && cell.vertex(0).y() == cell.vertex(1).y() && cell.vertex(1).x() == cell.vertex(2).x() &&
+             cell.vertex(2).y() == cell.vertex(3).y() && cell.vertex(3).x() == cell.vertex(0).x();
+    };
+    if (hints.count >= 3 && hints.count <= kDirectHintsAtMost && is_box()) {
       Vec2 direction[kDirectHintsAtMost];
       double level[kDirectHintsAtMost];
       int tag[kDirectHintsAtMost], slot_of_hint[kDirectHintsAtMost];
