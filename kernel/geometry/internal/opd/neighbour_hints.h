@@ -97,7 +97,7 @@ class NeighbourHints {
   // learns of it and of the two across their common edge's ends.
   void learn(int slot, const int* tag, int n, const int* slot_of) {
     built_[slot - begin_] = 1;
-    if (n > kAtMost) return;  // (no power cell of a few sites has so many)
+    if (n > kAtMost) return;  // teaches nothing (a cell has 6 edges on average)
     int neighbour[kAtMost];
     for (int k = 0; k < n; ++k) neighbour[k] = tag[k] >= 0 ? slot_of[tag[k]] : -1;
     for (int k = 0; k < n; ++k) {
