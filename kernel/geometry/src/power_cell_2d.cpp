@@ -125,14 +125,14 @@ bool PowerCell2::set_from_lines(const Vec2* direction, const double* level, cons
     const Vec2& b = direction[k + 1 == n ? 0 : k + 1];
     const double turn = a.x() * b.y() - a.y() * b.x();  // |a| |b| sin(angle from a to b)
     if (!(turn > 0 && turn * turn > kMinTurnSine * kMinTurnSine * a.squaredNorm() * b.squaredNorm())) return false;
-    crossings += (a.y() < 0) & (b.y() >= 0);
+    crossings += int(a.y() < 0) & int(b.y() >= 0);
   }
   if (crossings != 1) return false;
   reserve(n + 1);
   // Vertex k starts edge k: the lines of edges k - 1 and k meet there.
   Vec2* v = next_vertex_.data();
   double r2 = 0, ex = 0, ey = 0;
-  bool inside = true;
+  int inside = 1;
   for (int k = 0; k < n; ++k) {
     const int p = k == 0 ? n - 1 : k - 1;
     const Vec2& a = direction[p];
@@ -142,7 +142,7 @@ bool PowerCell2::set_from_lines(const Vec2* direction, const double* level, cons
     r2 = std::max(r2, v[k].squaredNorm());
     ex = std::max(ex, std::abs(v[k].x()));
     ey = std::max(ey, std::abs(v[k].y()));
-    inside &= (v[k].x() >= lo.x()) & (v[k].x() <= hi.x()) & (v[k].y() >= lo.y()) & (v[k].y() <= hi.y());
+    inside &= int(v[k].x() >= lo.x()) & int(v[k].x() <= hi.x()) & int(v[k].y() >= lo.y()) & int(v[k].y() <= hi.y());
   }
   if (!inside) return false;
   // Edge k runs from vertex k to k + 1 along (-d.y, d.x), d its outward normal.
