@@ -72,20 +72,23 @@ class NeighbourHints {
     if (count < 3) return 0;
     const int* list = known_.data() + std::size_t(local) * kAtMost;
     const Vec2 x = grid.point(slot);
-    double angle[kAtMost];
+    // Counter-clockwise from the direction of +x: the upper half-plane
+    // first (y > 0, or y == 0 and x > 0), then by cross products.
+    Vec2 e[kAtMost];
+    bool lower[kAtMost];
     farthest2 = 0;
     for (int k = 0; k < count; ++k) {
-      // A pseudo-angle in [0, 4): increasing with atan2, without it.
-      const Vec2 e = grid.point(list[k]) - x;
-      farthest2 = std::max(farthest2, e.squaredNorm());
-      const double r = e.y() / (std::abs(e.x()) + std::abs(e.y()) + 1e-300);
-      const double a = e.x() < 0 ? 2 - r : (e.y() < 0 ? 4 + r : r);
+      const Vec2 d = grid.point(list[k]) - x;
+      farthest2 = std::max(farthest2, d.squaredNorm());
+      const bool low = d.y() < 0 || (d.y() == 0 && d.x() < 0);
       int m = k;
-      for (; m > 0 && angle[m - 1] > a; --m) {
-        angle[m] = angle[m - 1];
+      for (; m > 0 && (lower[m - 1] != low ? lower[m - 1] : e[m - 1].x() * d.y() - e[m - 1].y() * d.x() < 0); --m) {
+        e[m] = e[m - 1];
+        lower[m] = lower[m - 1];
         out[m] = out[m - 1];
       }
-      angle[m] = a;
+      e[m] = d;
+      lower[m] = low;
       out[m] = list[k];
     }
     return count;
