@@ -9,15 +9,11 @@
 // makes the polygon from them at once, and one scan of the sites within reach
 // proves it final, instead of the sorted ring scans. Hints are only a start (a
 // wrong or missing one costs time, never correctness), and they come from the
-// block alone, so a cell's path does not depend on the threads.
+// block alone, so a cell's path does not depend on the threads. One
+// NeighbourHints per thread; it reuses its storage from block to block.
 #pragma once
 
-
-
-
-
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
 #include <vector>
 
