@@ -1,10 +1,12 @@
 // NeighbourHints and band_sequence (neighbour_hints.h), what a fresh 2D
 // diagram's cells start from, against the cells of a diagram: a cell whose
 // neighbours are all built knows exactly its neighbours, counter-clockwise
-// (the diagram's own facet order up to rotation); one built neighbour tells
-// itself and the two beside it in the cell's cycle; the band order visits
-// every slot once, each last-pass bucket after the eight around it; a
-// tile's cells learn only of each other.
+// (the diagram's own facet order up to rotation), and that every two
+// consecutive ones meet at a built cell's vertex; one built neighbour tells
+// itself and the two beside it in the cell's cycle, and vouches for the two
+// ends of its edge; two hints vouched for are consecutive around the cell;
+// the band order visits every slot once, each last-pass bucket after the
+// eight around it; a tile's cells learn only of each other.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -78,9 +80,11 @@ TEST_CASE("a cell whose neighbours are all built knows exactly its neighbours, c
       if (i != j) f.learn(hints, i);
     int out[NeighbourHints::kAtMost];
     double farthest2 = -1;
-    const int count = hints.ordered(f.slot_of[j], f.grid, out, farthest2);
+    std::uint32_t vouched = 0;
+    const int count = hints.ordered(f.slot_of[j], f.grid, out, farthest2, vouched);
     const std::vector<int> got(out, out + count);
     CHECK(same_cycle(got, want));
+    CHECK(vouched == (std::uint32_t(1) << count) - 1);  // every vertex is a built cell's
     double far2 = 0;
     for (int s : want) far2 = std::max(far2, (f.grid.point(s) - f.sites.col(j)).squaredNorm());
     CHECK(farthest2 == far2);
@@ -104,7 +108,14 @@ TEST_CASE("one built neighbour tells a cell of itself and the two beside it in t
       f.learn(hints, i);
       int out[NeighbourHints::kAtMost];
       double farthest2;
-      const int count = hints.ordered(f.slot_of[j], f.grid, out, farthest2);
+      std::uint32_t vouched = 0;
+      const int count = hints.ordered(f.slot_of[j], f.grid, out, farthest2, vouched);
+      // i vouches for its edge's two ends, (before, i) and (i, after), not for (after, before).
+      for (int e = 0; e < count; ++e) {
+        const bool ends_at_i = out[e] == f.slot_of[i] || out[(e + 1) % count] == f.slot_of[i];
+        CHECK(((vouched >> e) & 1) == std::uint32_t(ends_at_i));
+      }
+      CHECK((vouched >> count) == 0u);
       std::vector<int> got(out, out + count), want{f.slot_of[i], f.slot_of[before], f.slot_of[after]};
       std::sort(got.begin(), got.end());
       std::sort(want.begin(), want.end());
@@ -118,10 +129,11 @@ TEST_CASE("one built neighbour tells a cell of itself and the two beside it in t
   hints.start(0, n);
   int out[NeighbourHints::kAtMost];
   double farthest2;
-  CHECK(hints.ordered(0, f.grid, out, farthest2) == 0);
+  std::uint32_t vouched = 0;
+  CHECK(hints.ordered(0, f.grid, out, farthest2, vouched) == 0);
 }
 
-TEST_CASE("whatever the block and the order, a cell's hints are among its neighbours") {
+TEST_CASE("whatever the block and the order, a cell's hints are among its neighbours, and those vouched for meet") {
   const Fixture f(random_sites(1500, 6));
   const int n = int(f.sites.cols());
   std::mt19937_64 rng(7);
@@ -131,19 +143,32 @@ TEST_CASE("whatever the block and the order, a cell's hints are among its neighb
     std::shuffle(slots.begin(), slots.end(), rng);
     NeighbourHints hints;
     hints.start(begin, end);
-    int hinted = 0, wrong = 0;
+    int hinted = 0, wrong = 0, wrong_vouched = 0, vouched_pairs = 0;
     for (int s : slots) {
       const int j = f.grid.point_index(s);
       int out[NeighbourHints::kAtMost];
       double farthest2;
-      const int count = hints.ordered(s, f.grid, out, farthest2);
+      std::uint32_t vouched = 0;
+      const int count = hints.ordered(s, f.grid, out, farthest2, vouched);
       const std::vector<int> tags = f.tags(j);
       for (int k = 0; k < count; ++k)
         wrong += std::find(tags.begin(), tags.end(), f.grid.point_index(out[k])) == tags.end();
+      // Two hints vouched for as meeting at a vertex are consecutive around j.
+      const int m = int(tags.size());
+      for (int k = 0; k < count; ++k) {
+        if (!((vouched >> k) & 1)) continue;
+        const int a = f.grid.point_index(out[k]), b = f.grid.point_index(out[(k + 1) % count]);
+        bool consecutive = false;
+        for (int e = 0; e < m; ++e) consecutive |= tags[e] == a && tags[(e + 1) % m] == b;
+        wrong_vouched += !consecutive;
+        ++vouched_pairs;
+      }
       hinted += count > 0;
       f.learn(hints, j);
     }
     CHECK(wrong == 0);
+    CHECK(wrong_vouched == 0);
+    CHECK(vouched_pairs > (end - begin));
     CHECK(hinted > (end - begin) / 2);
   }
 }
@@ -206,7 +231,8 @@ TEST_CASE("a tile's cells learn only of each other: the rest of its rows count a
   for (int s = begin; s < end; ++s) {
     int out[NeighbourHints::kAtMost];
     double farthest2;
-    const int count = hints.ordered(s, g, out, farthest2);
+    std::uint32_t vouched = 0;
+    const int count = hints.ordered(s, g, out, farthest2, vouched);
     hinted += count > 0;
     outside += count > 0 && !in_tile[s];
   }

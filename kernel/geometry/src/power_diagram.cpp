@@ -131,6 +131,9 @@ struct Hints {
   // The cell's max squared radius in the previous diagram; for hints from
   // neighbours (neighbour_hints.h), the farthest one's squared distance.
   double radius2 = 0;
+  // Bit k: hints k and k + 1 (cyclically) meet at a vertex of a built cell
+  // (NeighbourHints::ordered), which no site can cut.
+  std::uint32_t vouched = 0;
 };
 
 // The lifted tree over the grid's slots (lifted_tree.h), built the first time a
@@ -401,6 +404,10 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   const int stamp = s.done_stamp;
   done[slot_i] = stamp;
   int hint_clips = 0;
+  // The box (centre, half its side) beyond which no site can cut a cell made
+  // by hints some of whose vertices are vouched for (Hints::vouched).
+  Vec<D> scan_centre = x;
+  double scan_half = std::numeric_limits<double>::infinity();
   // 2D: hints that are the cell's neighbours in counter-clockwise order (the
   // previous diagram's, when the sites moved a little) give the polygon
   // directly, a vertex where consecutive bisectors meet, instead of one clip
@@ -436,6 +443,22 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       if (m == hints.count && cell.set_from_lines(direction, level, tag, m, lo, hi)) {
         hint_clips = changes = m;
         update_reach();
+        // Only sites that have a lower power than site i at a vertex not
+        // vouched for can cut the cell (one that cuts it lowers the power at
+        // some vertex): those within sqrt(|v|^2 + w_max - w_i) of such a v.
+        if (hints.vouched) {
+          Vec2 vlo = Vec2::Constant(std::numeric_limits<double>::infinity()), vhi = -vlo;
+          for (int k = 0; k < m; ++k) {
+            if ((hints.vouched >> (k == 0 ? m - 1 : k - 1)) & 1) continue;  // vertex k: lines k - 1 and k
+            const Vec2& v = cell.vertex(k);
+            const double r = std::sqrt((v.squaredNorm() + (w_max - w_i)) * (1 + 1e-10));
+            vlo = vlo.cwiseMin(v - Vec2::Constant(r));
+            vhi = vhi.cwiseMax(v + Vec2::Constant(r));
+          }
+          if (!(vlo.x() <= vhi.x())) return;  // every vertex vouched for: the cell is final
+          scan_centre = x + 0.5 * (vlo + vhi);
+          scan_half = 0.5 * (vhi - vlo).maxCoeff() * (1 + 1e-10);
+        }
       } else {
         for (int h = 0; h < m; ++h) done[slot_of_hint[h]] = 0;
       }
@@ -469,7 +492,9 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   // on-line tolerance), so the clips are those of clipping by each in turn.
   auto clip_by_sites_within_reach = [&] {
     std::size_t m = 0;
-    grid.for_each_run(x, center, 0, 1 << 28, current_reach(), [&](int begin, int end) {
+    const bool narrow = scan_half < current_reach();
+    const Vec<D> at = narrow ? scan_centre : x;
+    grid.for_each_run(at, narrow ? grid.bucket_of(at) : center, 0, 1 << 28, narrow ? scan_half : current_reach(), [&](int begin, int end) {
       if (s.near.size() < m + (end - begin)) s.near.resize(2 * (m + (end - begin)));
       std::pair<double, int>* near = s.near.data();
       for (int slot = begin; slot < end; ++slot) {
@@ -541,7 +566,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     const bool exact_hints =
         hinted && changes == hint_clips && cell.max_squared_radius() <= kHintedRadiusGrowth * hints.radius2;
     const double scan_buckets = exact_hints ? kExactHintsReachBuckets : kHintedReachBuckets;
-    if (hinted && current_reach() <= scan_buckets * grid.bucket_size()) {
+    if (hinted && std::min(scan_half, current_reach()) <= scan_buckets * grid.bucket_size()) {
       // Unsorted: the reach only shrinks, and no order shrinks it faster now.
       clip_by_sites_within_reach();
       return;
@@ -996,7 +1021,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
           hints.radius2 = info_[i].radius2;
         } else if constexpr (D == 2) {
           if (learn) {
-            hints.count = neighbours.ordered(at, grid, neighbour_hint, hints.radius2);
+            hints.count = neighbours.ordered(at, grid, neighbour_hint, hints.radius2, hints.vouched);
             hints.site = neighbour_hint;
           }
         }
