@@ -420,6 +420,64 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       return cell.size() == 4 && cell.vertex(0).y() == cell.vertex(1).y() && cell.vertex(1).x() == cell.vertex(2).x() &&
              cell.vertex(2).y() == cell.vertex(3).y() && cell.vertex(3).x() == cell.vertex(0).x();
     };
+    // Hints whose normals leave one gap of half a turn or more (known
+    // neighbours on one side, an open fan): the polygon of their lines and
+    // of the box's sides whose normals lie in the gap, in that order, if
+    // they make one (instead of a clip per hint). The box is the cell's (edges
+    // bottom, right, top, left).
+    const auto open_fan = [&](const Vec2* direction, const double* level, const int* tag, int m, const Vec2& lo,
+                              const Vec2& hi) {
+      int gap = -1;
+      for (int k = 0; k < m; ++k) {
+        const Vec2& a = direction[k];
+        const Vec2& b = direction[k + 1 == m ? 0 : k + 1];
+        if (a.x() * b.y() - a.y() * b.x() > 0) continue;
+        if (gap >= 0) return false;
+        gap = k;
+      }
+      if (gap < 0) return false;
+      const Vec2 a = direction[gap], b = direction[gap + 1 == m ? 0 : gap + 1];
+      const Vec2 side_normal[4] = {Vec2(0, -1), Vec2(1, 0), Vec2(0, 1), Vec2(-1, 0)};
+      const double side_level[4] = {-lo.y(), hi.x(), hi.y(), -lo.x()};
+      Vec2 d[kDirectHintsAtMost + 4];
+      double l[kDirectHintsAtMost + 4];
+      int t[kDirectHintsAtMost + 4];
+      int count = 0;
+      for (int k = 0; k <= gap; ++k, ++count) {
+        d[count] = direction[k];
+        l[count] = level[k];
+        t[count] = tag[k];
+      }
+      // The box's sides strictly inside the gap, counter-clockwise from a:
+      // by the diamond angle of (a . n, a x n), n their normal.
+      double turn[4];
+      const int first = count;
+      for (int e = 0; e < 4; ++e) {
+        const Vec2& n = side_normal[e];
+        const double from_b = b.x() * n.y() - b.y() * n.x(), to_a = n.x() * a.y() - n.y() * a.x();
+        if (from_b >= 0 && to_a >= 0) continue;  // in the closed sector from b to a
+        const double dx = a.dot(n), dy = a.x() * n.y() - a.y() * n.x();
+        const double angle = dy >= 0 ? (dx >= 0 ? dy / (dx + dy) : 1 - dx / (dy - dx))
+                                     : (dx < 0 ? 2 - dy / (-dx - dy) : 3 + dx / (dx - dy));
+        int at = count++;
+        for (; at > first && turn[at - 1 - first] > angle; --at) {
+          turn[at - first] = turn[at - 1 - first];
+          d[at] = d[at - 1];
+          l[at] = l[at - 1];
+          t[at] = t[at - 1];
+        }
+        turn[at - first] = angle;
+        d[at] = n;
+        l[at] = side_level[e];
+        t[at] = cell.edge_tag(e);
+      }
+      for (int k = gap + 1; k < m; ++k, ++count) {
+        d[count] = direction[k];
+        l[count] = level[k];
+        t[count] = tag[k];
+      }
+      return count > m && cell.set_from_lines(d, l, t, count, lo, hi);
+    };
     if (hints.count >= 3 && hints.count <= kDirectHintsAtMost && is_box()) {
       Vec2 direction[kDirectHintsAtMost];
       double level[kDirectHintsAtMost];
@@ -459,6 +517,9 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
           scan_centre = x + 0.5 * (vlo + vhi);
           scan_half = 0.5 * (vhi - vlo).maxCoeff() * (1 + 1e-10);
         }
+      } else if (m == hints.count && open_fan(direction, level, tag, m, lo, hi)) {
+        hint_clips = changes = m;  // the hints' lines, with the box's across their one open side
+        update_reach();
       } else {
         for (int h = 0; h < m; ++h) done[slot_of_hint[h]] = 0;
       }
@@ -868,22 +929,24 @@ void fill_slots(const Eigen::VectorXd& weights, const Grid<D>& grid, int n, Slot
   for (int k = 0; k < n; ++k) slots.weight[k] = weights.size() ? weights[grid.point_index(k)] : 0.0;
   // A cheap scan: threads pay only for large inputs (an idle team spinning
   // between regions costs more than the scan on small ones).
+  long long buckets = 1;
+  for (int a = 0; a < D; ++a) buckets *= grid.resolution()[a];
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) num_threads(threads) if (n >= kParallelSlots)
 #else
   (void)threads;
 #endif
-  for (int k = 0; k < n; ++k) {
-    const Vec<D> x = grid.point(k);
-    const int i = grid.point_index(k);
-    const auto center = grid.bucket_of(x);
-    grid.for_each_run(x, center, 0, 0, 0.0, [&](int begin, int end) {
-      for (int slot = begin; slot < end; ++slot) {
+  for (long long b = 0; b < buckets; ++b) {
+    const int first = grid.bucket_begin(b), last = grid.bucket_begin(b + 1);
+    for (int k = first; k < last; ++k) {
+      const Vec<D> x = grid.point(k);
+      const int i = grid.point_index(k);
+      for (int slot = first; slot < last; ++slot) {
         if (slot == k || grid.point(slot) != x) continue;
         const double w_i = slots.weight[k], w_j = slots.weight[slot];
         if (w_j > w_i || (w_j == w_i && grid.point_index(slot) < i)) slots.hidden[k] = 1;
       }
-    });
+    }
   }
   slots.any_hidden = std::find(slots.hidden.begin(), slots.hidden.end(), 1) != slots.hidden.end();
 }
