@@ -420,11 +420,12 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       return cell.size() == 4 && cell.vertex(0).y() == cell.vertex(1).y() && cell.vertex(1).x() == cell.vertex(2).x() &&
              cell.vertex(2).y() == cell.vertex(3).y() && cell.vertex(3).x() == cell.vertex(0).x();
     };
-    // Hints whose normals leave one gap of half a turn or more (known
-    // neighbours on one side, an open fan): the polygon of their lines and
-    // of the box's sides whose normals lie in the gap, in that order, if
-    // they make one (instead of a clip per hint). The box is the cell's (edges
-    // bottom, right, top, left).
+    // Hints from the cells built before it whose normals leave one gap of
+    // half a turn or more (known neighbours on one side, an open fan): the
+    // polygon of their lines and of the box's sides whose normals lie in the
+    // gap, in that order, if they make one (instead of a clip per hint). The
+    // box is the cell's (edges bottom, right, top, left). Not for a previous
+    // diagram's hints: an open fan of those is stale, and clipped one by one.
     const auto open_fan = [&](const Vec2* direction, const double* level, const int* tag, int m, const Vec2& lo,
                               const Vec2& hi) {
       int gap = -1;
@@ -517,7 +518,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
           scan_centre = x + 0.5 * (vlo + vhi);
           scan_half = 0.5 * (vhi - vlo).maxCoeff() * (1 + 1e-10);
         }
-      } else if (m == hints.count && open_fan(direction, level, tag, m, lo, hi)) {
+      } else if (m == hints.count && !hints.slot_of && open_fan(direction, level, tag, m, lo, hi)) {
         hint_clips = changes = m;  // the hints' lines, with the box's across their one open side
         update_reach();
       } else {
