@@ -26,7 +26,7 @@ install_missing = missing=""; for p in $(1); do \
 	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
 	fi
 
-.PHONY: run test test-sanitize fuzz build deps deps-sanitize deps-fuzz bench clean
+.PHONY: run test test-sanitize fuzz build deps deps-sanitize deps-fuzz deps-bench bench clean
 
 # The default mesh: 100x^2+y^2 on [-1,1]^2, 1000 sites (about a minute on 2 cores).
 run: build
@@ -104,8 +104,15 @@ deps:
 
 # Bench targets print their tables; voro++ (Debian package) is compared when present,
 # and build/bench/bench_cgal (opd against CGAL) exists when libcgal-dev is installed.
-bench: build
-	$(BUILD)/bench/bench_cells
+# `make bench` installs both (comparison only: no library links them), then prints the
+# README's headline tables (about 5 minutes on 2 cores).
+BENCH_PACKAGES = voro++ libcgal-dev
+deps-bench:
+	@$(call install_missing,$(BENCH_PACKAGES))
+
+bench: deps-bench build
+	$(BUILD)/bench/bench_cells --runs 3
+	$(BUILD)/bench/bench_cgal --runs 3 --min-n 100000 --max-n 1000000
 
 clean:
 	rm -rf $(BUILD) $(SANITIZE_BUILD) $(FUZZ_BUILD)
