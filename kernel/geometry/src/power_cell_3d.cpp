@@ -20,6 +20,9 @@ double det3(const Vec3& a, const Vec3& b, const Vec3& c) { return a.dot(b.cross(
 constexpr double kOnPlane = 1e-14;
 // |det| of three unit normals above which intersecting the planes is accurate.
 constexpr double kWellConditioned = 1e-4;
+// Conflict zones of at most this many triangles find their boundary by
+// comparing edges pairwise (find_zone_boundary).
+constexpr int kFewConflicts = 5;
 
 // A range over the first `size` entries of a buffer.
 template <class T>
@@ -319,7 +322,26 @@ bool PowerCell3::find_zone_boundary() {
         return true;
       }
   }
-  if (np <= 64) {
+  if (conflicts <= kFewConflicts && np < (1 << 15)) {
+    // Few triangles (3 to 5 in 47% of the cuts): each edge's reverse looked
+    // for among all the zone's edges, as integers in registers (the bit masks
+    // below go through memory, one read-modify-write per edge).
+    constexpr int kEdges = 4 * kFewConflicts;  // 3 per triangle, padded to a multiple of 4
+    std::uint32_t key[kEdges];
+    int m = 0;
+    for (const int t : Span{conflict, conflicts}) {
+      const int* p = triangle_[t].plane;
+      for (int k = 0; k < 3; ++k) key[m++] = std::uint32_t(p[k]) << 16 | std::uint32_t(p[k == 2 ? 0 : k + 1]);
+    }
+    for (int e = m; e < kEdges; ++e) key[e] = ~std::uint32_t(0);  // no edge: planes are below 2^15
+    for (int e = 0; e < m; ++e) {
+      const std::uint32_t reverse = key[e] >> 16 | key[e] << 16;
+      std::uint32_t found = 0;
+      for (int f = 0; f < kEdges; ++f) found |= std::uint32_t(key[f] == reverse);
+      out[count] = {int(key[e] >> 16), int(key[e] & 0xffff), conflict[e / 3]};
+      count += found == 0;
+    }
+  } else if (np <= 64) {
     // One bit per plane: out_mask_[a] has bit b iff (a, b) is a conflict edge.
     out_mask_.resize(np);
     for (const int t : Span{conflict, conflicts})
