@@ -203,28 +203,26 @@ constexpr int kBandRows = 8;
 constexpr int kBlocks = 16;
 constexpr int kMinTileColumns = 4;
 
-// A candidate site as one sortable integer: its squared distance as a float
-// rounded down in the high half (order is monotone in the distance, and a key
-// beyond the reach proves the site is), its slot in the low half.
+// A candidate site as one sortable integer: the high 32 bits of its squared
+// distance (a double >= 0, whose bits are monotone in its value; cut off, they
+// are the distance rounded down, so a key beyond the reach proves the site is)
+// in the high half, its slot in the low half.
 using CandidateKey = std::uint64_t;
 inline CandidateKey candidate_key(double d2, int slot) {
-  // (1 - 2^-22) d2 rounded to nearest is below d2 (a float's error is 2^-24)
-  // in the normal float range; below it 0, above it the largest float.
-  const double scaled = d2 * (1 - 0x1p-22);
-  const float low = float(d2 < double(std::numeric_limits<float>::min())
-                              ? 0.0
-                              : std::min(scaled, double(std::numeric_limits<float>::max())));
-  std::uint32_t bits;
-  std::memcpy(&bits, &low, sizeof bits);
-  return (CandidateKey(bits) << 32) | std::uint32_t(slot);
+  std::uint64_t bits;
+  std::memcpy(&bits, &d2, sizeof bits);
+  return (bits & ~std::uint64_t(0xffffffff)) | std::uint32_t(slot);
 }
 inline int key_slot(CandidateKey key) { return int(std::uint32_t(key)); }
-inline double key_lower_d2(CandidateKey key) {
-  const std::uint32_t bits = std::uint32_t(key >> 32);
-  float low;
-  std::memcpy(&low, &bits, sizeof low);
-  return low;
+// The squared distance of a key's high half (32 bits: the distance's with the
+// low mantissa bits cleared).
+inline double high_half_d2(std::uint32_t high) {
+  const std::uint64_t bits = std::uint64_t(high) << 32;
+  double d2;
+  std::memcpy(&d2, &bits, sizeof d2);
+  return d2;
 }
+inline double key_lower_d2(CandidateKey key) { return high_half_d2(std::uint32_t(key >> 32)); }
 
 // Orders candidates so the nearest come first, and returns how many lead in
 // sorted order. Clipping by the nearest sites first is what shrinks the
@@ -242,7 +240,7 @@ constexpr int kDistanceBins = 64;
 std::size_t order_nearest_first(CandidateKey* c, std::size_t count, OrderScratch& scratch) {
   if (count <= kRankedAtMost) {
     CandidateKey copy[kRankedAtMost];
-    std::int32_t distance[kRankedAtMost];  // a key's high half: a non-negative float's bits
+    std::int32_t distance[kRankedAtMost];  // a key's high half: a non-negative double's high bits
     const int m = int(count);
     for (int i = 0; i < m; ++i) {
       copy[i] = c[i];
@@ -267,15 +265,11 @@ std::size_t order_nearest_first(CandidateKey* c, std::size_t count, OrderScratch
     copy[i] = c[i];
     highest = std::max(highest, std::uint32_t(c[i] >> 32));
   }
-  float top;
-  std::memcpy(&top, &highest, sizeof top);
-  const double scale = top > 0 ? kDistanceBins / double(top) : 0.0;  // finite: top >= the least float
+  const double top = high_half_d2(highest);
+  const double scale = top > 1e-300 ? kDistanceBins / top : 0.0;  // finite
   int start[kDistanceBins + 1] = {};
   for (std::size_t i = 0; i < count; ++i) {
-    const std::uint32_t bits = std::uint32_t(copy[i] >> 32);
-    float d;
-    std::memcpy(&d, &bits, sizeof d);
-    const int b = std::min(kDistanceBins - 1, int(d * scale));
+    const int b = std::min(kDistanceBins - 1, int(high_half_d2(std::uint32_t(copy[i] >> 32)) * scale));
     bin[i] = std::uint8_t(b);
     ++start[b + 1];
   }
