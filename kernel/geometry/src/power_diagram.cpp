@@ -327,7 +327,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   // <= 4 R^2 + 2 (w_j - w_i): where weights spread (an optimizer's do), the
   // candidates are filtered by their own weight too (within_own_reach), most
   // sites within the reach of w_max being too light to cut.
-  double reach = 0, reach2 = 0, radius = 0, reach2_base = 0;
+  double reach2 = 0, radius2 = 0, reach2_base = 0;
   int changes = 0;  // clips that changed the cell
   // The hints' clips need only the radius; the reach is updated once after them.
   bool track_reach = true;
@@ -338,10 +338,16 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       // clips are cheap enough for it to show), the same reach when s = 0.
       if (track_reach) reach2 = (4 * r2 + 2 * (w_max - w_i)) * (1 + 1e-10);
     } else {
-      radius = std::sqrt(r2);
+      radius2 = r2;
       if (!track_reach) return;
-      reach = radius + std::sqrt(r2 + (w_max - w_i));
-      reach2 = reach * reach * (1 + 1e-10);
+      // Without square roots when s = 0 (unweighted sites): (2 R)^2.
+      const double spread = w_max - w_i;
+      if (spread > 0) {
+        const double reach = std::sqrt(r2) + std::sqrt(r2 + spread);
+        reach2 = reach * reach * (1 + 1e-10);
+      } else {
+        reach2 = 4 * r2 * (1 + 1e-10);
+      }
     }
     reach2_base = 4 * r2 * (1 + 1e-10);
   };
@@ -360,9 +366,9 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     return (d2 <= reach2) & within_own_reach(slot, d2);
   };
   update_reach();
-  // The reach and the radius as they stand (2D keeps only reach2).
-  const auto current_reach = [&] { return D == 2 ? std::sqrt(reach2) : reach * (1 + 1e-10); };
-  const auto current_radius = [&] { return D == 2 ? std::sqrt(cell.max_squared_radius()) : radius; };
+  // The reach and the radius as they stand.
+  const auto current_reach = [&] { return std::sqrt(reach2); };
+  const auto current_radius = [&] { return std::sqrt(cell.max_squared_radius()); };
   const Vec<D>* point = &grid.point(0);
   const std::uint8_t* hidden = slots.hidden.data();
   // Clips by the site in `slot` (at squared distance d2); false once the cell is empty.
@@ -381,7 +387,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     } else {
       // The bisector is at distance level / |e| from the site; the cell lies in
       // the ball of radius R around it, so a bisector beyond R cannot cut.
-      if (level > 0 && level * level > radius * radius * d2 * (1 + 1e-10)) return true;
+      if (level > 0 && level * level > radius2 * d2 * (1 + 1e-10)) return true;
       changed = cell.clip_scaled(e, level, d2, grid.point_index(slot));
     }
     if (changed) {
