@@ -333,11 +333,12 @@ bool PowerCell3::find_zone_boundary() {
       const int* p = triangle_[t].plane;
       for (int k = 0; k < 3; ++k) key[m++] = std::uint32_t(p[k]) << 16 | std::uint32_t(p[k == 2 ? 0 : k + 1]);
     }
-    for (int e = m; e < kEdges; ++e) key[e] = ~std::uint32_t(0);  // no edge: planes are below 2^15
+    const int lanes = (m + 3) & ~3;  // the edges padded to whole SSE2 vectors
+    for (int e = m; e < lanes; ++e) key[e] = ~std::uint32_t(0);  // no edge: planes are below 2^15
     for (int e = 0; e < m; ++e) {
       const std::uint32_t reverse = key[e] >> 16 | key[e] << 16;
       std::uint32_t found = 0;
-      for (int f = 0; f < kEdges; ++f) found |= std::uint32_t(key[f] == reverse);
+      for (int f = 0; f < lanes; ++f) found |= std::uint32_t(key[f] == reverse);
       out[count] = {int(key[e] >> 16), int(key[e] & 0xffff), conflict[e / 3]};
       count += found == 0;
     }
