@@ -926,8 +926,7 @@ bool outside_piece(const CellOf<D>& cell, const Vec<D>& x, const ConvexPiece<D>&
 template <int D>
 void fill_slots(const Eigen::VectorXd& weights, const Grid<D>& grid, int n, SlotData& slots, int threads) {
   slots.weight.resize(n);
-  slots.hidden.assign(n, 0);
-  for (int k = 0; k < n; ++k) slots.weight[k] = weights.size() ? weights[grid.point_index(k)] : 0.0;
+  slots.hidden.resize(n);
   // A cheap scan: threads pay only for large inputs (an idle team spinning
   // between regions costs more than the scan on small ones).
   long long buckets = 1;
@@ -939,6 +938,10 @@ void fill_slots(const Eigen::VectorXd& weights, const Grid<D>& grid, int n, Slot
 #endif
   for (long long b = 0; b < buckets; ++b) {
     const int first = grid.bucket_begin(b), last = grid.bucket_begin(b + 1);
+    for (int k = first; k < last; ++k) {
+      slots.weight[k] = weights.size() ? weights[grid.point_index(k)] : 0.0;
+      slots.hidden[k] = 0;
+    }
     for (int k = first; k < last; ++k) {
       const Vec<D> x = grid.point(k);
       const int i = grid.point_index(k);
@@ -1001,6 +1004,9 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   fill_slots<D>(weights, grid, n, slots, threads);
   if constexpr (kUseHints<D>) {
     slot_of_.resize(n);
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) num_threads(threads) if (n >= kParallelSlots)
+#endif
     for (int k = 0; k < n; ++k) slot_of_[grid.point_index(k)] = k;
   }
   const int hinted_cells = int(hint_start_.size()) - 1;

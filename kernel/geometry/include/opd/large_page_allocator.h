@@ -26,6 +26,8 @@
 
 #include <cstddef>
 #include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace opd {
@@ -75,5 +77,32 @@ struct LargePageAllocator {
 // A std::vector whose large buffers live in huge pages.
 template <class T>
 using LargeVector = std::vector<T, LargePageAllocator<T>>;
+
+// The same, except that resize() default-initializes the elements it adds
+// (trivial types are left as the memory was, not zeroed): for arrays whose
+// every element is written before it is read, where zeroing would be a
+// serial pass over fresh memory.
+template <class T>
+struct DefaultInitLargePageAllocator : LargePageAllocator<T> {
+  using value_type = T;
+  template <class U>
+  struct rebind {
+    using other = DefaultInitLargePageAllocator<U>;
+  };
+  DefaultInitLargePageAllocator() noexcept = default;
+  template <class U>
+  DefaultInitLargePageAllocator(const DefaultInitLargePageAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible<U>::value) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+
+template <class T>
+using UninitializedLargeVector = std::vector<T, DefaultInitLargePageAllocator<T>>;
 
 }  // namespace opd

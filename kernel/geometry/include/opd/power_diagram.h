@@ -178,7 +178,7 @@ class PowerDiagram {
   };
   void take_hints();
 
-  LargeVector<Info> info_;
+  UninitializedLargeVector<Info> info_;  // compute() writes every cell's
   std::vector<int> order_;
   // 2D: each cell's neighbours in the previous compute() (hint_start_[i] ..
   // hint_start_[i + 1] in hint_), clipped first: an optimizer moves sites a
