@@ -196,11 +196,14 @@ constexpr int kDirectHintsAtMost = 16;
 static_assert(NeighbourHints::kAtMost <= kDirectHintsAtMost, "every cell's known neighbours can make its polygon");
 // 2D blocks are tiles of buckets (neighbour_hints.h; the cells on a tile's
 // sides learn less from their neighbours): bands of at most kBandRows rows, at
-// least 2, split along axis 0 into tiles at least kMinTileColumns wide, so
-// that there are kBlocks where the grid has the buckets for them (the
-// optimizer's few hundred sites still use every core, on a grid of any shape).
+// least 2, about kBlocks bands where the grid has the rows for them (the
+// optimizer's few hundred sites still use every core, on a grid of any
+// shape), split along axis 0 into about kTiles tiles in all (so that the
+// threads' last tiles are small against the whole), at least kMinTileColumns
+// wide.
 constexpr int kBandRows = 8;
 constexpr int kBlocks = 16;
+constexpr int kTiles = 64;
 constexpr int kMinTileColumns = 4;
 
 // A candidate site as one sortable integer: the high 32 bits of its squared
@@ -985,7 +988,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
     const int nx = grid.resolution()[0], ny = grid.resolution()[1];
     const int rows = std::clamp(ny / kBlocks, 2, kBandRows);
     const int bands = (ny + rows - 1) / rows;
-    const int splits = std::clamp((kBlocks + bands - 1) / bands, 1, std::max(1, nx / kMinTileColumns));
+    const int splits = std::clamp((kTiles + bands - 1) / bands, 1, std::max(1, nx / kMinTileColumns));
     for (int y = 0; y < ny; y += rows)
       for (int k = 0; k < splits; ++k) {
         const int y1 = std::min(ny, y + rows);
