@@ -198,12 +198,14 @@ static_assert(NeighbourHints::kAtMost <= kDirectHintsAtMost, "every cell's known
 // sides learn less from their neighbours): bands of at most kBandRows rows, at
 // least 2, about kBlocks bands where the grid has the rows for them (the
 // optimizer's few hundred sites still use every core, on a grid of any
-// shape), split along axis 0 into about kTiles tiles in all (so that the
-// threads' last tiles are small against the whole), at least kMinTileColumns
-// wide.
+// shape), split along axis 0 into about kBlocks tiles in all, or one per
+// kCellsPerTile sites up to kTiles for large diagrams (so that the threads'
+// last tiles are small against the whole; a small diagram's tiles stay
+// whole bands, whose sides learn less), at least kMinTileColumns wide.
 constexpr int kBandRows = 8;
 constexpr int kBlocks = 16;
 constexpr int kTiles = 64;
+constexpr int kCellsPerTile = 1000;
 constexpr int kMinTileColumns = 4;
 
 // A candidate site as one sortable integer: the high 32 bits of its squared
@@ -988,7 +990,8 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
     const int nx = grid.resolution()[0], ny = grid.resolution()[1];
     const int rows = std::clamp(ny / kBlocks, 2, kBandRows);
     const int bands = (ny + rows - 1) / rows;
-    const int splits = std::clamp((kTiles + bands - 1) / bands, 1, std::max(1, nx / kMinTileColumns));
+    const int tiles = std::clamp(n / kCellsPerTile, kBlocks, kTiles);
+    const int splits = std::clamp((tiles + bands - 1) / bands, 1, std::max(1, nx / kMinTileColumns));
     for (int y = 0; y < ny; y += rows)
       for (int k = 0; k < splits; ++k) {
         const int y1 = std::min(ny, y + rows);
