@@ -413,6 +413,9 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   // by hints some of whose vertices are vouched for (Hints::vouched).
   Vec<D> scan_centre = x;
   double scan_half = std::numeric_limits<double>::infinity();
+  // Those vertices not vouched for, where alone a site can cut (-1: unknown).
+  Vec<D> open_vertex[kDirectHintsAtMost];
+  int open_count = -1;
   // 2D: hints that are the cell's neighbours in counter-clockwise order (the
   // previous diagram's, when the sites moved a little) give the polygon
   // directly, a vertex where consecutive bisectors meet, instead of one clip
@@ -512,9 +515,11 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
         // some vertex): those within sqrt(|v|^2 + w_max - w_i) of such a v.
         if (hints.vouched) {
           Vec2 vlo = Vec2::Constant(std::numeric_limits<double>::infinity()), vhi = -vlo;
+          open_count = 0;
           for (int k = 0; k < m; ++k) {
             if ((hints.vouched >> (k == 0 ? m - 1 : k - 1)) & 1) continue;  // vertex k: lines k - 1 and k
             const Vec2& v = cell.vertex(k);
+            open_vertex[open_count++] = v;
             const double r = std::sqrt((v.squaredNorm() + (w_max - w_i)) * (1 + 1e-10));
             vlo = vlo.cwiseMin(v - Vec2::Constant(r));
             vhi = vhi.cwiseMax(v + Vec2::Constant(r));
@@ -584,9 +589,12 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       level[c] = 0.5 * (d2 + (w_i - weight[slot]));  // as clip_by computes it
       highest[c] = -std::numeric_limits<double>::infinity();
     }
-    const int nv = cell.vertex_count();
+    // A site that cuts the cell has a lower power than site i at some vertex
+    // not vouched for (if known: the others are final).
+    const int nv = open_count >= 0 ? open_count : cell.vertex_count();
     for (int k = 0; k < nv; ++k) {
-      const double vx = cell.vertex(k).x(), vy = cell.vertex(k).y();
+      const Vec<D>& v = open_count >= 0 ? open_vertex[k] : cell.vertex(k);
+      const double vx = v.x(), vy = v.y();
       for (std::size_t c = 0; c < m; ++c) highest[c] = std::max(highest[c], ex[c] * vx + ey[c] * vy - level[c]);
     }
     for (std::size_t c = 0; c < m; ++c) {
