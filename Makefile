@@ -105,7 +105,7 @@ deps:
 # Bench targets print their tables; voro++ (Debian package) is compared when present,
 # and build/bench/bench_cgal (opd against CGAL) exists when libcgal-dev is installed.
 # `make bench` installs both (comparison only: no library links them), then prints the
-# README's headline tables (about 5 minutes on 2 cores).
+# README's headline tables (about 10 minutes on 2 cores).
 BENCH_PACKAGES = voro++ libcgal-dev
 deps-bench:
 	@$(call install_missing,$(BENCH_PACKAGES))

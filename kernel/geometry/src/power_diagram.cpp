@@ -198,10 +198,10 @@ static_assert(NeighbourHints::kAtMost <= kDirectHintsAtMost, "every cell's known
 // sides learn less from their neighbours): bands of at most kBandRows rows, at
 // least 2, about kBlocks bands where the grid has the rows for them (the
 // optimizer's few hundred sites still use every core, on a grid of any
-// shape), split along axis 0 into about kBlocks tiles in all, or one per
-// kCellsPerTile sites up to kTiles for large diagrams (so that the threads'
-// last tiles are small against the whole; a small diagram's tiles stay
-// whole bands, whose sides learn less), at least kMinTileColumns wide.
+// shape), split along axis 0 into tiles at least kMinTileColumns wide:
+// about kBlocks in all, or for large diagrams one per kCellsPerTile sites up
+// to kTiles, so that the threads' last tiles are small against the whole
+// (more tiles for small diagrams slowed the optimizer: docs/kernel.md).
 constexpr int kBandRows = 8;
 constexpr int kBlocks = 16;
 constexpr int kTiles = 64;
