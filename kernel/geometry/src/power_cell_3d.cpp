@@ -95,13 +95,19 @@ void PowerCell3::reset(const Vec3& lo, const Vec3& hi, const int* face_tag) {
   // + : -), ..., so corners with an odd number of lower sides swap b and c.
   static constexpr Triangle kCorner[8] = {{{0, 4, 2}}, {{1, 2, 4}}, {{0, 3, 4}}, {{1, 4, 3}},
                                           {{0, 2, 5}}, {{1, 5, 2}}, {{0, 5, 3}}, {{1, 3, 5}}};
-  triangle_.resize(8);
-  point_.resize(8);
+  reserve(8);
+  size_ = 8;
   for (int corner = 0; corner < 8; ++corner) {
     triangle_[corner] = kCorner[corner];
     point_[corner] = Vec3((corner & 1) ? hi.x() : lo.x(), (corner & 2) ? hi.y() : lo.y(), (corner & 4) ? hi.z() : lo.z());
   }
   update_radius_and_coordinates();
+}
+
+void PowerCell3::reserve(int vertices) {
+  if (int(triangle_.size()) >= vertices) return;
+  triangle_.resize(2 * vertices);
+  point_.resize(2 * vertices);
 }
 
 void PowerCell3::update_radius_and_coordinates() {
@@ -250,6 +256,7 @@ bool PowerCell3::cut(const Vec3& normal, double offset, int tag, double length) 
   const int reused = std::min(conflict_count_, edges);
   // The coordinate arrays follow point_ slot by slot (only the slots written).
   const int most = n + edges;
+  reserve(most);
   if (int(px_.size()) < most) {
     px_.resize(2 * most);
     py_.resize(2 * most);
@@ -267,23 +274,24 @@ bool PowerCell3::cut(const Vec3& normal, double offset, int tag, double length) 
     point_[conflict_[k]] = new_point_[k];
     mirror(conflict_[k]);
   }
-  for (int k = reused; k < edges; ++k) {
-    triangle_.push_back(Triangle{{boundary[k].a, boundary[k].b, new_plane}});
-    point_.push_back(new_point_[k]);
-    mirror(vertex_count() - 1);
+  int size = n;
+  for (int k = reused; k < edges; ++k, ++size) {
+    triangle_[size] = Triangle{{boundary[k].a, boundary[k].b, new_plane}};
+    point_[size] = new_point_[k];
+    mirror(size);
   }
   // Leftover conflict slots (ascending): fill each from the end, largest first,
   // so the element moved in is never itself a leftover.
   for (int k = conflict_count_ - 1; k >= reused; --k) {
     const int hole = conflict_[k];
-    if (hole != vertex_count() - 1) {
-      triangle_[hole] = triangle_.back();
-      point_[hole] = point_.back();
+    --size;
+    if (hole != size) {
+      triangle_[hole] = triangle_[size];
+      point_[hole] = point_[size];
       mirror(hole);
     }
-    triangle_.pop_back();
-    point_.pop_back();
   }
+  size_ = size;
   update_radius();
   return true;
 }
@@ -411,9 +419,9 @@ bool PowerCell3::find_zone_boundary() {
 }
 
 bool PowerCell3::has_tag(int tag) const {
-  for (const Triangle& t : triangle_)
+  for (int t = 0; t < size_; ++t)
     for (int k = 0; k < 3; ++k)
-      if (planes_[t.plane[k]].tag == tag) return true;
+      if (planes_[triangle_[t].plane[k]].tag == tag) return true;
   return false;
 }
 

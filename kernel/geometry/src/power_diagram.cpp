@@ -300,6 +300,22 @@ unsigned sides_a_site_beyond_may_cut(const Grid<D>& grid, const Vec<D>& x, const
   grid.side_clearances(x, center, ring, below, above);
   unsigned sides = 0;
   const int n = cell.vertex_count();
+  if constexpr (D == 3) {
+    // The same tests over the coordinate arrays, in loops that vectorize:
+    // per side, whether some vertex fails.
+    const double* c[3] = {cell.coordinates(0), cell.coordinates(1), cell.coordinates(2)};
+    bool open[6] = {};
+    for (int k = 0; k < n; ++k) {
+      const double need = ((c[0][k] * c[0][k] + c[1][k] * c[1][k]) + c[2][k] * c[2][k] + spread) * (1 + 1e-10) + 1e-300;
+      for (int a = 0; a < 3; ++a) {
+        const double lo = below[a] + c[a][k], hi = above[a] - c[a][k];
+        open[2 * a] |= !(lo > 0 && lo * lo >= need);
+        open[2 * a + 1] |= !(hi > 0 && hi * hi >= need);
+      }
+    }
+    for (int s = 0; s < 6; ++s) sides |= unsigned(open[s]) << s;
+    return sides;
+  }
   for (int k = 0; k < n; ++k) {
     const Vec<D>& v = cell.vertex(k);
     const double need = (v.squaredNorm() + spread) * (1 + 1e-10) + 1e-300;

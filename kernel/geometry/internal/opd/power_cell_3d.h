@@ -40,18 +40,20 @@ class PowerCell3 {
   // root and the division only when the plane cuts.
   bool clip_scaled(const Vec3& direction, double level, double scale2, int tag);
   void make_empty() {
-    triangle_.clear();
-    point_.clear();
+    size_ = 0;
     radius2_ = 0;
   }
 
-  bool empty() const { return triangle_.empty(); }
-  int vertex_count() const { return int(triangle_.size()); }
+  bool empty() const { return size_ == 0; }
+  int vertex_count() const { return size_; }
   const Vec3& vertex(int t) const { return point_[t]; }
   const int* vertex_planes(int t) const { return triangle_[t].plane; }  // the 3 planes through vertex t
   const std::vector<Plane>& planes() const { return planes_; }
 
   double max_squared_radius() const { return radius2_; }  // max |v|^2 over the vertices
+  // The vertices' coordinates along `axis` (0, 1, 2) as one array, vertex t
+  // at [t]: the same values as vertex(t)[axis], for loops that vectorize.
+  const double* coordinates(int axis) const { return axis == 0 ? px_.data() : axis == 1 ? py_.data() : pz_.data(); }
   // Clips whose conflict zone stayed inconsistent even with a tolerance band:
   // the cell's topology may be wrong. Zero on any input we know of.
   int degenerate_clips() const { return degenerate_clips_; }
@@ -85,8 +87,12 @@ class PowerCell3 {
   std::vector<Plane> planes_;
   int degenerate_clips_ = 0;
   double radius2_ = 0;  // max |v|^2, kept up to date by reset and clip
+  // Buffers that only grow (at least size_ long): the first size_ entries
+  // are the cell's vertices, each a triangle and its point.
+  int size_ = 0;
   std::vector<Triangle> triangle_;   // one per cell vertex
   std::vector<Vec3> point_;          // the vertex of each triangle
+  void reserve(int vertices);  // capacity for that many vertices
   // point_ as three coordinate arrays (at least vertex_count() long), for
   // the plane tests' vectorized loops: written by reset, then slot by slot
   // as cut writes point_.
