@@ -4,6 +4,7 @@
 // give the same polytope to the last bit.
 #pragma once
 
+#include <algorithm>
 #include <type_traits>
 #include <vector>
 
@@ -27,7 +28,10 @@ struct FacetScratch {
 // most triangles, which need no tetrahedra (random cells: 7% fewer than from
 // the first vertex). Returns it, the lowest index among equals.
 inline int fan_apex(const PowerCell3& c, FacetScratch& s) {
-  s.plane_facet.assign(c.planes().size(), 0);  // per plane, its facet's triangles
+  // Per plane, its facet's triangles (the table only grows).
+  const int np = int(c.planes().size());
+  if (int(s.plane_facet.size()) < np) s.plane_facet.resize(2 * np);
+  std::fill_n(s.plane_facet.data(), np, 0);
   for (std::size_t f = 0; f < s.facet_plane.size(); ++f) s.plane_facet[s.facet_plane[f]] = s.facet_size[f] - 2;
   int apex = 0, most = -1;
   for (int v = 0; v < c.vertex_count(); ++v) {

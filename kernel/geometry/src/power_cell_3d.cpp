@@ -436,13 +436,21 @@ bool PowerCell3::facets(std::vector<int>& facet_plane, std::vector<int>& facet_s
   // the two planes that follow its own in orientation order, then chain each
   // bucket through a per-plane successor table. (A search of the bucket for
   // each successor was 9% of a 3D evaluation's cycles: its branches mispredict.)
-  plane_count_.assign(np + 1, 0);
+  // The scratch tables only grow; the first np (+ 1) entries are in use.
+  const auto grow = [](auto& table, int size) {
+    if (int(table.size()) < size) table.resize(2 * size);
+  };
+  grow(plane_count_, np + 1);
+  grow(plane_first_, np + 1);
+  grow(around_, 3 * n);
+  grow(successor_, np);
+  grow(successor_owner_, np);
+  std::fill_n(plane_count_.data(), np + 1, 0);
   for (int t = 0; t < n; ++t)
     for (int k = 0; k < 3; ++k) ++plane_count_[triangle_[t].plane[k] + 1];
-  plane_first_.assign(np + 1, 0);
+  plane_first_[0] = 0;
   for (int p = 0; p < np; ++p) plane_first_[p + 1] = plane_first_[p] + plane_count_[p + 1];
-  around_.resize(3 * n);
-  std::fill(plane_count_.begin(), plane_count_.end(), 0);
+  std::fill_n(plane_count_.data(), np + 1, 0);
   for (int t = 0; t < n; ++t) {
     const int* tp = triangle_[t].plane;
     for (int k = 0; k < 3; ++k) {
@@ -453,8 +461,7 @@ bool PowerCell3::facets(std::vector<int>& facet_plane, std::vector<int>& facet_s
   // successor_[q]: the bucket entry whose triangle follows the edge on plane
   // q, valid while successor_owner_[q] is the facet being chained (the first
   // such entry wins, as the search did, should rounding give two).
-  successor_.resize(np);
-  successor_owner_.assign(np, -1);
+  std::fill_n(successor_owner_.data(), np, -1);
   for (int p = 0; p < np; ++p) {
     const int first = plane_first_[p], count = plane_first_[p + 1] - first;
     if (count < 3) continue;  // the plane no longer cuts a facet
