@@ -61,7 +61,7 @@ void run_cells(const CellsOptions& o, const SitesFile& sites, const Domain<D>& d
     throw std::runtime_error(o.input.sites + ": " + what);
   }
   const auto start = std::chrono::steady_clock::now();
-  diagram.compute(positions, sites.weights, domain, DiagramOptions{o.threads, 2.0});
+  diagram.compute(positions, sites.weights, domain, DiagramOptions{o.threads});
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (o.output.empty()) {
     write_cells<D>(std::cout, diagram);

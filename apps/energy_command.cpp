@@ -33,7 +33,7 @@ void run_energy(const EnergyCommandOptions& o, const SitesFile& file, const Doma
   const Points<D> sites = file.positions;
   // The diagram opd_energy and `opd mesh`'s report use, bit for bit.
   PowerDiagram<D> diagram;
-  diagram.compute(sites, file.weights, domain, DiagramOptions{o.threads, 2.0});
+  diagram.compute(sites, file.weights, domain, DiagramOptions{o.threads});
   EnergyResult<D> r;
   EnergyEvaluator<D>().evaluate(diagram, sites, *f, rho.get(), options, r);
   const ReferenceEnergy<D> reference = reference_energy<D>(diagram, sites, *f, rho.get(), o.threads, o.quadrature);

@@ -9,7 +9,7 @@ void analysis_diagram(MeshAnalysis<D>& a, const Points<D>& sites, const Eigen::V
                       const Domain<D>& domain, int threads) {
   // The same diagram options as opd_energy, so the energies here are the ones
   // `opd energy` computes from the written sites, bit for bit.
-  a.diagram.compute(sites, weights, domain, DiagramOptions{threads, 2.0});
+  a.diagram.compute(sites, weights, domain, DiagramOptions{threads});
 }
 
 template <int D>

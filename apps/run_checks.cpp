@@ -67,7 +67,7 @@ void resize_sites(WeightedSites<D>& sites, int n, const Domain<D>& domain, const
   options.quadrature_degree = quadrature;
   options.gradient = false;
   auto analyze = [&] {
-    diagram.compute(x, w, domain, DiagramOptions{0, 2.0});
+    diagram.compute(x, w, domain, DiagramOptions{0});
     evaluator.evaluate(diagram, x, f, rho, options, energy);
   };
   auto by_error = [&] {  // largest first, empty cells last; ties by index

@@ -42,7 +42,7 @@ std::vector<double> measure_opd(long n, bool weighted, int threads, int runs) {
     // previous run's neighbours (power_diagram.h), the same sites' best case.
     diagram = PowerDiagram<D>();
     const double start = now();
-    diagram.compute(sites, s.weights, domain, DiagramOptions{threads, 2.0});
+    diagram.compute(sites, s.weights, domain, DiagramOptions{threads});
     rates.push_back(n / seconds_since(start));
   }
   return {median(rates), diagram.total_measure(), double(diagram.n_empty())};
@@ -58,7 +58,7 @@ double time_diagram(const Points<D>& sites, const Eigen::VectorXd& weights, cons
   for (int r = 0; r < runs; ++r) {
     diagram = PowerDiagram<D>();
     const double start = cpu_now();
-    diagram.compute(sites, weights, domain, DiagramOptions{1, 2.0});
+    diagram.compute(sites, weights, domain, DiagramOptions{1});
     seconds.push_back(cpu_now() - start);
   }
   if (total) *total = diagram.total_measure();

@@ -231,7 +231,7 @@ std::vector<double> measure_opd(const SiteSet& s, int runs) {
   for (int r = 0; r < runs; ++r) {
     diagram = PowerDiagram<D>();  // fresh: no hints from the previous run
     const double start = cpu_now();
-    diagram.compute(sites, s.weights, domain, DiagramOptions{1, 2.0});
+    diagram.compute(sites, s.weights, domain, DiagramOptions{1});
     rates.push_back(n / (cpu_now() - start));
   }
   return {median(rates), diagram.total_measure(), double(n - diagram.n_empty())};

@@ -49,7 +49,7 @@ Rates measure(long n, const ScalarField& f, int threads, int runs, bool spatial 
   for (int r = 0; r < runs; ++r) {
     diagram = PowerDiagram<D>();  // fresh: no hints from the previous run (see bench_cells)
     const double t0 = now();
-    diagram.compute(sites, s.weights, domain, DiagramOptions{threads, 2.0});
+    diagram.compute(sites, s.weights, domain, DiagramOptions{threads});
     const double t1 = now();
     evaluator.evaluate(diagram, sites, f, nullptr, options, result);
     const double t2 = now();

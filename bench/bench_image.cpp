@@ -82,7 +82,7 @@ struct Row {
 std::vector<double> fitted(const Domain2& domain, const Points<2>& sites, const Eigen::VectorXd& weights,
                            const ImageField& f, int threads, double& energy_db) {
   PowerDiagram<2> diagram;
-  diagram.compute(sites, weights, domain, DiagramOptions{threads, 2.0});
+  diagram.compute(sites, weights, domain, DiagramOptions{threads});
   EnergyOptions e;
   e.gradient = false;
   e.threads = threads;

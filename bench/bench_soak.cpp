@@ -175,7 +175,7 @@ std::string check_run(const Domain<D>& domain, const ScalarField& f, const Scala
   if (result.sites.size() != options.n_sites)
     return std::to_string(result.sites.size()) + " sites returned for " + std::to_string(options.n_sites);
   PowerDiagram<D> diagram;
-  diagram.compute(result.sites.positions, result.sites.weights, domain, DiagramOptions{options.threads, 2.0});
+  diagram.compute(result.sites.positions, result.sites.weights, domain, DiagramOptions{options.threads});
   EnergyEvaluator<D> evaluator;
   EnergyResult<D> fresh;
   EnergyOptions e = options.local.energy;

@@ -77,7 +77,7 @@ struct Objective {
     const Eigen::VectorXd weights = options.optimize_weights ? Eigen::VectorXd(weight_scale * x.tail(n)) : fixed_weights;
     EnergyOptions energy = options.energy;
     if (options.thread_budget) energy.threads = options.thread_budget();
-    diagram.compute(sites, weights, domain, DiagramOptions{energy.threads, 2.0});
+    diagram.compute(sites, weights, domain, DiagramOptions{energy.threads});
     energy.gradient = grad != nullptr;
     evaluator.evaluate(diagram, sites, f, rho, energy, result);
     ++evaluations;

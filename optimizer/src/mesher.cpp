@@ -35,7 +35,7 @@ void add_reference_energy(const Domain<D>& domain, const ScalarField& f, const S
   }
   const int threads = options.threads;
   PowerDiagram<D> diagram;
-  diagram.compute(result.sites, domain, DiagramOptions{threads, 2.0});
+  diagram.compute(result.sites, domain, DiagramOptions{threads});
   const ReferenceEnergy<D> reference =
       reference_energy<D>(diagram, result.sites.positions, f, rho, threads, options.local.energy.quadrature_degree);
   result.reference_energy = reference.cells.energy;
@@ -50,7 +50,7 @@ Start<D> start_in_frame(const Start<D>& start, const MetricFrame<D>& frame, cons
   Start<D> s = start;
   diagram_to_frame<D>(frame, s.sites, s.weights);
   PowerDiagram<D> diagram;
-  diagram.compute(s.sites, s.weights, framed, DiagramOptions{threads, 2.0});
+  diagram.compute(s.sites, s.weights, framed, DiagramOptions{threads});
   Points<D> centroids = s.sites;
   for (int i = 0; i < s.sites.cols(); ++i)
     if (!diagram.cell(i).empty) centroids.col(i) = diagram.cell(i).centroid;

@@ -159,7 +159,7 @@ class Mesher {
 
   // Diagram, per-cell errors and shapes of the state's sites and weights.
   void analyze(State<D>& s, int threads) const {
-    s.diagram.compute(s.sites, s.weights, domain_, DiagramOptions{threads, 2.0});
+    s.diagram.compute(s.sites, s.weights, domain_, DiagramOptions{threads});
     ++s.evaluations;
     EnergyOptions e = o_.local.energy;
     e.gradient = false;
@@ -204,7 +204,7 @@ class Mesher {
     permute(s.energy.cell_energy, order);
     permute(s.energy.fit, order);
     permute(s.shapes, order);
-    s.diagram.compute(s.sites, s.weights, domain_, DiagramOptions{threads, 2.0});
+    s.diagram.compute(s.sites, s.weights, domain_, DiagramOptions{threads});
     ++s.evaluations;
   }
   // v[k] = old v[order[k]].
@@ -287,7 +287,7 @@ class Mesher {
           Vec<D> site;
           split_weighted<D>(s.diagram, s.sites, s.weights, host, o_.split_axis, site, s.weights[i]);
           s.sites.col(i) = site;
-          s.diagram.compute(s.sites, s.weights, domain_, DiagramOptions{threads, 2.0});
+          s.diagram.compute(s.sites, s.weights, domain_, DiagramOptions{threads});
           ++s.evaluations;
         } else {
           Vec<D> a, b;
@@ -351,7 +351,7 @@ class Mesher {
     const int n = o_.n_sites;
     Points<D> x(D, n);
     for (int i = 0; i < n; ++i) x.col(i) = random_point<D>(domain_, random_);
-    s.diagram.compute(x, Eigen::VectorXd(), domain_, DiagramOptions{threads_, 2.0});
+    s.diagram.compute(x, Eigen::VectorXd(), domain_, DiagramOptions{threads_});
     ++s.evaluations;
     LloydOptions lloyd;
     lloyd.iterations = o_.lloyd_iterations;

@@ -136,7 +136,7 @@ int metric_lloyd(Points<D>& sites, const Domain<D>& domain, const ScalarField& f
   // after 100 iterations, seed 2.)
   PowerDiagram<D> voronoi;
   const auto diagram_of = [&](const Points<D>& x, Points<D>& p, Eigen::VectorXd& w) {
-    voronoi.compute(x, Eigen::VectorXd(), domain, DiagramOptions{options.threads, 2.0});
+    voronoi.compute(x, Eigen::VectorXd(), domain, DiagramOptions{options.threads});
     metric_power_diagram<D>(x, voronoi, f, p, w);
   };
   const int iterations = lloyd<D>(sites, domain, options, diagram_of);

@@ -84,7 +84,7 @@ int lloyd(Points<D>& sites, const Domain<D>& domain, const LloydOptions& options
     // The same diagram with its sites next to their cells: the neighbour
     // search, which starts from each site, then finds them fast.
     align_power_diagram<D>(p, w, sites);
-    diagram.compute(p, w, domain, DiagramOptions{options.threads, 2.0});
+    diagram.compute(p, w, domain, DiagramOptions{options.threads});
     double moved = 0;
     for (int i = 0; i < sites.cols(); ++i) {
       const CellView<D> cell = diagram.cell(i);

@@ -7,7 +7,7 @@ std::shared_ptr<PowerDiagram<D>> compute_diagram(const Points<D>& sites, const E
                                                  const Domain<D>& domain, int threads) {
   auto diagram = std::make_shared<PowerDiagram<D>>();
   // The options of opd_energy and `opd cells`: the same cells bit for bit.
-  diagram->compute(sites, weights, domain, DiagramOptions{threads, 2.0});
+  diagram->compute(sites, weights, domain, DiagramOptions{threads});
   return diagram;
 }
 

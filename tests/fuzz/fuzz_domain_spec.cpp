@@ -34,7 +34,7 @@ void check_domain(const opd::Domain<D>& domain, const std::string& spec) {
     for (int a = 0; a < D; ++a)
       sites(a, k) = box.lo[a] + (box.hi[a] - box.lo[a]) * (0.2 + 0.3 * ((k + a) % 3));
   opd::PowerDiagram<D> diagram;
-  diagram.compute(sites, Eigen::VectorXd(), domain, opd::DiagramOptions{1, 2.0});
+  diagram.compute(sites, Eigen::VectorXd(), domain, opd::DiagramOptions{1});
   if (!(std::abs(diagram.total_measure() - measure) <= 1e-9 * measure))
     fail("cell measures do not sum to the domain's", spec);
 }

@@ -42,7 +42,7 @@ void check_domain(const opd::Domain<D>& domain) {
   for (int k = 0; k < 3; ++k)
     for (int a = 0; a < D; ++a) sites(a, k) = box.lo[a] + (box.hi[a] - box.lo[a]) * (0.2 + 0.3 * ((k + a) % 3));
   opd::PowerDiagram<D> diagram;
-  diagram.compute(sites, Eigen::VectorXd(), domain, opd::DiagramOptions{1, 2.0});
+  diagram.compute(sites, Eigen::VectorXd(), domain, opd::DiagramOptions{1});
   // 1e-9 of the measure; in 3D also what the kernel states (power_diagram.h,
   // accuracy): 1e-14 of the cells' radius, at most the box's diagonal, times
   // their facets' area (a tetrahedron 9e14 long and 4e8 thick, one vertex 2

@@ -46,7 +46,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (int k = 0; k < 3; ++k)
     for (int a = 0; a < 2; ++a) sites(a, k) = box.lo[a] + (box.hi[a] - box.lo[a]) * (0.2 + 0.3 * ((k + a) % 3));
   opd::PowerDiagram2 diagram;
-  diagram.compute(sites, Eigen::VectorXd(), domain, opd::DiagramOptions{1, 2.0});
+  diagram.compute(sites, Eigen::VectorXd(), domain, opd::DiagramOptions{1});
   if (!(std::abs(diagram.total_measure() - measure) <= 1e-9 * measure)) fail("cell measures do not sum to the domain's");
   return 0;
 }

@@ -22,7 +22,7 @@ void check_against_one_site(const Box<D>& box, const std::vector<HalfSpace<D>>& 
   const Domain<D> domain = Domain<D>::from_pieces({ConvexPiece<D>(box, hs, box.measure())}, {}, "probe");
   PowerDiagram<D> diagram;
   const Points<D> site = 0.5 * (box.lo + box.hi);
-  diagram.compute(site, Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
+  diagram.compute(site, Eigen::VectorXd(), domain, DiagramOptions{1});
   const CellView<D> cell = diagram.cell(0);
   REQUIRE(cell.vertex_count == int(polytope.vertex.size()));
   CHECK(cell.measure == polytope.part.measure);

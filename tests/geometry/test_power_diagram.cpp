@@ -367,8 +367,8 @@ void check_threads_identical(int n) {
   Box<D> box{Vec<D>::Zero(), Vec<D>::Ones()};
   const Config<D> c = random_config<D>(rng, n, box, 0.3);
   PowerDiagram<D> one, two;
-  one.compute(c.positions, c.weights, Domain<D>::box(box.lo, box.hi), DiagramOptions{1, 2.0});
-  two.compute(c.positions, c.weights, Domain<D>::box(box.lo, box.hi), DiagramOptions{2, 2.0});
+  one.compute(c.positions, c.weights, Domain<D>::box(box.lo, box.hi), DiagramOptions{1});
+  two.compute(c.positions, c.weights, Domain<D>::box(box.lo, box.hi), DiagramOptions{2});
   for (int i = 0; i < n; ++i) {
     const CellView<D> a = one.cell(i), b = two.cell(i);
     REQUIRE(a.vertex_count == b.vertex_count);
@@ -381,6 +381,39 @@ void check_threads_identical(int n) {
     }
   }
   CHECK(one.total_measure() == two.total_measure());
+}
+
+// The grid only says where to look for candidates: any resolution gives the
+// same cells (neighbours, measures up to rounding), and the default (0) is
+// one of them. Against an independent build, not against a stored answer.
+template <int D>
+void check_resolution_changes_rounding_only(int n) {
+  std::mt19937_64 rng(21);
+  Box<D> box{Vec<D>::Zero(), Vec<D>::Ones()};
+  const Config<D> c = random_config<D>(rng, n, box, 0.3);
+  const Domain<D> domain = Domain<D>::box(box.lo, box.hi);
+  PowerDiagram<D> reference;
+  reference.compute(c.positions, c.weights, domain, DiagramOptions{1, 1.0});
+  for (const double per_bucket : {0.0, 2.0, 4.0, 9.0}) {
+    PowerDiagram<D> other;
+    other.compute(c.positions, c.weights, domain, DiagramOptions{1, per_bucket});
+    for (int i = 0; i < n; ++i) {
+      const CellView<D> a = reference.cell(i), b = other.cell(i);
+      REQUIRE(a.empty == b.empty);
+      CHECK(std::abs(a.measure - b.measure) <= 1e-12 * std::max(a.measure, 1e-300));
+      std::vector<int> na, nb;
+      for (int f = 0; f < a.facet_count; ++f) na.push_back(a.facet[f].neighbor);
+      for (int f = 0; f < b.facet_count; ++f) nb.push_back(b.facet[f].neighbor);
+      std::sort(na.begin(), na.end());
+      std::sort(nb.begin(), nb.end());
+      CHECK(na == nb);
+    }
+  }
+}
+
+TEST_CASE("the grid's resolution changes the cells' rounding only") {
+  check_resolution_changes_rounding_only<2>(3000);
+  check_resolution_changes_rounding_only<3>(2000);
 }
 
 TEST_CASE("1 and 2 threads give identical diagrams" * doctest::skip(!opd::test::kOpenMP)) {
@@ -499,8 +532,8 @@ void check_threads_identical_far(int n) {
   Vec<D> lo = c.positions.rowwise().minCoeff(), hi = c.positions.rowwise().maxCoeff();
   const Domain<D> domain = Domain<D>::box(lo - Vec<D>::Constant(1.0), hi + Vec<D>::Constant(1.0));
   PowerDiagram<D> one, two;
-  one.compute(c.positions, c.weights, domain, DiagramOptions{1, 2.0});
-  two.compute(c.positions, c.weights, domain, DiagramOptions{2, 2.0});
+  one.compute(c.positions, c.weights, domain, DiagramOptions{1});
+  two.compute(c.positions, c.weights, domain, DiagramOptions{2});
   for (int i = 0; i < n; ++i) {
     const CellView<D> a = one.cell(i), b = two.cell(i);
     REQUIRE(a.vertex_count == b.vertex_count);
@@ -551,7 +584,10 @@ TEST_CASE("bad input is rejected with a message naming the problem") {
   CHECK(message([&] { ball_domain(Vec3(0, 0, 0), -1.0); }).find("radius") != std::string::npos);
   CHECK(message([&] { Domain2::convex({{Vec2(1, 0), 1}, {Vec2(-1, 0), 0}, {Vec2(0, 1), 1}}); })
             .find("do not bound") != std::string::npos);
-  CHECK(message([&] { DiagramOptions{-1, 2.0}.check(); }).find("threads") != std::string::npos);
+  CHECK(message([&] { DiagramOptions{-1}.check(); }).find("threads") != std::string::npos);
+  CHECK(message([&] { DiagramOptions{1, -2.0}.check(); }).find("points_per_bucket") != std::string::npos);
+  CHECK(message([&] { DiagramOptions{1, std::nan("")}.check(); }).find("points_per_bucket") != std::string::npos);
+  CHECK_NOTHROW(DiagramOptions{1, 0.0}.check());  // 0: the dimension's default
 }
 
 TEST_CASE("domain specs parse strictly") {
@@ -699,8 +735,8 @@ TEST_CASE("1 and 2 threads give identical restricted diagrams" * doctest::skip(!
   std::mt19937_64 rng(9);
   const Config<3> c = random_config<3>(rng, 300, block.bounding_box(), 0.5);
   PowerDiagram3 one, two;
-  one.compute(c.positions, c.weights, block, DiagramOptions{1, 2.0});
-  two.compute(c.positions, c.weights, block, DiagramOptions{2, 2.0});
+  one.compute(c.positions, c.weights, block, DiagramOptions{1});
+  two.compute(c.positions, c.weights, block, DiagramOptions{2});
   for (int i = 0; i < 300; ++i) {
     const CellView<3> a = one.cell(i), b = two.cell(i);
     REQUIRE(a.facet_count == b.facet_count);

@@ -49,7 +49,7 @@ Points<D> box_sites(const Domain<D>& domain, int n, std::mt19937_64& rng) {
 // Sum of the cells' areas of `n` sites spread over the triangle's bounding box.
 double diagram_area(const Domain2& domain, int n, std::mt19937_64& rng) {
   PowerDiagram2 diagram;
-  diagram.compute(box_sites(domain, n, rng), Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
+  diagram.compute(box_sites(domain, n, rng), Eigen::VectorXd(), domain, DiagramOptions{1});
   return diagram.total_measure();
 }
 
@@ -127,7 +127,7 @@ TEST_CASE("the fuzzer's triangle: its three cells' areas sum to 1.6e23") {
     Points<2> sites(2, 3);  // where the fuzz harness puts them: 0.2, 0.5, 0.8 of the box
     sites << 0.2 * 4e14, 0.5 * 4e14, 0.8 * 4e14, 0.5 * 8e8, 0.8 * 8e8, 0.2 * 8e8;
     PowerDiagram2 diagram;
-    diagram.compute(sites, Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
+    diagram.compute(sites, Eigen::VectorXd(), domain, DiagramOptions{1});
     CHECK(std::abs(diagram.total_measure() - area) <= 1e-13 * area);
   }
 }
@@ -163,7 +163,7 @@ TEST_CASE("thin tetrahedra: the cells' volumes sum to the tetrahedron's within 1
     const Domain3 domain = tetrahedra_domain(p, {tet}, "thin tetrahedron");
     for (int n : {3, 12}) {
       PowerDiagram3 diagram;
-      diagram.compute(box_sites(domain, n, rng), Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
+      diagram.compute(box_sites(domain, n, rng), Eigen::VectorXd(), domain, DiagramOptions{1});
       double facet_area = 0;
       for (int i = 0; i < diagram.size(); ++i) {
         const CellView<3> cell = diagram.cell(i);

@@ -400,7 +400,7 @@ TEST_CASE("2D meshes thinner than 1e-6 of their extent are refused, and at the l
       for (int k = 0; k < 3; ++k)
         for (int a = 0; a < 2; ++a) sites(a, k) = box.lo[a] + (box.hi[a] - box.lo[a]) * (0.2 + 0.3 * ((k + a) % 3));
       PowerDiagram2 diagram;
-      diagram.compute(sites, Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
+      diagram.compute(sites, Eigen::VectorXd(), domain, DiagramOptions{1});
       CHECK(std::abs(diagram.total_measure() - domain.measure()) <= 1e-9 * domain.measure());
     }
     std::remove(node.c_str());

@@ -129,7 +129,7 @@ TEST_CASE("a reflex vertex 1.3e-14 off its neighbours' segment is not merged int
   Points<2> sites(2, 3);
   sites << 8000, 20000, 32000, 1, 1.6, 0.4;
   PowerDiagram2 diagram;
-  diagram.compute(sites, Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
+  diagram.compute(sites, Eigen::VectorXd(), domain, DiagramOptions{1});
   CHECK(std::abs(diagram.total_measure() - area) <= 1e-12 * area);
 }
 
@@ -154,6 +154,6 @@ TEST_CASE("a reflex vertex 2.7e-12 off its neighbours' segment in a piece 4e14 l
   Points<2> sites(2, 3);  // where fuzz_polygon_reader puts them
   sites << 8e13, 2e14, 3.2e14, 4e8, 6.4e8, 1.6e8;
   PowerDiagram2 diagram;
-  diagram.compute(sites, Eigen::VectorXd(), domain, DiagramOptions{1, 2.0});
+  diagram.compute(sites, Eigen::VectorXd(), domain, DiagramOptions{1});
   CHECK(std::abs(diagram.total_measure() - area) <= 1e-12 * area);
 }

@@ -30,8 +30,8 @@ namespace opd {
 
 void DiagramOptions::check() const {
   if (threads < 0) throw std::invalid_argument("threads must be >= 0, got " + std::to_string(threads));
-  if (!(points_per_bucket > 0) || !std::isfinite(points_per_bucket))
-    throw std::invalid_argument("points_per_bucket must be positive, got " +
+  if (!(points_per_bucket >= 0) || !std::isfinite(points_per_bucket))
+    throw std::invalid_argument("points_per_bucket must be positive (or 0: the default), got " +
                                 std::to_string(points_per_bucket));
 }
 
@@ -998,7 +998,7 @@ void PowerDiagram<D>::compute(const Points<D>& sites, const Eigen::VectorXd& wei
   const InnerBall<D> ball = inner_ball<D>(shell);
   const int n = int(sites.cols());
   const double w_max = weights.size() ? weights.maxCoeff() : 0.0;
-  const Grid<D> grid(sites, options.points_per_bucket);
+  const Grid<D> grid(sites, options.points_per_bucket > 0 ? options.points_per_bucket : D == 2 ? 2.0 : 4.0);
   SlotData slots{slot_weight_, slot_hidden_};
   const double w_min = weights.size() ? weights.minCoeff() : 0.0;
   slots.filter_by_weight = w_max - w_min > kWeightFilterSpread * grid.bucket_size() * grid.bucket_size();

@@ -522,7 +522,7 @@ template <int D>
 EnergyResult<D> opd_energy(const WeightedSites<D>& sites, const Domain<D>& domain, const ScalarField& f,
                            const ScalarField* rho, const EnergyOptions& options) {
   PowerDiagram<D> diagram;
-  diagram.compute(sites, domain, DiagramOptions{options.threads, 2.0});
+  diagram.compute(sites, domain, DiagramOptions{options.threads});
   EnergyEvaluator<D> evaluator;
   EnergyResult<D> result;
   evaluator.evaluate(diagram, sites.positions, f, rho, options, result);

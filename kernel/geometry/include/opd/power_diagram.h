@@ -48,7 +48,11 @@ namespace opd {
 
 struct DiagramOptions {
   int threads = 0;                 // 0: OpenMP's default, at most one per kCellsPerThread sites (thread_count.h)
-  double points_per_bucket = 2.0;  // resolution of the neighbour grid
+  // Resolution of the neighbour grid: about this many sites per bucket where
+  // they are spread evenly; 0: the dimension's default (2 in 2D, 4 in 3D, the
+  // fastest on uniform sites: docs/kernel.md). The cells are the same for any
+  // value up to rounding (the clips come in another order).
+  double points_per_bucket = 0;
   void check() const;              // throws std::invalid_argument
 };
 
