@@ -241,7 +241,7 @@ inline double key_lower_d2(CandidateKey key) { return high_half_d2(std::uint32_t
 //   kDistanceBins bins of equal width in the squared distance, in gather order
 //   within a bin; returns 0 (a later entry may be nearer than an earlier one).
 constexpr std::size_t kRankedAtMost = 32;
-constexpr int kDistanceBins = 128;
+constexpr int kDistanceBins = 64;
 std::size_t order_nearest_first(CandidateKey* c, std::size_t count, OrderScratch& scratch) {
   if (count <= kRankedAtMost) {
     CandidateKey copy[kRankedAtMost];
