@@ -17,6 +17,26 @@ using namespace opd;
 
 namespace {
 
+// A point uniform in the ball inscribed in the unit box (rejection).
+template <int D>
+Vec<D> in_ball(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0, 1);
+  for (;;) {
+    Vec<D> p;
+    for (int a = 0; a < D; ++a) p[a] = u(rng);
+    if ((p - Vec<D>::Constant(0.5)).norm() <= 0.5) return p;
+  }
+}
+
+// Points per non-empty bucket.
+template <int D>
+double occupancy(const Grid<D>& grid, int n) {
+  long long buckets = 1, occupied = 0;
+  for (int a = 0; a < D; ++a) buckets *= grid.resolution()[a];
+  for (long long b = 0; b < buckets; ++b) occupied += grid.bucket_begin(b + 1) > grid.bucket_begin(b);
+  return double(n) / double(occupied);
+}
+
 template <int D>
 void check_runs(int kind) {
   std::mt19937_64 rng(77 + kind);
@@ -28,6 +48,7 @@ void check_runs(int kind) {
     if (kind == 1) points(D - 1, i) *= 1e-3;                           // squashed along the last axis
     if (kind == 2 && i % 3 == 0) points.col(i) = points.col(i / 3);    // duplicates
     if (kind == 2 && i % 5 == 0) points.col(i) *= 0.01;                // a dense cluster at the origin
+    if (kind == 3) points.col(i) = in_ball<D>(rng);  // half the box empty: a refined grid in 3D
   }
   const Grid<D> grid(points, 2.0);
   const double h = grid.bucket_size();
@@ -83,6 +104,7 @@ void check_runs_beyond(int kind) {
     for (int a = 0; a < D; ++a) points(a, i) = u(rng);
     if (kind == 1) points(D - 1, i) *= 1e-3;
     if (kind == 2 && i % 5 == 0) points.col(i) *= 0.01;
+    if (kind == 3) points.col(i) = in_ball<D>(rng);  // half the box empty: a refined grid in 3D
   }
   const Grid<D> grid(points, 2.0);
   const double h = grid.bucket_size();
@@ -137,7 +159,7 @@ void check_runs_beyond(int kind) {
 }  // namespace
 
 TEST_CASE("grid: runs beyond chosen sides of a ring hold every point there within reach, and nothing else") {
-  for (int kind = 0; kind < 3; ++kind) {
+  for (int kind = 0; kind < 4; ++kind) {
     CAPTURE(kind);
     check_runs_beyond<2>(kind);
     check_runs_beyond<3>(kind);
@@ -145,9 +167,33 @@ TEST_CASE("grid: runs beyond chosen sides of a ring hold every point there withi
 }
 
 TEST_CASE("grid: ring runs hold every point within reach, no slot twice") {
-  for (int kind = 0; kind < 3; ++kind) {
+  for (int kind = 0; kind < 4; ++kind) {
     CAPTURE(kind);
     check_runs<2>(kind);
     check_runs<3>(kind);
+  }
+}
+
+TEST_CASE("grid: 3D points that leave most of their box empty get buckets holding about the asked number") {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  const int n = 20000;
+  Points<3> cube(3, n), ball(3, n), corner(3, n);
+  for (int i = 0; i < n; ++i) {
+    cube.col(i) = Vec3(u(rng), u(rng), u(rng));
+    ball.col(i) = in_ball<3>(rng);
+    // An L of three bars along the box's edges from the origin: a sixth of the box.
+    Vec3 p(u(rng), 0.25 * u(rng), 0.25 * u(rng));
+    const int axis = i % 3;
+    std::swap(p[0], p[axis]);
+    corner.col(i) = i < 3 ? Vec3(1, 1, 1) : p;  // the box's far corner held by a point
+  }
+  // Uniform points: the plain grid (a Poisson bucket of mean 4 is empty 2% of the time).
+  CHECK(occupancy(Grid<3>(cube, 4.0), n) == doctest::Approx(4.0 / (1 - std::exp(-4.0))).epsilon(0.05));
+  // Without refinement the ball's buckets would hold 4 / 0.52 = 7.6, the L's 24.
+  for (const Points<3>* points : {&ball, &corner}) {
+    const double held = occupancy(Grid<3>(*points, 4.0), n);
+    CHECK(held >= 3.0);
+    CHECK(held <= 6.0);
   }
 }

@@ -25,25 +25,44 @@ Grid<D>::Grid(const Points<D>& points, double points_per_bucket) {
   if (!(bucket_size_ > 0) || !std::isfinite(bucket_size_)) bucket_size_ = largest > 0 ? largest : 1;
   origin_ = lo;
   long long buckets = 1;
-  for (int a = 0; a < D; ++a) {
-    const double cells = std::floor(extent[a] / bucket_size_) + 1;
-    resolution_[a] = int(std::clamp(cells, 1.0, double(1 << 20)));
-    buckets *= resolution_[a];
-  }
-  // Never more buckets than a few per point, whatever the point spread.
-  while (buckets > 4LL * n + 64) {
-    bucket_size_ *= 1.25;
+  const auto set_resolution = [&] {
     buckets = 1;
     for (int a = 0; a < D; ++a) {
-      resolution_[a] = int(std::floor(extent[a] / bucket_size_) + 1);
+      const double cells = std::floor(extent[a] / bucket_size_) + 1;
+      resolution_[a] = int(std::clamp(cells, 1.0, double(1 << 20)));
       buckets *= resolution_[a];
     }
-  }
-  bucket_start_.assign(buckets + 1, 0);
+    // Never more buckets than a few per point, whatever the point spread.
+    while (buckets > 4LL * n + 64) {
+      bucket_size_ *= 1.25;
+      buckets = 1;
+      for (int a = 0; a < D; ++a) {
+        resolution_[a] = int(std::floor(extent[a] / bucket_size_) + 1);
+        buckets *= resolution_[a];
+      }
+    }
+  };
   std::vector<int> bucket(n);
-  for (int i = 0; i < n; ++i) {
-    bucket[i] = linear(bucket_of(points.col(i)));
-    ++bucket_start_[bucket[i] + 1];
+  const auto place = [&] {
+    bucket_start_.assign(buckets + 1, 0);
+    for (int i = 0; i < n; ++i) {
+      bucket[i] = linear(bucket_of(points.col(i)));
+      ++bucket_start_[bucket[i] + 1];
+    }
+  };
+  set_resolution();
+  place();
+  if constexpr (D == 3) {
+    // Points that fill only part of their box (a non-convex domain, a ball)
+    // leave buckets empty and crowd the others: the grid is made finer once,
+    // so that the buckets holding points hold about points_per_bucket.
+    long long occupied = 0;
+    for (long long b = 0; b < buckets; ++b) occupied += bucket_start_[b + 1] > 0;
+    if (n >= 64 && dims > 0 && 1.5 * points_per_bucket * double(occupied) < double(n)) {
+      bucket_size_ *= std::pow(points_per_bucket * double(occupied) / n, 1.0 / dims);
+      set_resolution();
+      place();
+    }
   }
   for (long long b = 0; b < buckets; ++b) bucket_start_[b + 1] += bucket_start_[b];
   sorted_index_.resize(n);

@@ -19,8 +19,11 @@ namespace opd {
 template <int D>
 class Grid {
  public:
-  // `points_per_bucket` sets the resolution (about that many points per bucket
-  // for uniformly spread points).
+  // `points_per_bucket` sets the resolution: about that many points per bucket
+  // for uniformly spread points. In 3D, points that leave most of their box
+  // empty (a non-convex domain, a ball) get a finer grid, so that the buckets
+  // holding points hold about that many (the buckets are counted once, and
+  // refined once if those hold more than 1.5 times as many).
   Grid(const Points<D>& points, double points_per_bucket);
 
   using Index = Eigen::Matrix<int, D, 1>;
