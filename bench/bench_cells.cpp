@@ -11,7 +11,8 @@
 // [-1,1]; and, with --sites FILE, an x,y,w file such as `opd mesh`'s
 // sites.csv, domain [-1,1]^2), and weights spread over 1e6 h^2, each with the
 // ratio to 20,000 uniform unweighted sites in the same run; and the squashed
-// generators in 3D (10:1:1 cells on [-1,1]^3) against 20,000 uniform 3D sites.
+// generators in 3D (10:1:1 cells on [-1,1]^3) against 20,000 uniform 3D sites;
+// and clustered sites (90% in a small ball), 2D and 3D, against uniform ones.
 //
 // usage: bench_cells [--quick] [--runs R] [--max-n N] [--sites FILE] [--far-only]
 #include <cmath>
@@ -21,6 +22,7 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <type_traits>
 
 #include "bench_common.h"
 #include "opd/power_diagram.h"
@@ -137,6 +139,37 @@ void far_and_spread(int runs, const std::string& sites_file) {
     const double t = time_diagram<3>(x, w, cube, runs, &total3);
     std::printf("| 3D: squashed generators of a 10:1 stretched diagram (|z| < 0.01; uniform: %.4f s) | %.4f | %.2f | %.15g |\n",
                 ref, t, t / ref, total3);
+  }
+  // Clustered sites (a density with a sharp peak, as an adaptive mesh has):
+  // 90% uniform in a small ball (radius 0.02 of the half-side: 1e-3 of the
+  // box's volume in 3D, 3e-4 of its area in 2D), the rest uniform in the box.
+  {
+    std::mt19937_64 crng(781);
+    std::uniform_real_distribution<double> c(-1, 1);
+    const auto clustered = [&](auto dimension) {
+      constexpr int D = decltype(dimension)::value;
+      Points<D> x(D, n);
+      for (long i = 0; i < n; ++i) {
+        Vec<D> q;
+        for (int a = 0; a < D; ++a) q[a] = c(crng);
+        if (i % 10 != 0) {
+          while (q.norm() > 1)
+            for (int a = 0; a < D; ++a) q[a] = c(crng);
+          q = Vec<D>::Constant(0.3) + 0.02 * q;
+        }
+        x.col(i) = q;
+      }
+      const Domain<D> box = Domain<D>::box(Vec<D>::Constant(-1), Vec<D>::Constant(1));
+      const SiteSet u = random_sites(D, n, -1, 1, false, 782);
+      const Points<D> ux = u.positions;
+      double sum = 0;
+      const double ref = time_diagram<D>(ux, Eigen::VectorXd(), box, runs);
+      const double t = time_diagram<D>(x, Eigen::VectorXd(), box, runs, &sum);
+      std::printf("| %s90%% of the sites in a ball of radius 0.02 (uniform: %.4f s) | %.4f | %.2f | %.15g |\n",
+                  D == 3 ? "3D: " : "", ref, t, t / ref, sum);
+    };
+    clustered(std::integral_constant<int, 2>());
+    clustered(std::integral_constant<int, 3>());
   }
   const double h2 = 4.0 / n;
   std::mt19937_64 rng(779);
