@@ -524,6 +524,54 @@ TEST_CASE("weights spread over 1e6 h^2 match the oracle") {
   }
 }
 
+// Clustered sites: most in a small ball, so that grid buckets hold far more
+// than their share (their cells go through the lifted tree's leaves).
+template <int D>
+Config<D> clustered_config(std::mt19937_64& rng, int n, double in_cluster, double radius, double weight_scale) {
+  std::uniform_real_distribution<double> u(0, 1);
+  Config<D> c = random_config<D>(rng, n, Box<D>{Vec<D>::Zero(), Vec<D>::Ones()}, 0.0);
+  const double h = radius * std::pow(1.0 / (in_cluster * n), 1.0 / D);  // the spacing in the cluster
+  for (int i = 0; i < int(in_cluster * n); ++i) {
+    Vec<D> q;
+    do {
+      for (int a = 0; a < D; ++a) q[a] = 2 * u(rng) - 1;
+    } while (q.norm() > 1);
+    c.positions.col(i) = Vec<D>::Constant(0.3) + radius * q;
+    c.weights[i] = weight_scale * h * h * u(rng);
+  }
+  return c;
+}
+
+TEST_CASE("clustered sites (most in a small ball: crowded grid buckets) match the oracle") {
+  std::mt19937_64 rng(41);
+  // The tolerances scale with the mean cell, the background's: a facet
+  // between a background cell and a cluster cell, 50 times smaller, carries
+  // the larger cell's rounding (2e-12 of a typical facet was seen, with the
+  // rings or the tree alike): 10x wider, as for the stretched cells above.
+  const double slack = 10;
+  for (const double weight_scale : {0.0, 0.2}) {
+    const std::string what = weight_scale > 0 ? "weighted" : "unweighted";
+    compare_with_oracle<2>(clustered_config<2>(rng, 1500, 0.9, 0.01, weight_scale), Domain2::box(Vec2(0, 0), Vec2(1, 1)),
+                           "2D clustered " + what, nullptr, slack);
+    compare_with_oracle<3>(clustered_config<3>(rng, 1200, 0.9, 0.02, weight_scale),
+                           Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)), "3D clustered " + what, nullptr, slack);
+  }
+}
+
+TEST_CASE("1 and 2 threads give identical diagrams on clustered sites" * doctest::skip(!opd::test::kOpenMP)) {
+  std::mt19937_64 rng(43);
+  const Config<3> c = clustered_config<3>(rng, 6000, 0.9, 0.02, 0.2);
+  const Domain3 box = Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
+  PowerDiagram3 one, two;
+  one.compute(c.positions, c.weights, box, DiagramOptions{1});
+  two.compute(c.positions, c.weights, box, DiagramOptions{2});
+  for (int i = 0; i < 6000; ++i) {
+    REQUIRE(one.cell(i).vertex_count == two.cell(i).vertex_count);
+    CHECK(one.cell(i).measure == two.cell(i).measure);
+  }
+  CHECK(std::abs(one.total_measure() - 1) <= 1e-11);
+}
+
 template <int D>
 void check_threads_identical_far(int n) {
   std::mt19937_64 rng(13);

@@ -21,6 +21,7 @@ template <int D>
 void LiftedTree<D>::build(const Vec<D>* points, const double* weight, const std::uint8_t* hidden, int n) {
   node_.clear();
   id_.clear();
+  entry_of_.clear();
   for (int k = 0; k < n; ++k)
     if (!hidden[k]) id_.push_back(k);
   if (id_.empty()) return;
@@ -28,6 +29,8 @@ void LiftedTree<D>::build(const Vec<D>* points, const double* weight, const std:
   node_.emplace_back();
   build_node(0, 0, int(id_.size()), points, weight);
   const std::size_t m = id_.size();
+  entry_of_.assign(n, -1);
+  for (std::size_t e = 0; e < m; ++e) entry_of_[id_[e]] = int(e);
   for (int a = 0; a < D; ++a) coordinate_[a].resize(m);
   weight_.resize(m);
   for (std::size_t e = 0; e < m; ++e) {

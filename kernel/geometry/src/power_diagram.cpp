@@ -163,6 +163,11 @@ constexpr int kMaxRings = D == 2 ? 8 : 5;
 // Rings 0..kFreeRings are scanned whatever the reach (the clips of ring 2
 // still shrink it a lot); the later ones only if the reach fits in them.
 constexpr int kFreeRings = 2;
+// In 3D, a bucket holding more sites than this sends its cells to the lifted
+// tree (see clip_by_sites): uniform sites never fill one so (4 per bucket on
+// average), clustered ones do; graded ones (Fig. 12's) stay below it, where
+// the rings cost less than the walk (docs/kernel.md). 2D keeps its rings.
+constexpr int kCrowdedBucket = 64;
 // Depth-first stack of the tree walk: two entries per level at most, and a
 // median-split tree of 2^31 sites has fewer than 32 levels.
 constexpr int kTreeStack = 128;
@@ -671,7 +676,31 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   };
   bool ring_done = false;  // the security radius proved the cell final
   s.candidate_count = 0;  // all rings' candidates are kept: the tree walk skips them
-  for (int ring = 0;; ++ring) {
+  // Clustered sites crowd some buckets with hundreds or thousands (the grid
+  // is uniform, and never finer than a few buckets per site): the rings would
+  // gather them all for every cell there, quadratic in the cluster. A 3D cell
+  // in such a bucket is clipped by the sites of its lifted-tree leaf, nearest
+  // first, which makes it about final, and then goes to the tree walk.
+  const bool crowded = D == 3 && grid.points_in(center) > kCrowdedBucket;
+  if (crowded) {
+    const LiftedTree<D>& tree = lazy_tree.get();
+    const typename LiftedTree<D>::Node& leaf = tree.leaf_of(slot_i);
+    if (s.candidates.size() < std::size_t(leaf.end - leaf.begin)) s.candidates.resize(2 * (leaf.end - leaf.begin));
+    CandidateKey* out = s.candidates.data();
+    std::size_t count = 0;
+    for (int e = leaf.begin; e < leaf.end; ++e) {
+      const int slot = tree.id(e);
+      if (slot == slot_i || done[slot] == stamp) continue;
+      out[count++] = candidate_key((point[slot] - x).squaredNorm(), slot);
+    }
+    order_nearest_first(out, count, s.order);
+    for (std::size_t k = 0; k < count; ++k) {
+      const int slot = key_slot(out[k]);
+      done[slot] = stamp;
+      if (!clip_by(slot, (point[slot] - x).squaredNorm())) return;
+    }
+  }
+  for (int ring = 0; !crowded; ++ring) {
     const std::size_t ring_begin = s.candidate_count;
     const int first = ring;
     if (ring == 0) ring = 1;  // rings 0 and 1 are sorted together

@@ -38,6 +38,10 @@ class Grid {
   // The first slot of the bucket of linear index `bucket` (axis 0 fastest;
   // bucket_begin(b + 1) ends it, and b may be the bucket count).
   int bucket_begin(long long bucket) const { return bucket_start_[bucket]; }
+  int points_in(const Index& b) const {  // how many points bucket b holds
+    const int k = linear(b);
+    return bucket_start_[k + 1] - bucket_start_[k];
+  }
 
   // Calls visit(begin, end) for runs of consecutive slots that together hold
   // the points of every bucket at Chebyshev distance first..last from bucket

@@ -57,6 +57,18 @@ class LiftedTree {
 
   const std::vector<Node>& nodes() const { return node_; }
   int id(int entry) const { return id_[entry]; }
+  // The leaf holding site `id` (one of build's k with hidden[k] == 0), found
+  // from the root by the site's entry: its sites are near it in the tree's
+  // split order, about kLeafSize of them.
+  const Node& leaf_of(int id) const {
+    const int e = entry_of_[id];
+    int at = 0;
+    while (node_[at].child >= 0) {
+      const int c = node_[at].child;
+      at = e < node_[c].end ? c : c + 1;
+    }
+    return node_[at];
+  }
   bool empty() const { return node_.empty(); }
 
   // Lower bound, over the node's sites j and the points v = x_i + y[k]
@@ -185,6 +197,7 @@ class LiftedTree {
 
   std::vector<Node> node_;
   std::vector<int> id_;
+  std::vector<int> entry_of_;  // per id, its entry (-1: hidden)
   // Per entry, in tree order: its site's coordinates (one array per axis) and weight.
   std::vector<double> coordinate_[D];
   std::vector<double> weight_;
