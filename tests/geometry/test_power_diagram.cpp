@@ -558,6 +558,25 @@ TEST_CASE("clustered sites (most in a small ball: crowded grid buckets) match th
   }
 }
 
+TEST_CASE("duplicate sites in crowded buckets: the heavier, then the lower index, keeps the cell") {
+  // Crowded buckets find their duplicates by sorting, not by the pairwise scan.
+  std::mt19937_64 rng(47);
+  const auto add_duplicates = [](auto& c) {
+    for (int d = 0; d < 150; ++d) {
+      const int copy = 600 - 1 - d;  // both in the cluster (its first 90%)
+      c.positions.col(copy) = c.positions.col(d);
+      c.weights[copy] = d % 3 == 0 ? c.weights[d] : c.weights[d] * (d % 3 == 1 ? 2.0 : 0.5);
+    }
+    for (int d = 0; d < 20; ++d) c.positions.col(300 + d) = c.positions.col(d);  // triples
+  };
+  Config<2> c2 = clustered_config<2>(rng, 700, 0.9, 0.01, 0.2);
+  Config<3> c3 = clustered_config<3>(rng, 700, 0.9, 0.02, 0.2);
+  add_duplicates(c2);
+  add_duplicates(c3);
+  compare_with_oracle<2>(c2, Domain2::box(Vec2(0, 0), Vec2(1, 1)), "2D crowded duplicates", nullptr, 10);
+  compare_with_oracle<3>(c3, Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)), "3D crowded duplicates", nullptr, 10);
+}
+
 TEST_CASE("1 and 2 threads give identical diagrams on clustered sites" * doctest::skip(!opd::test::kOpenMP)) {
   std::mt19937_64 rng(43);
   const Config<3> c = clustered_config<3>(rng, 6000, 0.9, 0.02, 0.2);

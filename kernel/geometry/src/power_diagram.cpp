@@ -163,11 +163,20 @@ constexpr int kMaxRings = D == 2 ? 8 : 5;
 // Rings 0..kFreeRings are scanned whatever the reach (the clips of ring 2
 // still shrink it a lot); the later ones only if the reach fits in them.
 constexpr int kFreeRings = 2;
-// In 3D, a bucket holding more sites than this sends its cells to the lifted
-// tree (see clip_by_sites): uniform sites never fill one so (4 per bucket on
-// average), clustered ones do; graded ones (Fig. 12's) stay below it, where
-// the rings cost less than the walk (docs/kernel.md). 2D keeps its rings.
+// A bucket holding more sites than this sends its cells to the lifted tree's
+// nearest sites (see clip_by_sites): uniform sites never fill one so (2 or 4
+// per bucket on average), clustered ones do; graded ones (Fig. 12's) stay
+// below it, where the rings cost less (docs/kernel.md).
 constexpr int kCrowdedBucket = 64;
+// Such a cell gathers the sites within a radius from the tree: the distance
+// of the kCrowdedNearest-th nearest site in its tree leaf, times
+// sqrt(kCrowdedRadiusScale2) = (32 / 8)^(1/2) in 2D, (64 / 16)^(1/3) in 3D,
+// to hold about 32 / 64 sites at that density: about twice a cell's radius
+// (the security radius of an unweighted cell).
+template <int D>
+constexpr int kCrowdedNearest = D == 2 ? 8 : 16;
+template <int D>
+constexpr double kCrowdedRadiusScale2 = D == 2 ? 4.0 : 2.52;
 // Depth-first stack of the tree walk: two entries per level at most, and a
 // median-split tree of 2^31 sites has fewer than 32 levels.
 constexpr int kTreeStack = 128;
@@ -658,11 +667,17 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     else
       grid.for_each_run_beyond(x, center, first, sides, current_reach(), gather);
   };
+  // Clustered sites crowd some buckets with hundreds or thousands (the grid
+  // is uniform, and never finer than a few buckets per site): the rings would
+  // gather them all for every cell there, quadratic in the cluster. A cell in
+  // such a bucket takes its nearest sites from the lifted tree instead, and
+  // the tree walk if they do not prove it final.
+  const bool crowded = grid.points_in(center) > kCrowdedBucket;
   if constexpr (D == 2) {
     const bool exact_hints =
         hinted && changes == hint_clips && cell.max_squared_radius() <= kHintedRadiusGrowth * hints.radius2;
     const double scan_buckets = exact_hints ? kExactHintsReachBuckets : kHintedReachBuckets;
-    if (hinted && std::min(scan_half, current_reach()) <= scan_buckets * grid.bucket_size()) {
+    if (hinted && !crowded && std::min(scan_half, current_reach()) <= scan_buckets * grid.bucket_size()) {
       // Unsorted: the reach only shrinks, and no order shrinks it faster now.
       clip_by_sites_within_reach();
       return;
@@ -676,29 +691,58 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   };
   bool ring_done = false;  // the security radius proved the cell final
   s.candidate_count = 0;  // all rings' candidates are kept: the tree walk skips them
-  // Clustered sites crowd some buckets with hundreds or thousands (the grid
-  // is uniform, and never finer than a few buckets per site): the rings would
-  // gather them all for every cell there, quadratic in the cluster. A 3D cell
-  // in such a bucket is clipped by the sites of its lifted-tree leaf, nearest
-  // first, which makes it about final, and then goes to the tree walk.
-  const bool crowded = D == 3 && grid.points_in(center) > kCrowdedBucket;
   if (crowded) {
+    // The sites within a radius fitted to the local spacing, nearest first
+    // (as the rings would give them: the reach shrinks fastest); once the
+    // reach is inside that radius, no site beyond it can cut the cell. The
+    // radius: from the kCrowdedNearest-th nearest site of the tree leaf
+    // holding site i (about that site's distance or more, the leaf being
+    // near i), see kCrowdedRadiusScale2.
     const LiftedTree<D>& tree = lazy_tree.get();
     const typename LiftedTree<D>::Node& leaf = tree.leaf_of(slot_i);
-    if (s.candidates.size() < std::size_t(leaf.end - leaf.begin)) s.candidates.resize(2 * (leaf.end - leaf.begin));
-    CandidateKey* out = s.candidates.data();
+    const double* coordinate[D];
+    for (int a = 0; a < D; ++a) coordinate[a] = tree.coordinates(a);
+    const auto entry_d2 = [&](int e) {
+      double d2 = 0;
+      for (int a = 0; a < D; ++a) {
+        const double d = coordinate[a][e] - x[a];
+        d2 += d * d;
+      }
+      return d2;
+    };
+    const int in_leaf = leaf.end - leaf.begin;
+    if (s.test.size() < std::size_t(in_leaf)) s.test.resize(2 * in_leaf);
+    double* leaf_d2 = s.test.data();
+    for (int e = leaf.begin; e < leaf.end; ++e) leaf_d2[e - leaf.begin] = entry_d2(e);  // site i's own 0 among them
+    const int nth = std::min(kCrowdedNearest<D>, in_leaf - 1);
+    std::nth_element(leaf_d2, leaf_d2 + nth, leaf_d2 + in_leaf);
+    const double radius2 = std::min(reach2, leaf_d2[nth] * kCrowdedRadiusScale2<D>);
     std::size_t count = 0;
-    for (int e = leaf.begin; e < leaf.end; ++e) {
-      const int slot = tree.id(e);
-      if (slot == slot_i || done[slot] == stamp) continue;
-      out[count++] = candidate_key((point[slot] - x).squaredNorm(), slot);
-    }
-    order_nearest_first(out, count, s.order);
+    tree.for_each_leaf_within(x, radius2, [&](int begin, int end) {
+      if (s.candidates.size() < count + (end - begin)) s.candidates.resize(2 * (count + (end - begin)));
+      CandidateKey* out = s.candidates.data();
+      for (int e = begin; e < end; ++e) {
+        const double d2 = entry_d2(e);
+        const int slot = tree.id(e);
+        out[count] = candidate_key(d2, slot);
+        count += (d2 <= radius2) & (done[slot] != stamp);
+      }
+    });
+    CandidateKey* const candidates = s.candidates.data();
+    const std::size_t sorted = order_nearest_first(candidates, count, s.order);
     for (std::size_t k = 0; k < count; ++k) {
-      const int slot = key_slot(out[k]);
-      done[slot] = stamp;
-      if (!clip_by(slot, (point[slot] - x).squaredNorm())) return;
+      const CandidateKey key = candidates[k];
+      if (key_lower_d2(key) > reach2) {
+        if (k < sorted) break;  // so is every later one
+        continue;
+      }
+      const int slot = key_slot(key);
+      const double d2 = (point[slot] - x).squaredNorm();
+      if (!within_reach(slot, d2)) continue;
+      if (!clip_by(slot, d2)) return;
     }
+    if (reach2 < radius2) return;  // every site that can cut it was within the radius
+    for (std::size_t k = 0; k < count; ++k) done[key_slot(candidates[k])] = stamp;
   }
   for (int ring = 0; !crowded; ++ring) {
     const std::size_t ring_begin = s.candidate_count;
@@ -1000,15 +1044,34 @@ void fill_slots(const Eigen::VectorXd& weights, const Grid<D>& grid, int n, Slot
       slots.weight[k] = weights.size() ? weights[grid.point_index(k)] : 0.0;
       slots.hidden[k] = 0;
     }
-    for (int k = first; k < last; ++k) {
-      const Vec<D> x = grid.point(k);
-      const int i = grid.point_index(k);
-      for (int slot = first; slot < last; ++slot) {
-        if (slot == k || grid.point(slot) != x) continue;
-        const double w_i = slots.weight[k], w_j = slots.weight[slot];
-        if (w_j > w_i || (w_j == w_i && grid.point_index(slot) < i)) slots.hidden[k] = 1;
+    if (last - first <= kCrowdedBucket) {
+      for (int k = first; k < last; ++k) {
+        const Vec<D> x = grid.point(k);
+        const int i = grid.point_index(k);
+        for (int slot = first; slot < last; ++slot) {
+          if (slot == k || grid.point(slot) != x) continue;
+          const double w_i = slots.weight[k], w_j = slots.weight[slot];
+          if (w_j > w_i || (w_j == w_i && grid.point_index(slot) < i)) slots.hidden[k] = 1;
+        }
       }
+      continue;
     }
+    // A crowded bucket (clustered sites): sorted, each run of equal points
+    // keeps its heaviest, lowest-index site; the same rule without the
+    // quadratic scan.
+    std::vector<int> order(last - first);
+    for (int k = first; k < last; ++k) order[k - first] = k;
+    const auto lexicographic = [&](int a, int b) {
+      const Vec<D>& p = grid.point(a);
+      const Vec<D>& q = grid.point(b);
+      for (int c = 0; c < D; ++c)
+        if (p[c] != q[c]) return p[c] < q[c];
+      if (slots.weight[a] != slots.weight[b]) return slots.weight[a] > slots.weight[b];
+      return grid.point_index(a) < grid.point_index(b);
+    };
+    std::sort(order.begin(), order.end(), lexicographic);
+    for (std::size_t r = 1; r < order.size(); ++r)
+      if (grid.point(order[r]) == grid.point(order[r - 1])) slots.hidden[order[r]] = 1;
   }
   slots.any_hidden = std::find(slots.hidden.begin(), slots.hidden.end(), 1) != slots.hidden.end();
 }

@@ -71,6 +71,45 @@ class LiftedTree {
   }
   bool empty() const { return node_.empty(); }
 
+  // Calls visit(begin, end) for the entries [begin, end) of each leaf whose
+  // box comes within sqrt(radius2) of x (rounding on the safe side), nearer
+  // boxes first: every site within that distance of x is in one of them.
+  template <class Visit>
+  void for_each_leaf_within(const Vec<D>& x, double radius2, Visit&& visit) const {
+    if (node_.empty()) return;
+    // A box is origin +- half; its squared distance from x, a little low (the
+    // box's own rounding).
+    const auto box_distance2 = [&](const Node& node) {
+      double d2 = 0;
+      for (int a = 0; a < D; ++a) {
+        const double gap = std::abs(x[a] - node.origin[a]) - node.half[a];
+        d2 += gap > 0 ? gap * gap : 0.0;
+      }
+      return d2 * (1 - 1e-9);
+    };
+    if (box_distance2(node_[0]) > radius2) return;
+    // Nearer child last, so popped first: one entry per level at most, and
+    // a median-split tree of 2^31 sites has fewer than 32 levels.
+    int stack[64];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const Node& node = node_[stack[--top]];
+      if (node.child < 0) {
+        visit(node.begin, node.end);
+        continue;
+      }
+      const double d0 = box_distance2(node_[node.child]), d1 = box_distance2(node_[node.child + 1]);
+      const int near = d0 <= d1 ? node.child : node.child + 1;
+      const int far = near == node.child ? node.child + 1 : node.child;
+      if (std::max(d0, d1) <= radius2) stack[top++] = far;
+      if (std::min(d0, d1) <= radius2) stack[top++] = near;
+    }
+  }
+  // Per entry (the order of for_each_leaf_within's ranges): its site's
+  // coordinate along `axis`.
+  const double* coordinates(int axis) const { return coordinate_[axis].data(); }
+
   // Lower bound, over the node's sites j and the points v = x_i + y[k]
   // (k < count: a cell's vertices in site i's local coordinates, all within
   // `radius` of x_i; t = x_i - node.origin, w_i its weight), of
