@@ -582,6 +582,12 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   }
   const bool hinted = hint_clips > 0;
   const auto center = grid.bucket_of(x);
+  // Clustered sites crowd some buckets with hundreds or thousands (the grid
+  // is uniform, and never finer than a few buckets per site): the rings would
+  // gather them all for every cell there, quadratic in the cluster. A cell in
+  // such a bucket takes its nearest sites from the lifted tree instead, and
+  // the tree walk if they do not prove it final.
+  const bool crowded = grid.points_in(center) > kCrowdedBucket;
   // Clips by every visible site within reach but those done, found in one
   // unsorted scan: the sites within the reach as it stands are gathered
   // without a branch (Fig. 9b: 43% of a run's sites within reach, half of
@@ -596,15 +602,30 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     std::size_t m = 0;
     const bool narrow = scan_half < current_reach();
     const Vec<D> at = narrow ? scan_centre : x;
-    grid.for_each_run(at, narrow ? grid.bucket_of(at) : center, 0, 1 << 28, narrow ? scan_half : current_reach(), [&](int begin, int end) {
-      if (s.near.size() < m + (end - begin)) s.near.resize(2 * (m + (end - begin)));
-      std::pair<double, int>* near = s.near.data();
-      for (int slot = begin; slot < end; ++slot) {
-        const double d2 = (point[slot] - x).squaredNorm();
-        near[m] = {d2, slot};
-        m += within_reach(slot, d2) & (hidden[slot] == 0) & (done[slot] != stamp);
-      }
-    });
+    if (crowded) {  // the tree's leaves near the box (within its circumscribed ball)
+      const LiftedTree<D>& tree = lazy_tree.get();
+      const double ball = narrow ? scan_half * std::sqrt(double(D)) : current_reach();
+      tree.for_each_leaf_within(at, ball * ball, [&](int begin, int end) {
+        if (s.near.size() < m + (end - begin)) s.near.resize(2 * (m + (end - begin)));
+        std::pair<double, int>* near = s.near.data();
+        for (int e = begin; e < end; ++e) {
+          const int slot = tree.id(e);
+          const double d2 = (point[slot] - x).squaredNorm();
+          near[m] = {d2, slot};
+          m += within_reach(slot, d2) & (done[slot] != stamp);
+        }
+      });
+    } else {
+      grid.for_each_run(at, narrow ? grid.bucket_of(at) : center, 0, 1 << 28, narrow ? scan_half : current_reach(), [&](int begin, int end) {
+        if (s.near.size() < m + (end - begin)) s.near.resize(2 * (m + (end - begin)));
+        std::pair<double, int>* near = s.near.data();
+        for (int slot = begin; slot < end; ++slot) {
+          const double d2 = (point[slot] - x).squaredNorm();
+          near[m] = {d2, slot};
+          m += within_reach(slot, d2) & (hidden[slot] == 0) & (done[slot] != stamp);
+        }
+      });
+    }
     if (m == 0) return;
     if (s.test.size() < 4 * m) s.test.resize(8 * m);
     double* ex = s.test.data();
@@ -667,17 +688,13 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     else
       grid.for_each_run_beyond(x, center, first, sides, current_reach(), gather);
   };
-  // Clustered sites crowd some buckets with hundreds or thousands (the grid
-  // is uniform, and never finer than a few buckets per site): the rings would
-  // gather them all for every cell there, quadratic in the cluster. A cell in
-  // such a bucket takes its nearest sites from the lifted tree instead, and
-  // the tree walk if they do not prove it final.
-  const bool crowded = grid.points_in(center) > kCrowdedBucket;
   if constexpr (D == 2) {
     const bool exact_hints =
         hinted && changes == hint_clips && cell.max_squared_radius() <= kHintedRadiusGrowth * hints.radius2;
     const double scan_buckets = exact_hints ? kExactHintsReachBuckets : kHintedReachBuckets;
-    if (hinted && !crowded && std::min(scan_half, current_reach()) <= scan_buckets * grid.bucket_size()) {
+    // In a crowded bucket the buckets are no measure of the reach: only hints
+    // that look exact vouch for a small one.
+    if (hinted && (crowded ? exact_hints : std::min(scan_half, current_reach()) <= scan_buckets * grid.bucket_size())) {
       // Unsorted: the reach only shrinks, and no order shrinks it faster now.
       clip_by_sites_within_reach();
       return;
@@ -699,7 +716,6 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     // holding site i (about that site's distance or more, the leaf being
     // near i), see kCrowdedRadiusScale2.
     const LiftedTree<D>& tree = lazy_tree.get();
-    const typename LiftedTree<D>::Node& leaf = tree.leaf_of(slot_i);
     const double* coordinate[D];
     for (int a = 0; a < D; ++a) coordinate[a] = tree.coordinates(a);
     const auto entry_d2 = [&](int e) {
@@ -710,13 +726,17 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       }
       return d2;
     };
-    const int in_leaf = leaf.end - leaf.begin;
-    if (s.test.size() < std::size_t(in_leaf)) s.test.resize(2 * in_leaf);
-    double* leaf_d2 = s.test.data();
-    for (int e = leaf.begin; e < leaf.end; ++e) leaf_d2[e - leaf.begin] = entry_d2(e);  // site i's own 0 among them
-    const int nth = std::min(kCrowdedNearest<D>, in_leaf - 1);
-    std::nth_element(leaf_d2, leaf_d2 + nth, leaf_d2 + in_leaf);
-    const double radius2 = std::min(reach2, leaf_d2[nth] * kCrowdedRadiusScale2<D>);
+    double radius2;
+    {
+      const typename LiftedTree<D>::Node& leaf = tree.leaf_of(slot_i);
+      const int in_leaf = leaf.end - leaf.begin;
+      if (s.test.size() < std::size_t(in_leaf)) s.test.resize(2 * in_leaf);
+      double* leaf_d2 = s.test.data();
+      for (int e = leaf.begin; e < leaf.end; ++e) leaf_d2[e - leaf.begin] = entry_d2(e);  // site i's own 0 among them
+      const int nth = std::min(kCrowdedNearest<D>, in_leaf - 1);
+      std::nth_element(leaf_d2, leaf_d2 + nth, leaf_d2 + in_leaf);
+      radius2 = std::min(reach2, leaf_d2[nth] * kCrowdedRadiusScale2<D>);
+    }
     std::size_t count = 0;
     tree.for_each_leaf_within(x, radius2, [&](int begin, int end) {
       if (s.candidates.size() < count + (end - begin)) s.candidates.resize(2 * (count + (end - begin)));
@@ -741,7 +761,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       if (!within_reach(slot, d2)) continue;
       if (!clip_by(slot, d2)) return;
     }
-    if (reach2 < radius2) return;  // every site that can cut it was within the radius
+    if (reach2 <= radius2) return;  // every site that can cut it was within the radius
     for (std::size_t k = 0; k < count; ++k) done[key_slot(candidates[k])] = stamp;
   }
   for (int ring = 0; !crowded; ++ring) {
