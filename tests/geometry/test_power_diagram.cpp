@@ -577,18 +577,27 @@ TEST_CASE("duplicate sites in crowded buckets: the heavier, then the lower index
   compare_with_oracle<3>(c3, Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)), "3D crowded duplicates", nullptr, 10);
 }
 
-TEST_CASE("1 and 2 threads give identical diagrams on clustered sites" * doctest::skip(!opd::test::kOpenMP)) {
+template <int D>
+void check_threads_identical_clustered(int n, double radius) {
   std::mt19937_64 rng(43);
-  const Config<3> c = clustered_config<3>(rng, 6000, 0.9, 0.02, 0.2);
-  const Domain3 box = Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
-  PowerDiagram3 one, two;
+  const Config<D> c = clustered_config<D>(rng, n, 0.9, radius, 0.2);
+  const Domain<D> box = Domain<D>::box(Vec<D>::Zero(), Vec<D>::Ones());
+  PowerDiagram<D> one, two;
   one.compute(c.positions, c.weights, box, DiagramOptions{1});
   two.compute(c.positions, c.weights, box, DiagramOptions{2});
-  for (int i = 0; i < 6000; ++i) {
-    REQUIRE(one.cell(i).vertex_count == two.cell(i).vertex_count);
-    CHECK(one.cell(i).measure == two.cell(i).measure);
+  for (int i = 0; i < n; ++i) {
+    const CellView<D> a = one.cell(i), b = two.cell(i);
+    REQUIRE(a.vertex_count == b.vertex_count);
+    REQUIRE(a.facet_count == b.facet_count);
+    CHECK(a.measure == b.measure);
+    for (int f = 0; f < a.facet_count; ++f) CHECK(a.facet[f].neighbor == b.facet[f].neighbor);
   }
   CHECK(std::abs(one.total_measure() - 1) <= 1e-11);
+}
+
+TEST_CASE("1 and 2 threads give identical diagrams on clustered sites" * doctest::skip(!opd::test::kOpenMP)) {
+  check_threads_identical_clustered<2>(40000, 0.01);
+  check_threads_identical_clustered<3>(6000, 0.02);
 }
 
 template <int D>
