@@ -1,7 +1,9 @@
 // A k-d tree over weighted sites with, per node, a lower bound on the power
 // of its sites at any point: the termination test of a power cell that does
 // not assume the site is inside or near its cell (PowerDiagram's fallback
-// when the security radius is not tight, see power_diagram.cpp).
+// when the security radius is not tight, see power_diagram.cpp); and, by its
+// boxes, the candidates of cells where the uniform grid is too coarse
+// (clustered sites: for_each_leaf_within).
 //
 // Lifted bound. For a node with origin o (its box centre), site j at
 // u_j = x_j - o with weight w_j, and a point v = o + z:
