@@ -735,6 +735,34 @@ TEST_CASE("restricted cells on an L-shape and a square with two holes match the 
   }
 }
 
+TEST_CASE("clustered sites at a reflex corner and across a domain's boundary match the brute-force oracle") {
+  // Crowded buckets where the cells are restricted: a cluster at the L-shape's
+  // reflex corner (0, 0), and a 3D cluster around a corner of the box, half
+  // of its sites outside the domain; weights spread over the cluster's spacing.
+  std::mt19937_64 rng(53);
+  std::uniform_real_distribution<double> u(0, 1);
+  const auto cluster = [&](auto dimension, const Box<decltype(dimension)::value>& box,
+                           const Vec<decltype(dimension)::value>& centre, int n) {
+    constexpr int D = decltype(dimension)::value;
+    Config<D> c = random_config<D>(rng, n, box, 0.0);
+    const double radius = 0.02, h = radius * std::pow(1.0 / (0.9 * n), 1.0 / D);
+    for (int i = 0; i < 9 * n / 10; ++i) {
+      Vec<D> q;
+      do {
+        for (int a = 0; a < D; ++a) q[a] = 2 * u(rng) - 1;
+      } while (q.norm() > 1);
+      c.positions.col(i) = centre + radius * q;
+      c.weights[i] = 0.8 * h * h * u(rng);
+    }
+    return c;
+  };
+  const Domain2 l_shape = polygon_file_domain(data("l_shape.polygon"));
+  compare_with_oracle<2>(cluster(std::integral_constant<int, 2>(), l_shape.bounding_box(), Vec2(0, 0), 1200), l_shape,
+                         "2D cluster at the reflex corner", nullptr, 10);
+  compare_with_oracle<3>(cluster(std::integral_constant<int, 3>(), Box<3>{Vec3(0, 0, 0), Vec3(1, 1, 1)}, Vec3(1, 1, 0.5), 1000),
+                         Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)), "3D cluster across the box's edge", nullptr, 10);
+}
+
 TEST_CASE("restricted cells on lattices whose bisectors run along the pieces' interfaces") {
   // Sites on a regular lattice: bisectors pass through the reflex corner and
   // along the interfaces of the pieces (degenerate on purpose).
