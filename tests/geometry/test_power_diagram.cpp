@@ -577,22 +577,30 @@ TEST_CASE("duplicate sites in crowded buckets: the heavier, then the lower index
   compare_with_oracle<3>(c3, Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)), "3D crowded duplicates", nullptr, 10);
 }
 
+// The diagram of `c` on `domain` with 1 and with 2 threads: the same cells
+// bit for bit (vertices, facets, measures), tiling the domain.
 template <int D>
-void check_threads_identical_clustered(int n, double radius) {
-  std::mt19937_64 rng(43);
-  const Config<D> c = clustered_config<D>(rng, n, 0.9, radius, 0.2);
-  const Domain<D> box = Domain<D>::box(Vec<D>::Zero(), Vec<D>::Ones());
+void check_threads_identical(const Config<D>& c, const Domain<D>& domain) {
   PowerDiagram<D> one, two;
-  one.compute(c.positions, c.weights, box, DiagramOptions{1});
-  two.compute(c.positions, c.weights, box, DiagramOptions{2});
-  for (int i = 0; i < n; ++i) {
+  one.compute(c.positions, c.weights, domain, DiagramOptions{1});
+  two.compute(c.positions, c.weights, domain, DiagramOptions{2});
+  for (int i = 0; i < int(c.positions.cols()); ++i) {
     const CellView<D> a = one.cell(i), b = two.cell(i);
     REQUIRE(a.vertex_count == b.vertex_count);
     REQUIRE(a.facet_count == b.facet_count);
     CHECK(a.measure == b.measure);
+    for (int v = 0; v < a.vertex_count; ++v) CHECK((a.vertex[v] - b.vertex[v]).cwiseAbs().maxCoeff() == 0);
     for (int f = 0; f < a.facet_count; ++f) CHECK(a.facet[f].neighbor == b.facet[f].neighbor);
   }
-  CHECK(std::abs(one.total_measure() - 1) <= 1e-11);
+  CHECK(one.total_measure() == two.total_measure());
+  CHECK(std::abs(one.total_measure() - domain.measure()) <= 1e-11 * domain.measure());
+}
+
+template <int D>
+void check_threads_identical_clustered(int n, double radius) {
+  std::mt19937_64 rng(43);
+  check_threads_identical<D>(clustered_config<D>(rng, n, 0.9, radius, 0.2),
+                             Domain<D>::box(Vec<D>::Zero(), Vec<D>::Ones()));
 }
 
 TEST_CASE("1 and 2 threads give identical diagrams on clustered sites" * doctest::skip(!opd::test::kOpenMP)) {
@@ -606,20 +614,7 @@ void check_threads_identical_far(int n) {
   Box<D> unit{Vec<D>::Zero(), Vec<D>::Ones()};
   const Config<D> c = affine_image<D>(random_config<D>(rng, n, unit, 0.3), stretch<D>(100, 0.2), Vec<D>::Zero());
   Vec<D> lo = c.positions.rowwise().minCoeff(), hi = c.positions.rowwise().maxCoeff();
-  const Domain<D> domain = Domain<D>::box(lo - Vec<D>::Constant(1.0), hi + Vec<D>::Constant(1.0));
-  PowerDiagram<D> one, two;
-  one.compute(c.positions, c.weights, domain, DiagramOptions{1});
-  two.compute(c.positions, c.weights, domain, DiagramOptions{2});
-  for (int i = 0; i < n; ++i) {
-    const CellView<D> a = one.cell(i), b = two.cell(i);
-    REQUIRE(a.vertex_count == b.vertex_count);
-    REQUIRE(a.facet_count == b.facet_count);
-    CHECK(a.measure == b.measure);
-    for (int v = 0; v < a.vertex_count; ++v) CHECK((a.vertex[v] - b.vertex[v]).cwiseAbs().maxCoeff() == 0);
-    for (int f = 0; f < a.facet_count; ++f) CHECK(a.facet[f].neighbor == b.facet[f].neighbor);
-  }
-  CHECK(one.total_measure() == two.total_measure());
-  CHECK(std::abs(one.total_measure() - domain.measure()) <= 1e-11 * domain.measure());
+  check_threads_identical<D>(c, Domain<D>::box(lo - Vec<D>::Constant(1.0), hi + Vec<D>::Constant(1.0)));
 }
 
 TEST_CASE("1 and 2 threads give identical diagrams on sites far from their cells") {
