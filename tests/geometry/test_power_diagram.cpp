@@ -558,6 +558,43 @@ TEST_CASE("clustered sites (most in a small ball: crowded grid buckets) match th
   }
 }
 
+// Sites on a small ellipse (ellipsoid) in a box of scattered ones: the grid's
+// buckets on the curve are crowded, and its cells reach from their sites to
+// the curve's other side, far beyond the local spacing (their hinted scans
+// then leave the pruning to the tree walk).
+template <int D>
+Config<D> curve_config(std::mt19937_64& rng, int n, int scattered, double weight_scale) {
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> g(0, 1);
+  Config<D> c = random_config<D>(rng, n, Box<D>{Vec<D>::Zero(), Vec<D>::Ones()}, 0.0);
+  const double spacing = 0.2 / (n - scattered);
+  for (int i = scattered; i < n; ++i) {
+    Vec<D> q;
+    for (int a = 0; a < D; ++a) q[a] = g(rng);
+    q.normalize();
+    for (int a = 0; a < D; ++a) q[a] *= 0.04 - 0.01 * a;
+    c.positions.col(i) = Vec<D>::Constant(0.5) + q;
+    c.weights[i] = weight_scale * spacing * spacing * u(rng);
+  }
+  return c;
+}
+
+TEST_CASE("sites on a curve or a surface (crowded buckets, cells far beyond the spacing) match the oracle") {
+  std::mt19937_64 rng(53);
+  // A cell's far vertices are where the bisectors of consecutive sites, at
+  // angles of about spacing x curvature (1e-2) to each other, meet: 100x the
+  // usual slack (the kernel and the oracle differ by up to 1.3e-12 on facets
+  // of 2.6e-5 there; the kernel without the crowded-scan guard, the same).
+  const double slack = 100;
+  for (const double weight_scale : {0.0, 0.5}) {
+    const std::string what = weight_scale > 0 ? "weighted" : "unweighted";
+    compare_with_oracle<2>(curve_config<2>(rng, 1500, 800, weight_scale), Domain2::box(Vec2(0, 0), Vec2(1, 1)),
+                           "2D ellipse " + what, nullptr, slack);
+    compare_with_oracle<3>(curve_config<3>(rng, 1200, 200, weight_scale), Domain3::box(Vec3(0, 0, 0), Vec3(1, 1, 1)),
+                           "3D ellipsoid " + what, nullptr, slack);
+  }
+}
+
 TEST_CASE("duplicate sites in crowded buckets: the heavier, then the lower index, keeps the cell") {
   // Crowded buckets find their duplicates by sorting, not by the pairwise scan.
   std::mt19937_64 rng(47);

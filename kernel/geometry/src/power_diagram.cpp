@@ -177,6 +177,11 @@ template <int D>
 constexpr int kCrowdedNearest = D == 2 ? 8 : 16;
 template <int D>
 constexpr double kCrowdedRadiusScale2 = D == 2 ? 4.0 : 2.52;
+// A 2D crowded cell with hints that look exact scans the sites within reach
+// of its open vertices only if that ball is within sqrt(kCrowdedScanSpacings2)
+// local spacings (the kCrowdedNearest-th nearest site's distance): about
+// kCrowdedNearest * kCrowdedScanSpacings2 = 128 sites in a uniform cluster.
+constexpr double kCrowdedScanSpacings2 = 16.0;
 // Depth-first stack of the tree walk: two entries per level at most, and a
 // median-split tree of 2^31 sites has fewer than 32 levels.
 constexpr int kTreeStack = 128;
@@ -588,6 +593,31 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   // such a bucket takes its nearest sites from the lifted tree instead, and
   // the tree walk if they do not prove it final.
   const bool crowded = grid.points_in(center) > kCrowdedBucket;
+  // A crowded cell's local spacing: the squared distance of the
+  // kCrowdedNearest-th nearest site of the tree leaf holding site i (about
+  // that site's distance or more, the leaf being near i), computed once.
+  double crowded_spacing2 = -1;
+  const auto local_spacing2 = [&] {
+    if (crowded_spacing2 < 0) {
+      const LiftedTree<D>& tree = lazy_tree.get();
+      const typename LiftedTree<D>::Node& leaf = tree.leaf_of(slot_i);
+      const int in_leaf = leaf.end - leaf.begin;
+      if (s.test.size() < std::size_t(in_leaf)) s.test.resize(2 * in_leaf);
+      double* leaf_d2 = s.test.data();
+      for (int e = leaf.begin; e < leaf.end; ++e) {  // site i's own 0 among them
+        double d2 = 0;
+        for (int a = 0; a < D; ++a) {
+          const double d = tree.coordinates(a)[e] - x[a];
+          d2 += d * d;
+        }
+        leaf_d2[e - leaf.begin] = d2;
+      }
+      const int nth = std::min(kCrowdedNearest<D>, in_leaf - 1);
+      std::nth_element(leaf_d2, leaf_d2 + nth, leaf_d2 + in_leaf);
+      crowded_spacing2 = leaf_d2[nth];
+    }
+    return crowded_spacing2;
+  };
   // Clips by every visible site within reach but those done, found in one
   // unsorted scan: the sites within the reach as it stands are gathered
   // without a branch (Fig. 9b: 43% of a run's sites within reach, half of
@@ -693,8 +723,15 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
         hinted && changes == hint_clips && cell.max_squared_radius() <= kHintedRadiusGrowth * hints.radius2;
     const double scan_buckets = exact_hints ? kExactHintsReachBuckets : kHintedReachBuckets;
     // In a crowded bucket the buckets are no measure of the reach: only hints
-    // that look exact vouch for a small one.
-    if (hinted && (crowded ? exact_hints : std::min(scan_half, current_reach()) <= scan_buckets * grid.bucket_size())) {
+    // that look exact, with a scan ball of a few local spacings (a cell far
+    // from its site, e.g. of sites on a curve, has a ball holding a good part
+    // of them, which the tree walk prunes instead).
+    const auto crowded_scan_is_local = [&] {
+      const double ball = scan_half < current_reach() ? scan_half * std::sqrt(double(D)) : current_reach();
+      return ball * ball <= kCrowdedScanSpacings2 * local_spacing2();
+    };
+    if (hinted && (crowded ? exact_hints && crowded_scan_is_local()
+                           : std::min(scan_half, current_reach()) <= scan_buckets * grid.bucket_size())) {
       // Unsorted: the reach only shrinks, and no order shrinks it faster now.
       clip_by_sites_within_reach();
       return;
@@ -726,17 +763,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       }
       return d2;
     };
-    double radius2;
-    {
-      const typename LiftedTree<D>::Node& leaf = tree.leaf_of(slot_i);
-      const int in_leaf = leaf.end - leaf.begin;
-      if (s.test.size() < std::size_t(in_leaf)) s.test.resize(2 * in_leaf);
-      double* leaf_d2 = s.test.data();
-      for (int e = leaf.begin; e < leaf.end; ++e) leaf_d2[e - leaf.begin] = entry_d2(e);  // site i's own 0 among them
-      const int nth = std::min(kCrowdedNearest<D>, in_leaf - 1);
-      std::nth_element(leaf_d2, leaf_d2 + nth, leaf_d2 + in_leaf);
-      radius2 = std::min(reach2, leaf_d2[nth] * kCrowdedRadiusScale2<D>);
-    }
+    const double radius2 = std::min(reach2, local_spacing2() * kCrowdedRadiusScale2<D>);
     std::size_t count = 0;
     tree.for_each_leaf_within(x, radius2, [&](int begin, int end) {
       if (s.candidates.size() < count + (end - begin)) s.candidates.resize(2 * (count + (end - begin)));
