@@ -12,8 +12,9 @@
 // sites.csv, domain [-1,1]^2), and weights spread over 1e6 h^2, each with the
 // ratio to 20,000 uniform unweighted sites in the same run; and the squashed
 // generators in 3D (10:1:1 cells on [-1,1]^3) against 20,000 uniform 3D sites;
-// clustered sites (90% in a small ball) and graded ones (a density peaked
-// as |x - c|^-1.5), 2D and 3D, against uniform ones.
+// clustered sites (90% in a small ball), graded ones (a density peaked
+// as |x - c|^-1.5) and samples of an ellipse / ellipsoid, 2D and 3D, against
+// uniform ones.
 //
 // usage: bench_cells [--quick] [--runs R] [--max-n N] [--sites FILE] [--far-only]
 #include <cmath>
@@ -144,19 +145,26 @@ void far_and_spread(int runs, const std::string& sites_file) {
   // Clustered sites (a density with a sharp peak, as an adaptive mesh has):
   // 90% uniform in a small ball (radius 0.02 of the half-side: 1e-3 of the
   // box's volume in 3D, 3e-4 of its area in 2D), the rest uniform in the box;
-  // and graded ones, whose density grows as |x - c|^-1.5 towards a centre c
-  // (at distance r = u^p from it, u uniform, p = D / (D - 1.5)).
+  // graded ones, whose density grows as |x - c|^-1.5 towards a centre c (at
+  // distance r = u^p from it, u uniform, p = D / (D - 1.5)); and samples of
+  // an ellipse (ellipsoid) centred in the box, as of a shape's boundary.
   {
     std::mt19937_64 crng(781);
     std::uniform_real_distribution<double> c(-1, 1);
     std::normal_distribution<double> g(0, 1);
-    const auto peaked = [&](auto dimension, bool graded) {
+    enum Kind { kClustered, kGraded, kCurve };
+    const auto peaked = [&](auto dimension, Kind kind) {
       constexpr int D = decltype(dimension)::value;
+      const bool graded = kind == kGraded;
       Points<D> x(D, n);
       for (long i = 0; i < n; ++i) {
         Vec<D> q;
         for (int a = 0; a < D; ++a) q[a] = c(crng);
-        if (graded) {
+        if (kind == kCurve) {
+          for (int a = 0; a < D; ++a) q[a] = g(crng);
+          q.normalize();
+          for (int a = 0; a < D; ++a) q[a] *= 0.8 - 0.2 * a;
+        } else if (graded) {
           for (int a = 0; a < D; ++a) q[a] = g(crng);
           q = Vec<D>::Constant(0.3) + 0.6 * std::pow(0.5 * (c(crng) + 1), D / (D - 1.5)) * q.normalized();
         } else if (i % 10 != 0) {
@@ -173,12 +181,14 @@ void far_and_spread(int runs, const std::string& sites_file) {
       const double ref = time_diagram<D>(ux, Eigen::VectorXd(), box, runs);
       const double t = time_diagram<D>(x, Eigen::VectorXd(), box, runs, &sum);
       std::printf("| %s%s (uniform: %.4f s) | %.4f | %.2f | %.15g |\n", D == 3 ? "3D: " : "",
-                  graded ? "graded: density |x - c|^-1.5 in a ball of radius 0.6" : "90% of the sites in a ball of radius 0.02",
+                  kind == kCurve ? (D == 2 ? "samples of an ellipse (axes 0.8, 0.6)" : "samples of an ellipsoid (axes 0.8, 0.6, 0.4)")
+                  : graded       ? "graded: density |x - c|^-1.5 in a ball of radius 0.6"
+                                 : "90% of the sites in a ball of radius 0.02",
                   ref, t, t / ref, sum);
     };
-    for (bool graded : {false, true}) {
-      peaked(std::integral_constant<int, 2>(), graded);
-      peaked(std::integral_constant<int, 3>(), graded);
+    for (Kind kind : {kClustered, kGraded, kCurve}) {
+      peaked(std::integral_constant<int, 2>(), kind);
+      peaked(std::integral_constant<int, 3>(), kind);
     }
   }
   const double h2 = 4.0 / n;
