@@ -800,12 +800,12 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     // Sorting shrinks the reach fastest, which matters while the rings may
     // still end the scan. Once they cannot (a cell from the domain's box, or
     // the last free ring, with the reach beyond them: a cell far from its
-    // site), 2D cells skip it (it adds little); 3D cells still sort: nearest
-    // first, fewer of the clips change the cell (3D squashed generators and
-    // samples of an ellipsoid 15-23% faster, docs/kernel.md "Sixteenth round").
-    const bool tree_next = D == 2 && (!from_trial || ring >= kFreeRings) && beyond_max_rings();
+    // site), 2D cells skip it (it gains them nothing); 3D cells still sort:
+    // nearest first, fewer of their clips change the cell (docs/kernel.md,
+    // "Sixteenth round").
+    const bool unsorted = D == 2 && (!from_trial || ring >= kFreeRings) && beyond_max_rings();
     const std::size_t sorted =
-        ring_begin + (tree_next ? 0 : order_nearest_first(candidates + ring_begin, s.candidate_count - ring_begin, s.order));
+        ring_begin + (unsorted ? 0 : order_nearest_first(candidates + ring_begin, s.candidate_count - ring_begin, s.order));
     for (std::size_t k = ring_begin; k < s.candidate_count; ++k) {
       const CandidateKey key = candidates[k];
       if (key_lower_d2(key) > reach2) {
