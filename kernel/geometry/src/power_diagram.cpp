@@ -593,6 +593,15 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   // such a bucket takes its nearest sites from the lifted tree instead, and
   // the tree walk if they do not prove it final.
   const bool crowded = grid.points_in(center) > kCrowdedBucket;
+  // The squared distance from site i of the tree's entry e.
+  const auto entry_d2 = [&x](const LiftedTree<D>& tree, int e) {
+    double d2 = 0;
+    for (int a = 0; a < D; ++a) {
+      const double d = tree.coordinates(a)[e] - x[a];
+      d2 += d * d;
+    }
+    return d2;
+  };
   // A crowded cell's local spacing: the squared distance of the
   // kCrowdedNearest-th nearest site of the tree leaf holding site i (about
   // that site's distance or more, the leaf being near i), computed once.
@@ -604,14 +613,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
       const int in_leaf = leaf.end - leaf.begin;
       if (s.test.size() < std::size_t(in_leaf)) s.test.resize(2 * in_leaf);
       double* leaf_d2 = s.test.data();
-      for (int e = leaf.begin; e < leaf.end; ++e) {  // site i's own 0 among them
-        double d2 = 0;
-        for (int a = 0; a < D; ++a) {
-          const double d = tree.coordinates(a)[e] - x[a];
-          d2 += d * d;
-        }
-        leaf_d2[e - leaf.begin] = d2;
-      }
+      for (int e = leaf.begin; e < leaf.end; ++e) leaf_d2[e - leaf.begin] = entry_d2(tree, e);  // site i's own 0 among them
       const int nth = std::min(kCrowdedNearest<D>, in_leaf - 1);
       std::nth_element(leaf_d2, leaf_d2 + nth, leaf_d2 + in_leaf);
       crowded_spacing2 = leaf_d2[nth];
@@ -628,13 +630,18 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
   // as it has shrunk by then. A site that cuts nothing now cuts nothing later
   // (the cell only shrinks; rounding's new vertices stay within the clip's
   // on-line tolerance), so the clips are those of clipping by each in turn.
+  // The radius of the ball around the scan's centre holding every site the
+  // scan needs: the box's circumscribed ball when it is narrower than the reach.
+  const auto scan_ball = [&] {
+    return scan_half < current_reach() ? scan_half * std::sqrt(double(D)) : current_reach();
+  };
   auto clip_by_sites_within_reach = [&] {
     std::size_t m = 0;
     const bool narrow = scan_half < current_reach();
     const Vec<D> at = narrow ? scan_centre : x;
     if (crowded) {  // the tree's leaves near the box (within its circumscribed ball)
       const LiftedTree<D>& tree = lazy_tree.get();
-      const double ball = narrow ? scan_half * std::sqrt(double(D)) : current_reach();
+      const double ball = scan_ball();
       tree.for_each_leaf_within(at, ball * ball, [&](int begin, int end) {
         if (s.near.size() < m + (end - begin)) s.near.resize(2 * (m + (end - begin)));
         std::pair<double, int>* near = s.near.data();
@@ -727,7 +734,7 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     // from its site, e.g. of sites on a curve, has a ball holding a good part
     // of them, which the tree walk prunes instead).
     const auto crowded_scan_is_local = [&] {
-      const double ball = scan_half < current_reach() ? scan_half * std::sqrt(double(D)) : current_reach();
+      const double ball = scan_ball();
       return ball * ball <= kCrowdedScanSpacings2 * local_spacing2();
     };
     if (hinted && (crowded ? exact_hints && crowded_scan_is_local()
@@ -753,23 +760,13 @@ void clip_by_sites(int slot_i, const Vec<D>& x, double w_i, const Grid<D>& grid,
     // holding site i (about that site's distance or more, the leaf being
     // near i), see kCrowdedRadiusScale2.
     const LiftedTree<D>& tree = lazy_tree.get();
-    const double* coordinate[D];
-    for (int a = 0; a < D; ++a) coordinate[a] = tree.coordinates(a);
-    const auto entry_d2 = [&](int e) {
-      double d2 = 0;
-      for (int a = 0; a < D; ++a) {
-        const double d = coordinate[a][e] - x[a];
-        d2 += d * d;
-      }
-      return d2;
-    };
     const double radius2 = std::min(reach2, local_spacing2() * kCrowdedRadiusScale2<D>);
     std::size_t count = 0;
     tree.for_each_leaf_within(x, radius2, [&](int begin, int end) {
       if (s.candidates.size() < count + (end - begin)) s.candidates.resize(2 * (count + (end - begin)));
       CandidateKey* out = s.candidates.data();
       for (int e = begin; e < end; ++e) {
-        const double d2 = entry_d2(e);
+        const double d2 = entry_d2(tree, e);
         const int slot = tree.id(e);
         out[count] = candidate_key(d2, slot);
         count += (d2 <= radius2) & (done[slot] != stamp);
